@@ -1,0 +1,1 @@
+"""body layer of undulate."""

@@ -1,0 +1,1 @@
+"""deform layer of undulate."""

@@ -1,0 +1,1 @@
+"""outputs layer of undulate."""

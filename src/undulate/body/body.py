@@ -1,0 +1,69 @@
+"""A prepared body: the prone mesh in the body frame with its landmarks.
+
+This is the one small object of the pipeline that holds shared state: every
+deformation reads the same prone vertices, faces and landmarks from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from undulate.body.frame import BodyFrame
+
+#: Index of the bending-plane coordinate ``w`` in the body frame (METHODS §0).
+BEND_AXIS = {"fish": 1, "human": 2}
+
+
+@dataclass(frozen=True)
+class Body:
+    """A closed prone surface in the body frame (metres) and what the methods need of it.
+
+    Attributes
+    ----------
+    kind : {"fish", "human"}
+        Body family; decides the bending plane (fish ``x–y``, human ``x–z``).
+    V : ndarray, shape (n, 3)
+        Prone vertices in the body frame, metres, deduplicated.
+    F : ndarray of int, shape (m, 3)
+        Faces, outward, in the input file's triangle order.
+    frame : BodyFrame
+        Map from the input file's coordinates into the body frame; frames are
+        written back through its inverse.
+    landmarks : dict of str to ndarray
+        Named points in the body frame (fish: ``nose``, ``tail``, ``fix_point``;
+        human: ``fingertips``, ``shoulder``, ``T7``, ``L3``, ``hip``, ``knee``,
+        ``ankle``, ``toe`` on the mid-plane, and others as read).
+    name : str
+        Short name used in reports.
+    source : Path or None
+        The mesh file the body was read from (None for a generated body).
+    vertex_parts : ndarray of int, shape (n,), optional
+        Body-part label per vertex (human), see :mod:`undulate.body.swimmer`.
+    """
+
+    kind: str
+    V: np.ndarray
+    F: np.ndarray
+    frame: BodyFrame = field(default_factory=lambda: BodyFrame(R=np.eye(3)))
+    landmarks: dict = field(default_factory=dict)
+    name: str = "body"
+    source: Path | None = None
+    vertex_parts: np.ndarray | None = None
+
+    @property
+    def bend_axis(self) -> int:
+        """Index of the bending-plane coordinate ``w``: 1 (``y``) for fish, 2 (``z``) for humans."""
+        return BEND_AXIS[self.kind]
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices."""
+        return int(self.V.shape[0])
+
+    @property
+    def n_faces(self) -> int:
+        """Number of faces."""
+        return int(self.F.shape[0])

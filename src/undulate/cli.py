@@ -1,0 +1,143 @@
+"""The ``undulate`` command line (METHODS §7).
+
+``undulate fish`` and ``undulate human`` run the built-in bodies (or a
+``--config``), ``undulate run CONFIG.toml`` runs a configuration, ``undulate
+check MESH`` reports a mesh's integrity.  Every :class:`~undulate.errors.UndulateError`
+is printed as one line on stderr and ends the command with the error's exit code;
+exit status 2 is a usage error, 10 a run that finished with folded frames under
+``--on-fold warn``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from undulate.errors import UndulateError
+
+#: Exit status of a run that completed but produced folded or self-intersecting frames.
+EXIT_FOLDED = 10
+#: Exit status of a run stopped with Ctrl-C (the summary says ``interrupted``).
+EXIT_INTERRUPTED = 130
+
+
+def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
+    from undulate.config import FISH_METHODS, HUMAN_METHODS, SOLVERS
+
+    methods = {"fish": FISH_METHODS, "human": HUMAN_METHODS}.get(kind, FISH_METHODS + HUMAN_METHODS)
+    p.add_argument("--method", choices=methods, help="deformation method")
+    if kind in ("fish", None):
+        p.add_argument("--solver", choices=SOLVERS, help="arc-length solver of length-corrected")
+    p.add_argument("--frames", type=int, help="frames per cycle (frame k at t = k/K; default 40)")
+    p.add_argument("--out", type=Path, help="output folder (default out/<kind>)")
+    p.add_argument("--formats", type=lambda s: tuple(x for x in s.split(",") if x),
+                   help="comma-separated outputs: stl,vtp,foam (default stl)")
+    p.add_argument("--overwrite", action="store_true", default=None,
+                   help="replace an existing undulate output folder")
+    p.add_argument("--on-fold", choices=("warn", "stop"), help="what to do when a frame folds")
+    p.add_argument("--self-intersections", dest="intersections",
+                   choices=("all", "sampled", "none"), help="frames checked for self-intersections")
+    p.add_argument("--plots", action="store_true", default=None, help="write figures of the run")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``undulate`` with all subcommands."""
+    from undulate.commands import check
+
+    parser = argparse.ArgumentParser(
+        prog="undulate",
+        description="Length- and volume-consistent moving surface meshes of swimmers.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("fish", help="move a fish (built-in trout unless --config)")
+    p.add_argument("--config", type=Path, help="TOML configuration of a fish")
+    _add_run_options(p, kind="fish")
+    p = sub.add_parser("human", help="move a dolphin-kicking swimmer (built-in unless --config)")
+    p.add_argument("--config", type=Path, help="TOML configuration (or landmarks JSON)")
+    _add_run_options(p, kind="human")
+    p = sub.add_parser("run", help="run a TOML configuration")
+    p.add_argument("config", type=Path, help="the configuration file")
+    _add_run_options(p, kind=None)
+    p = sub.add_parser("check", help="integrity report of any mesh")
+    check.add_args(p)
+    return parser
+
+
+def _settings_for(args, kind: str | None):
+    from undulate.config import Settings, load_config, validate
+
+    if getattr(args, "config", None) is not None:
+        settings = load_config(args.config)
+        if kind is not None and settings.get("body", "kind", "fish") != kind:
+            raise UndulateError(
+                f"{args.config}: body.kind is {settings.get('body', 'kind', 'fish')!r}; "
+                f"use 'undulate {settings.get('body', 'kind', 'fish')} --config' or "
+                "'undulate run'"
+            )
+    else:
+        settings = validate({"body": {"kind": kind}}) if kind else Settings()
+    overrides = {}
+    if args.method:
+        overrides["name"] = args.method
+    if getattr(args, "solver", None):
+        overrides["solver"] = args.solver
+    if overrides:
+        data = {s: dict(getattr(settings, s)) for s in
+                ("mesh", "body", "motion", "kick", "method", "output")}
+        data["method"].update(overrides)
+        data = {k: v for k, v in data.items() if v}
+        settings = validate(data, where=str(args.config) if getattr(args, "config", None)
+                            else "command line")
+    return settings
+
+
+def _run(args, kind: str | None) -> int:
+    from undulate.outputs.report import summary_table
+    from undulate.pipeline import job_options, run_job
+
+    settings = _settings_for(args, kind)
+    kind = settings.get("body", "kind", "fish")
+    options = job_options(settings, out=args.out, frames=args.frames, formats=args.formats,
+                          overwrite=args.overwrite, on_fold=args.on_fold,
+                          plots=args.plots, intersections=args.intersections)
+    result, summary = run_job(settings, options)
+    print(summary_table([summary], title=f"{summary['body']}: {summary['frames']} frames, "
+                        f"{summary['faces']} triangles -> {options.out}"))
+    for line in summary.get("notes", []):
+        print(line)
+    if result.interrupted:
+        print("interrupted: the summary covers the frames written so far", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if summary["folds_max"] > 0 or summary["self_intersections_max"] > 0:
+        print(f"warning: folded frames {summary['folded_frames']}, self-intersecting frames "
+              f"{summary['intersecting_frames']} (see metrics.csv)", file=sys.stderr)
+        return EXIT_FOLDED
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command in ("fish", "human"):
+            return _run(args, args.command)
+        if args.command == "run":
+            return _run(args, None)
+        if args.command == "check":
+            from undulate.commands import check
+
+            return check.run(args)
+    except UndulateError as exc:
+        print(f"undulate: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("undulate: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    parser.error(f"unknown command {args.command!r}")
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

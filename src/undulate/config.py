@@ -1,0 +1,203 @@
+"""Run configuration: a TOML file (or a landmarks JSON) → validated settings (METHODS §7).
+
+Every key is checked against :data:`SCHEMA`: an unknown key, a value of the
+wrong type or out of range is a :class:`~undulate.errors.ConfigError` naming
+the file, the key and the fix (with the nearest known key for typos).  Paths
+in a config are relative to the config file.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from undulate.errors import ConfigError
+
+_NUM = (int, float)
+_JOINT = {"mean": _NUM, "amplitude": _NUM, "phase": _NUM}
+
+#: Allowed keys per section with their types (a dict is a sub-table).
+SCHEMA: dict[str, dict[str, Any]] = {
+    "mesh": {"path": str, "unit": (str, *_NUM), "axial": str, "dorsal": str},
+    "body": {
+        "kind": str, "name": str, "fix_point": list, "nose": list, "tail": list,
+        "length": _NUM, "triangles": int, "landmarks": (str, dict), "parts": str,
+    },
+    "motion": {"expression": str, "parameters": dict, "frequency": _NUM},
+    "kick": {
+        "frequency": _NUM,
+        "shoulder_heave": {"amplitude": _NUM, "phase": _NUM},
+        "torso": _JOINT, "hip": _JOINT, "knee": _JOINT, "ankle": _JOINT, "arms": _JOINT,
+        "T7": {"offset": _NUM, "amplitude": _NUM, "phase": _NUM},
+        "L3": {"offset": _NUM, "amplitude": _NUM, "phase": _NUM},
+    },
+    "method": {
+        "name": str, "solver": str, "tolerance": _NUM, "k": (*_NUM, dict), "k2": (*_NUM, dict),
+        "volume_mode": str, "N": _NUM,
+    },
+    "output": {
+        "folder": str, "frames": int, "formats": list, "stl": str, "self_intersections": str,
+        "on_fold": str, "plots": bool, "overwrite": bool,
+    },
+}
+
+FISH_METHODS = ("shift", "simple", "length-corrected")
+HUMAN_METHODS = ("rigid", "skin-stretched", "volume-corrected", "hybrid")
+SOLVERS = ("quadrature", "taylor")
+FORMATS = ("stl", "vtp", "foam")
+_CHOICES = {
+    ("body", "kind"): ("fish", "human"),
+    ("method", "name"): FISH_METHODS + HUMAN_METHODS,
+    ("method", "solver"): SOLVERS,
+    ("method", "volume_mode"): ("exact", "wave", "static"),
+    ("output", "stl"): ("binary", "ascii"),
+    ("output", "self_intersections"): ("all", "sampled", "none"),
+    ("output", "on_fold"): ("warn", "stop"),
+}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """A validated configuration: one table per section, paths resolved.
+
+    Attributes
+    ----------
+    mesh, body, motion, kick, method, output : dict
+        The sections as given (validated), missing keys absent.
+    source : Path or None
+        The configuration file.
+    """
+
+    mesh: dict = field(default_factory=dict)
+    body: dict = field(default_factory=dict)
+    motion: dict = field(default_factory=dict)
+    kick: dict = field(default_factory=dict)
+    method: dict = field(default_factory=dict)
+    output: dict = field(default_factory=dict)
+    source: Path | None = None
+
+    def get(self, section: str, key: str, default=None):
+        """Value of ``section.key`` or ``default``."""
+        return getattr(self, section).get(key, default)
+
+
+def _type_name(t) -> str:
+    ts = t if isinstance(t, tuple) else (t,)
+    names = {str: "a string", int: "an integer", float: "a number", list: "a list",
+             dict: "a table", bool: "true/false"}
+    return " or ".join(dict.fromkeys(names.get(x, x.__name__) for x in ts))
+
+
+def _check_table(table: dict, schema: dict, prefix: str, where: str) -> None:
+    for key, value in table.items():
+        name = f"{prefix}.{key}" if prefix else key
+        if key not in schema:
+            near = difflib.get_close_matches(key, list(schema), n=1)
+            hint = f"; did you mean '{near[0]}'?" if near else f"; known keys: {', '.join(schema)}"
+            raise ConfigError(f"{where}: unknown key '{name}'{hint}")
+        expected = schema[key]
+        if isinstance(expected, dict):
+            if not isinstance(value, dict):
+                raise ConfigError(f"{where}: '{name}' must be a table [{name}], got {value!r}")
+            _check_table(value, expected, name, where)
+            continue
+        ok = isinstance(value, expected) and not (isinstance(value, bool) and expected is not bool
+                                                   and bool not in _as_tuple(expected))
+        if not ok:
+            raise ConfigError(f"{where}: '{name}' must be {_type_name(expected)}, got {value!r}")
+        choices = _CHOICES.get(tuple(name.split(".")))
+        if choices is not None and value not in choices:
+            raise ConfigError(
+                f"{where}: '{name}' = {value!r} is not one of: {', '.join(choices)}"
+            )
+
+
+def _as_tuple(t) -> tuple:
+    return t if isinstance(t, tuple) else (t,)
+
+
+def validate(data: dict, *, where: str = "configuration", base: Path | None = None) -> Settings:
+    """Validate a configuration mapping and resolve its paths.
+
+    Parameters
+    ----------
+    data : dict
+        Sections as read from TOML.
+    where : str
+        Name of the source, used in error messages.
+    base : Path, optional
+        Folder that relative paths are resolved against.
+
+    Returns
+    -------
+    Settings
+    """
+    _check_table(data, SCHEMA, "", where)
+    sections = {k: dict(v) for k, v in data.items()}
+    for sec, key in (("mesh", "path"), ("body", "landmarks"), ("body", "parts")):
+        value = sections.get(sec, {}).get(key)
+        if isinstance(value, str) and base is not None:
+            sections[sec][key] = str((base / value).resolve())
+    out = sections.get("output", {})
+    if "frames" in out and out["frames"] < 1:
+        raise ConfigError(f"{where}: 'output.frames' = {out['frames']} must be at least 1")
+    for fmt in out.get("formats", []):
+        if fmt not in FORMATS:
+            raise ConfigError(
+                f"{where}: 'output.formats' has {fmt!r}; choose from {', '.join(FORMATS)}"
+            )
+    for sec in ("fix_point", "nose", "tail"):
+        p = sections.get("body", {}).get(sec)
+        if p is not None and (len(p) != 3 or not all(isinstance(x, _NUM) for x in p)):
+            raise ConfigError(f"{where}: 'body.{sec}' must be three numbers [x, y, z], got {p!r}")
+    method = sections.get("method", {}).get("name")
+    kind = sections.get("body", {}).get("kind")
+    allowed = {"fish": FISH_METHODS, "human": HUMAN_METHODS}.get(kind)
+    if method is not None and allowed is not None and method not in allowed:
+        raise ConfigError(
+            f"{where}: method.name = {method!r} is not a {kind} method; use one of "
+            f"{', '.join(allowed)}"
+        )
+    return Settings(**sections, source=Path(where) if base is not None else None)
+
+
+def load_config(path: str | Path) -> Settings:
+    """Read and validate a TOML configuration, or a landmarks JSON (human body).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.toml`` run configuration or a ``.landmarks.json`` file as in the
+        bundled swimmer data.
+
+    Returns
+    -------
+    Settings
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such configuration file; check the path")
+    text = path.read_bytes()
+    if path.suffix.lower() == ".json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ConfigError(f"{path}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+        if not isinstance(data, dict) or "landmarks" not in data:
+            raise ConfigError(f"{path}: a landmarks JSON needs a 'landmarks' table")
+        table = {
+            "mesh": {k: data[k] for k in ("unit", "axial", "dorsal") if k in data},
+            "body": {"kind": "human", "landmarks": str(path.resolve())},
+        }
+        if "mesh" in data:
+            table["mesh"]["path"] = data["mesh"]
+        return validate(table, where=str(path), base=path.parent)
+    try:
+        data = tomllib.loads(text.decode("utf-8"))
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ConfigError(f"{path}: not valid TOML ({exc}); fix the syntax") from None
+    return validate(data, where=str(path), base=path.parent)

@@ -1,0 +1,286 @@
+"""Run a deformation over the frames of one cycle and measure every frame (METHODS §1, §7).
+
+The measures are one piece of code for every method: a :class:`ProneReference`
+holds what is computed once from the prone body (its volume, area, skeleton
+length, face normals, edges and creases), and :func:`measure_pose` compares a
+posed frame with it.  :func:`run_cycle` streams the frames: each is measured,
+handed to an optional sink (the writers) and dropped, so memory does not grow
+with the number of frames.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from undulate.body.body import Body
+from undulate.deform.pose import Deformation, Pose
+from undulate.mesh import integrity
+from undulate.mesh.measures import area, polyline_length, volume
+
+#: Columns of ``metrics.csv``, in order.
+METRIC_COLUMNS = (
+    "frame", "t", "length", "volume", "area", "length_error_pct", "volume_error_pct",
+    "area_deviation_pct", "folds", "self_intersections", "stretch_min", "stretch_max",
+)
+
+#: Dihedral angle above which an edge counts as a crease (METHODS §1).
+CREASE_ANGLE = np.deg2rad(150.0)
+
+
+@dataclass(frozen=True)
+class ProneReference:
+    """What every frame is measured against: the prone body's measures and topology.
+
+    Attributes
+    ----------
+    V0, A0, L0 : float
+        Prone volume (m³), area (m²) and skeleton length (m).
+    normals : ndarray, shape (m, 3)
+        Prone unit face normals.
+    edges : ndarray, shape (e, 2)
+        Unique edges.
+    edge_faces : ndarray, shape (e, 2)
+        The two faces of each edge.
+    creased : ndarray of bool, shape (e,)
+        Edges whose prone dihedral angle already exceeds 150°.
+    edge_length0 : ndarray, shape (e,)
+        Prone edge lengths.
+    """
+
+    V0: float
+    A0: float
+    L0: float
+    normals: np.ndarray
+    edges: np.ndarray
+    edge_faces: np.ndarray
+    creased: np.ndarray
+    edge_length0: np.ndarray
+
+    @classmethod
+    def of(cls, body: Body, prone_skeleton: np.ndarray) -> ProneReference:
+        """Compute the reference of ``body`` with the method's prone skeleton line (k, 3)."""
+        V, F = body.V, body.F
+        edges, edge_faces = integrity.edge_faces(F)
+        N0 = integrity.face_normals(V, F)
+        dihedral = integrity.dihedral_angles(N0, edge_faces)
+        return cls(
+            V0=volume(V, F), A0=area(V, F), L0=polyline_length(prone_skeleton),
+            normals=N0, edges=edges, edge_faces=edge_faces, creased=dihedral > CREASE_ANGLE,
+            edge_length0=np.linalg.norm(V[edges[:, 1]] - V[edges[:, 0]], axis=1),
+        )
+
+
+@dataclass(frozen=True)
+class FrameMetrics:
+    """Measures of one frame (METHODS §1); errors relative to the prone body, in percent."""
+
+    frame: int
+    t: float
+    length: float
+    volume: float
+    area: float
+    length_error_pct: float
+    volume_error_pct: float
+    area_deviation_pct: float
+    folds: int
+    self_intersections: int
+    stretch_min: float
+    stretch_max: float
+    fold_faces: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0, int))
+    intersecting_faces: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0, int))
+
+    def row(self) -> tuple:
+        """Values in the order of :data:`METRIC_COLUMNS`."""
+        return tuple(getattr(self, c) for c in METRIC_COLUMNS)
+
+
+def measure_pose(
+    ref: ProneReference, body: Body, pose: Pose, *, frame: int = 0, intersections: bool = True
+) -> FrameMetrics:
+    """Measure one posed frame against the prone reference (METHODS §1).
+
+    Parameters
+    ----------
+    ref : ProneReference
+        Prone measures and topology.
+    body : Body
+        The prone body (faces and bending axis).
+    pose : Pose
+        The frame as the method placed it.
+    frame : int
+        Frame index, for the record.
+    intersections : bool
+        Count self-intersecting face pairs (exact, libigl); -1 is recorded when skipped.
+
+    Returns
+    -------
+    FrameMetrics
+    """
+    V, F = pose.V, body.F
+    L, vol, A = polyline_length(pose.skeleton), volume(V, F), area(V, F)
+    N = integrity.face_normals(V, F)
+    expected = integrity.expected_normals(ref.normals, F, pose.bend_angle, body.bend_axis)
+    flipped = integrity.fold_faces(N, expected)
+    dihedral = integrity.dihedral_angles(N, ref.edge_faces)
+    new_creases = (dihedral > CREASE_ANGLE) & ~ref.creased
+    fold_faces = np.union1d(np.flatnonzero(flipped), ref.edge_faces[new_creases].ravel())
+    if intersections:
+        n_si, pairs = integrity.self_intersections(V, F)
+        si_faces = np.unique(np.asarray(pairs, dtype=np.int64).ravel())
+    else:
+        n_si, si_faces = -1, np.zeros(0, np.int64)
+    lengths = np.linalg.norm(V[ref.edges[:, 1]] - V[ref.edges[:, 0]], axis=1) / ref.edge_length0
+    return FrameMetrics(
+        frame=frame, t=float(pose.t), length=L, volume=vol, area=A,
+        length_error_pct=100.0 * (L - ref.L0) / ref.L0,
+        volume_error_pct=100.0 * (vol - ref.V0) / ref.V0,
+        area_deviation_pct=100.0 * (A - ref.A0) / ref.A0,
+        folds=int(flipped.sum() + new_creases.sum()), self_intersections=int(n_si),
+        stretch_min=float(lengths.min()), stretch_max=float(lengths.max()),
+        fold_faces=fold_faces, intersecting_faces=si_faces,
+    )
+
+
+@dataclass(frozen=True)
+class CycleResult:
+    """Measures of every frame of a cycle and the cycle summary (paper Tables 2–4).
+
+    Attributes
+    ----------
+    method : str
+        Method name.
+    body : Body
+        The body that was moved.
+    reference : ProneReference
+        Prone measures.
+    metrics : list of FrameMetrics
+        One entry per frame, frame k at ``t = k / K``.
+    seconds : float
+        Wall time of the deformation and measures, without output writing.
+    interrupted : bool
+        True when the run was stopped before the last frame.
+    """
+
+    method: str
+    body: Body
+    reference: ProneReference
+    metrics: list
+    seconds: float
+    interrupted: bool = False
+
+    def column(self, name: str) -> np.ndarray:
+        """One metric over the frames as an array."""
+        return np.array([getattr(m, name) for m in self.metrics])
+
+    def summary(self) -> dict:
+        """Cycle summary with the keys of METHODS §7 (errors as mean/max of |e| in %)."""
+        out = {
+            "method": self.method, "body": self.body.name, "frames": len(self.metrics),
+            "vertices": self.body.n_vertices, "faces": self.body.n_faces,
+            "L0": self.reference.L0, "V0": self.reference.V0, "A0": self.reference.A0,
+        }
+        for key, col in (("length_error", "length_error_pct"), ("volume_error", "volume_error_pct"),
+                         ("area_deviation", "area_deviation_pct")):
+            a = np.abs(self.column(col)) if self.metrics else np.zeros(1)
+            out[f"{key}_mean_pct"] = float(a.mean())
+            out[f"{key}_max_pct"] = float(a.max())
+        si = self.column("self_intersections") if self.metrics else np.zeros(1)
+        out["folds_max"] = int(self.column("folds").max()) if self.metrics else 0
+        out["self_intersections_max"] = int(si.max())
+        out["self_intersections_checked_frames"] = int((si >= 0).sum())
+        out["stretch_min"] = float(self.column("stretch_min").min()) if self.metrics else 1.0
+        out["stretch_max"] = float(self.column("stretch_max").max()) if self.metrics else 1.0
+        out["folded_frames"] = [int(m.frame) for m in self.metrics if m.folds > 0]
+        out["intersecting_frames"] = [int(m.frame) for m in self.metrics if m.self_intersections > 0]
+        out["seconds"] = self.seconds
+        out["interrupted"] = self.interrupted
+        return out
+
+
+def frame_times(frames: int) -> np.ndarray:
+    """Cycle times ``t_k = k / K`` for ``k = 0..K-1`` (METHODS §0)."""
+    return np.arange(frames) / frames
+
+
+def prone_skeleton(deformation: Deformation, body: Body) -> np.ndarray:
+    """Prone skeleton line (k, 3) of a method (METHODS §1).
+
+    A method may define its own ``prone_skeleton`` (the hybrid's curved spine);
+    otherwise a fish has the straight backbone from nose to tail (2001 points)
+    and a human the bone chain through its pivot landmarks.
+    """
+    sk = getattr(deformation, "prone_skeleton", None)
+    if sk is not None:
+        return np.asarray(sk, dtype=np.float64)
+    lm = body.landmarks
+    if body.kind == "fish":
+        s = np.linspace(0.0, 1.0, 2001)[:, None]
+        return lm["nose"] + s * (lm["tail"] - lm["nose"])
+    names = ("fingertips", "shoulder", "hip", "knee", "ankle", "toe")
+    return np.array([lm[n] for n in names], dtype=np.float64)
+
+
+def run_cycle(
+    body: Body,
+    deformation: Deformation,
+    *,
+    frames: int = 40,
+    intersections: str = "all",
+    sink: Callable[[int, Pose, FrameMetrics], None] | None = None,
+    progress: bool | None = None,
+) -> CycleResult:
+    """Pose, measure and hand on every frame of one cycle.
+
+    Parameters
+    ----------
+    body : Body
+        The prepared prone body.
+    deformation : Deformation
+        A method prepared on ``body``.
+    frames : int
+        Number of frames K; frame k is at ``t = k / K``.
+    intersections : {"all", "sampled", "none"}
+        Self-intersection check on every frame, on 8 evenly spread frames, or never.
+    sink : callable, optional
+        ``sink(k, pose, metrics)`` called after each frame (writers); its time is not counted.
+    progress : bool, optional
+        Show a progress bar; default only when stderr is a terminal.
+
+    Returns
+    -------
+    CycleResult
+        Per-frame metrics and the wall time of deformation plus measures.  A
+        ``KeyboardInterrupt`` ends the cycle early with ``interrupted=True``.
+    """
+    from undulate.progress import progress_bar
+
+    if intersections not in ("all", "sampled", "none"):
+        raise ValueError(f"intersections={intersections!r}: expected 'all', 'sampled' or 'none'")
+    t0 = time.perf_counter()
+    ref = ProneReference.of(body, prone_skeleton(deformation, body))
+    if intersections == "sampled":
+        checked = set(np.unique(np.linspace(0, frames - 1, min(frames, 8)).round().astype(int)))
+    else:
+        checked = set(range(frames)) if intersections == "all" else set()
+    metrics, spent, interrupted = [], time.perf_counter() - t0, False
+    bar = progress_bar(total=frames, desc=f"{body.name} {deformation.name}", enabled=progress)
+    try:
+        for k, t in enumerate(frame_times(frames)):
+            t1 = time.perf_counter()
+            pose = deformation.pose(float(t))
+            m = measure_pose(ref, body, pose, frame=k, intersections=k in checked)
+            spent += time.perf_counter() - t1
+            metrics.append(m)
+            if sink is not None:
+                sink(k, pose, m)
+            bar.update(1)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+    return CycleResult(method=deformation.name, body=body, reference=ref, metrics=metrics,
+                       seconds=spent, interrupted=interrupted)

@@ -1,0 +1,225 @@
+"""From settings to a finished run: body → method → cycle → outputs.
+
+This is the glue of the command line and of :func:`run_job`; every step is
+a call into the layers below (``body``, ``deform``, ``cycle``, ``outputs``).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+from undulate.body.body import Body
+from undulate.config import Settings
+from undulate.cycle import CycleResult, run_cycle
+from undulate.errors import ConfigError, MotionError, OutputError
+
+DEFAULT_METHOD = {"fish": "length-corrected", "human": "volume-corrected"}
+
+
+def build_body(settings: Settings) -> Body:
+    """Prepare the body of a configuration: a mesh file, or the built-in trout or swimmer.
+
+    Parameters
+    ----------
+    settings : Settings
+        Validated configuration.
+
+    Returns
+    -------
+    Body
+    """
+    kind = settings.get("body", "kind", "fish")
+    path = settings.get("mesh", "path")
+    if kind == "fish":
+        if path is None:
+            from undulate.body.trout import trout_body
+
+            kw = {}
+            if "length" in settings.body:
+                kw["length"] = float(settings.body["length"])
+            if "triangles" in settings.body:
+                kw["triangles"] = int(settings.body["triangles"])
+            if "fix_point" in settings.body:
+                kw["fix_point"] = float(settings.body["fix_point"][0])
+            return trout_body(**kw)
+        from undulate.body.fish import fish_body
+        from undulate.mesh.io import check_surface, load_mesh
+
+        V, F = load_mesh(path)
+        check_surface(V, F, path=path)
+        return fish_body(
+            V, F, axial=settings.get("mesh", "axial", "+x"),
+            dorsal=settings.get("mesh", "dorsal", "+z"), unit=settings.get("mesh", "unit", "m"),
+            nose=settings.get("body", "nose"), tail=settings.get("body", "tail"),
+            fix_point=settings.get("body", "fix_point"),
+            name=settings.get("body", "name", Path(path).stem), source=Path(path),
+        )
+    from undulate.body.swimmer import swimmer_body
+
+    return swimmer_body(path=path, landmarks=settings.get("body", "landmarks"),
+                        parts=settings.get("body", "parts"))
+
+
+def fish_wave(settings: Settings):
+    """The motion of a fish configuration (default the trout wave (M1))."""
+    from undulate.motion import Wave, trout_wave
+
+    expr = settings.get("motion", "expression")
+    if expr is None:
+        if settings.get("motion", "parameters"):
+            base = trout_wave()
+            return Wave.from_string(base.text, **{**base.parameters, **settings.motion["parameters"]})
+        return trout_wave()
+    return Wave.from_string(expr, **settings.get("motion", "parameters", {}))
+
+
+def build_deformation(body: Body, settings: Settings):
+    """Prepare the configured method on ``body``.
+
+    Returns
+    -------
+    Deformation
+        An object with ``name``, ``pose(t)`` and ``map_points(P0, t)``.
+    """
+    method = settings.get("method", "name", DEFAULT_METHOD[body.kind])
+    if body.kind == "fish":
+        from undulate.deform.fish import fish_deformation
+
+        return fish_deformation(
+            body, fish_wave(settings), method=method,
+            solver=settings.get("method", "solver", "quadrature"),
+            tol=float(settings.get("method", "tolerance", 1e-12)),
+        )
+    from undulate.deform.human import human_deformation
+
+    return human_deformation(body, settings)
+
+
+@dataclass(frozen=True)
+class JobOptions:
+    """How a run writes: folder, frames, formats and what to do on folds."""
+
+    out: Path
+    frames: int = 40
+    formats: tuple = ("stl",)
+    stl_binary: bool = True
+    intersections: str = "all"
+    on_fold: str = "warn"
+    overwrite: bool = False
+    plots: bool = False
+    progress: bool | None = None
+
+
+def job_options(settings: Settings, *, out=None, frames=None, formats=None, overwrite=None,
+                on_fold=None, plots=None, intersections=None) -> JobOptions:
+    """Merge command-line overrides (not None) over the configuration's ``[output]`` table."""
+    o = settings.output
+    default_out = Path("out") / (settings.get("body", "kind", "fish"))
+    fmts = formats if formats is not None else tuple(o.get("formats", ("stl",)))
+    return JobOptions(
+        out=Path(out if out is not None else o.get("folder", default_out)),
+        frames=int(frames if frames is not None else o.get("frames", 40)),
+        formats=tuple(fmts),
+        stl_binary=o.get("stl", "binary") == "binary",
+        intersections=intersections or o.get("self_intersections", "all"),
+        on_fold=on_fold or o.get("on_fold", "warn"),
+        overwrite=bool(overwrite if overwrite is not None else o.get("overwrite", False)),
+        plots=bool(plots if plots is not None else o.get("plots", False)),
+    )
+
+
+def prepare_folder(out: Path, *, overwrite: bool, inputs=()) -> None:
+    """Create the output folder; refuse to mix with an earlier run unless ``overwrite``.
+
+    Raises
+    ------
+    OutputError
+        When the folder holds files and ``overwrite`` is false, or it contains an input.
+    """
+    out = Path(out)
+    for p in inputs:
+        if p is not None and Path(p).resolve().is_relative_to(out.resolve()):
+            raise OutputError(
+                f"{out}: the output folder contains the input {p}; choose another --out"
+            )
+    if out.exists() and any(out.iterdir()):
+        if not overwrite:
+            raise OutputError(
+                f"{out}: the output folder exists and is not empty; choose another --out "
+                "or pass --overwrite to replace it"
+            )
+        if not (out / "summary.json").exists():
+            raise OutputError(
+                f"{out}: --overwrite only replaces an undulate output folder (one with "
+                "summary.json); this one is not, choose another --out"
+            )
+        shutil.rmtree(out)
+    (out / "frames").mkdir(parents=True, exist_ok=True)
+
+
+def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None,
+            deformation=None) -> tuple[CycleResult, dict]:
+    """Run one configured cycle and write all its outputs.
+
+    Parameters
+    ----------
+    settings : Settings
+        Validated configuration.
+    options : JobOptions
+        Output folder, frames and formats.
+    body, deformation : optional
+        Already prepared body and method (default: built from ``settings``).
+
+    Returns
+    -------
+    (CycleResult, dict)
+        The measured cycle and its summary as written to ``summary.json``.
+    """
+    from undulate.outputs.frames import write_stl_frame
+    from undulate.outputs.report import write_metrics, write_summary
+
+    body = body if body is not None else build_body(settings)
+    deformation = deformation if deformation is not None else build_deformation(body, settings)
+    prepare_folder(options.out, overwrite=options.overwrite, inputs=[body.source])
+    frames_dir = options.out / "frames"
+    writers = []
+    if "stl" in options.formats:
+        writers.append(lambda k, pose, m: write_stl_frame(
+            frames_dir, k, options.frames, body, pose.V, binary=options.stl_binary))
+    stop_on_fold = options.on_fold == "stop"
+
+    def sink(k, pose, m):
+        for w in writers:
+            w(k, pose, m)
+        if stop_on_fold and (m.folds > 0 or m.self_intersections > 0):
+            raise MotionError(
+                f"frame {k} (t = {pose.t:.4g}): the surface folds ({m.folds} folds, "
+                f"{max(m.self_intersections, 0)} self-intersecting face pairs); reduce the "
+                "amplitude, or run with --on-fold warn to go on"
+            )
+
+    result = run_cycle(body, deformation, frames=options.frames,
+                       intersections=options.intersections, sink=sink, progress=options.progress)
+    summary = result.summary()
+    summary.update(_extra_summary(body, deformation, options))
+    write_metrics(options.out / "metrics.csv", result)
+    write_summary(options.out / "summary.json", summary)
+    return result, summary
+
+
+def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:
+    extra = {"kind": body.kind, "source": str(body.source) if body.source else "built-in",
+             "formats": list(options.formats)}
+    report = getattr(deformation, "report", None)
+    if callable(report):
+        extra.update(json.loads(json.dumps(report(), default=float)))
+    return extra
+
+
+def require(condition: bool, message: str) -> None:
+    """Raise :class:`ConfigError` with ``message`` unless ``condition``."""
+    if not condition:
+        raise ConfigError(message)

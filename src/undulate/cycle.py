@@ -195,7 +195,9 @@ class CycleResult:
         out["stretch_min"] = float(self.column("stretch_min").min()) if self.metrics else 1.0
         out["stretch_max"] = float(self.column("stretch_max").max()) if self.metrics else 1.0
         out["folded_frames"] = [int(m.frame) for m in self.metrics if m.folds > 0]
-        out["intersecting_frames"] = [int(m.frame) for m in self.metrics if m.self_intersections > 0]
+        out["intersecting_frames"] = [
+            int(m.frame) for m in self.metrics if m.self_intersections > 0
+        ]
         out["seconds"] = self.seconds
         out["interrupted"] = self.interrupted
         return out

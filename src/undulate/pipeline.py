@@ -71,7 +71,8 @@ def fish_wave(settings: Settings):
     if expr is None:
         if settings.get("motion", "parameters"):
             base = trout_wave()
-            return Wave.from_string(base.text, **{**base.parameters, **settings.motion["parameters"]})
+            params = {**base.parameters, **settings.motion["parameters"]}
+            return Wave.from_string(base.text, **params)
         return trout_wave()
     return Wave.from_string(expr, **settings.get("motion", "parameters", {}))
 

@@ -41,7 +41,9 @@ def parse_unit(unit: str | float, *, where: str = "mesh.unit") -> float:
         return float(unit)
     if isinstance(unit, str) and unit.strip() in UNITS:
         return UNITS[unit.strip()]
-    raise ConfigError(f"{where} = {unit!r}: expected 'm', 'cm', 'mm' or metres per unit (e.g. 0.001)")
+    raise ConfigError(
+        f"{where} = {unit!r}: expected 'm', 'cm', 'mm' or metres per unit (e.g. 0.001)"
+    )
 
 
 def parse_axis(axis: str, *, where: str) -> np.ndarray:

@@ -1,0 +1,296 @@
+"""Motion functions: the lateral backbone displacement ``w = f(X, t)`` (METHODS §2).
+
+A :class:`Wave` is a symbolic expression of the axial coordinate ``X`` (metres,
+measured from the fix point, ``X < 0`` towards the head) and the dimensionless
+cycle time ``t`` with named numeric parameters.  Derivatives in ``X`` are exact
+(symbolic differentiation, each order computed once from the previous one and
+cached) and evaluated by vectorised numpy functions; the Taylor solver of
+(M3) needs many of them at one point, the mappings need ``f`` and ``f_X`` on
+arrays.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy
+from sympy.core.function import AppliedUndef
+
+from undulate.errors import MotionError
+
+#: The two independent variables of every motion expression.
+X = sympy.Symbol("X", real=True)
+t = sympy.Symbol("t", real=True)
+
+#: Names an expression may use besides ``X``, ``t`` and its parameters.
+ALLOWED_NAMES = {
+    "pi": sympy.pi,
+    "E": sympy.E,
+    "sin": sympy.sin,
+    "cos": sympy.cos,
+    "tan": sympy.tan,
+    "asin": sympy.asin,
+    "acos": sympy.acos,
+    "atan": sympy.atan,
+    "sinh": sympy.sinh,
+    "cosh": sympy.cosh,
+    "tanh": sympy.tanh,
+    "exp": sympy.exp,
+    "log": sympy.log,
+    "sqrt": sympy.sqrt,
+}
+
+#: Default trout parameters of (M1): ``a`` in 1/m, ``b`` dimensionless, ``c`` in 1/m.
+TROUT_EXPRESSION = "(a*X**2 + b*X)*sin(c*X - 2*pi*t)"
+TROUT_PARAMETERS = {"a": 0.023, "b": 0.2573, "c": 15.0}
+
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
+#: Cycle times at which ``f(0, t) = 0`` is checked when sympy cannot decide it.
+_CHECK_TIMES = np.linspace(0.0, 1.0, 13)[:-1] + 0.0123
+
+
+def _allowed_text() -> str:
+    return "X, t, " + ", ".join(sorted(ALLOWED_NAMES))
+
+
+def _broadcast(value, X_, t_) -> np.ndarray:
+    """Return ``value`` as a float array with the broadcast shape of ``X_`` and ``t_``."""
+    shape = np.broadcast(np.asarray(X_), np.asarray(t_)).shape
+    return np.broadcast_to(np.asarray(value, dtype=np.float64), shape).copy()
+
+
+@dataclass(frozen=True)
+class Wave:
+    """A backbone motion ``f(X, t)`` with ``f(0, t) = 0`` (METHODS §2).
+
+    Attributes
+    ----------
+    text : str
+        The expression as given.
+    parameters : tuple of (str, float)
+        Named numeric parameters, sorted by name.
+    expr : sympy.Expr
+        The expression with the parameters substituted, a function of ``X`` and ``t`` only.
+
+    Notes
+    -----
+    Build it with :meth:`from_string` (which validates) or :func:`trout_wave`.
+    Derivative expressions and their numpy functions are cached on the object.
+    """
+
+    text: str
+    parameters: tuple
+    expr: sympy.Expr
+    _cache: dict = field(default_factory=dict, repr=False, compare=False, hash=False)
+
+    # ------------------------------------------------------------------ building
+    @classmethod
+    def from_string(cls, text: str, **parameters: float) -> Wave:
+        """Parse a motion expression in ``X`` and ``t`` with numeric parameters.
+
+        Parameters
+        ----------
+        text : str
+            Expression, e.g. ``"(a*X**2 + b*X)*sin(c*X - 2*pi*t)"``.  Allowed
+            names: ``X``, ``t``, the parameters and :data:`ALLOWED_NAMES`.
+        **parameters : float
+            Values of the parameters used in ``text``.
+
+        Returns
+        -------
+        Wave
+            The validated motion.
+
+        Raises
+        ------
+        MotionError
+            Unknown names, unparsable text, non-finite parameters, non-real or
+            non-finite values, or ``f(0, t) != 0``.
+        """
+        if not isinstance(text, str) or not text.strip():
+            raise MotionError("motion.expression: expected a non-empty expression in X and t")
+        reserved = {"X", "t"} | set(ALLOWED_NAMES)
+        params = {}
+        for name, value in parameters.items():
+            if name in reserved or not _IDENT.fullmatch(name):
+                raise MotionError(
+                    f"motion.parameters: {name!r} cannot be a parameter name "
+                    f"(reserved: {_allowed_text()}); rename it"
+                )
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                raise MotionError(
+                    f"motion.parameters.{name} = {value!r}: expected a number"
+                ) from None
+            if not math.isfinite(v):
+                raise MotionError(f"motion.parameters.{name} = {value!r}: must be finite")
+            params[name] = v
+        if "__" in text:
+            raise MotionError(f"motion.expression {text!r}: '__' is not allowed in an expression")
+        names = set(_IDENT.findall(re.sub(r"\d+\.?\d*[eE][+-]?\d+", " ", text)))
+        unknown = sorted(names - reserved - set(params))
+        if unknown:
+            raise MotionError(
+                f"motion.expression {text!r}: unknown name(s) {', '.join(unknown)}; "
+                f"allowed are {_allowed_text()} and the parameters "
+                f"({', '.join(sorted(params)) or 'none given'}); give values in motion.parameters"
+            )
+        symbols = {name: sympy.Symbol(name, real=True) for name in params}
+        namespace = dict(ALLOWED_NAMES, X=X, t=t, **symbols)
+        try:
+            raw = sympy.sympify(text, locals=namespace, rational=False)
+        except (sympy.SympifyError, SyntaxError, TypeError, ValueError) as exc:
+            raise MotionError(f"motion.expression {text!r} cannot be parsed: {exc}") from None
+        if not isinstance(raw, sympy.Expr) or raw.atoms(AppliedUndef):
+            raise MotionError(
+                f"motion.expression {text!r}: not a scalar expression of the allowed "
+                f"functions ({_allowed_text()})"
+            )
+        expr = raw.subs({symbols[k]: sympy.Float(v, 17) for k, v in params.items()})
+        stray = sorted(str(s) for s in expr.free_symbols - {X, t})
+        if stray:
+            raise MotionError(
+                f"motion.expression {text!r}: unknown symbol(s) {', '.join(stray)}; "
+                f"allowed are {_allowed_text()} and the parameters"
+            )
+        wave = cls(text=text, parameters=tuple(sorted(params.items())), expr=expr)
+        wave._validate()
+        return wave
+
+    def _validate(self) -> None:
+        """Check that ``f`` is real and finite on a sample and that ``f(0, t) = 0`` (METHODS §2)."""
+        at0 = sympy.simplify(self.expr.subs(X, 0))
+        if at0 != 0:
+            vals = self.f(np.zeros_like(_CHECK_TIMES), _CHECK_TIMES)
+            scale = max(1.0, float(np.max(np.abs(self.f(np.linspace(-0.1, 0.4, 11)[:, None],
+                                                               _CHECK_TIMES[None, :])))))
+            if not np.all(np.abs(vals) <= 1e-12 * scale):
+                worst = int(np.argmax(np.abs(vals)))
+                raise MotionError(
+                    f"motion.expression {self.text!r}: f(0, t) must be 0 (the fix point does "
+                    f"not move) but f(0, {_CHECK_TIMES[worst]:.4f}) = {vals[worst]:.3g}; "
+                    f"make the expression vanish at X = 0, e.g. multiply by X"
+                )
+        Xs = np.linspace(-0.5, 0.5, 7)[:, None]
+        try:
+            with np.errstate(all="ignore"):
+                sample = self.f(Xs, _CHECK_TIMES[None, :])
+        except (TypeError, ValueError) as exc:
+            raise MotionError(f"motion.expression {self.text!r}: not real-valued ({exc})") from None
+        if not np.all(np.isfinite(sample)):
+            raise MotionError(
+                f"motion.expression {self.text!r}: not finite on -0.5 m <= X <= 0.5 m"
+            )
+
+    # ------------------------------------------------------------ derivatives
+    def partial_expr(self, nx: int, nt: int = 0) -> sympy.Expr:
+        """Symbolic ``∂^{nx+nt} f / ∂X^nx ∂t^nt``, computed incrementally and cached.
+
+        Parameters
+        ----------
+        nx, nt : int
+            Orders in ``X`` and ``t`` (non-negative).
+
+        Returns
+        -------
+        sympy.Expr
+            The derivative expression.
+        """
+        if nx < 0 or nt < 0:
+            raise MotionError(f"derivative orders must be >= 0, got ({nx}, {nt})")
+        key = ("expr", nx, nt)
+        if key not in self._cache:
+            if nx == 0 and nt == 0:
+                e = self.expr
+            elif nt > 0:
+                e = sympy.diff(self.partial_expr(nx, nt - 1), t)
+            else:
+                e = sympy.diff(self.partial_expr(nx - 1, 0), X)
+            self._cache[key] = e
+        return self._cache[key]
+
+    def partial(self, nx: int, nt: int = 0):
+        """Numpy function ``(X, t) -> ∂^{nx+nt} f / ∂X^nx ∂t^nt`` (vectorised, broadcast)."""
+        key = ("fn", nx, nt)
+        if key not in self._cache:
+            raw = sympy.lambdify((X, t), self.partial_expr(nx, nt), modules="numpy")
+
+            def fn(X_, t_, _raw=raw):
+                X_ = np.asarray(X_, dtype=np.float64)
+                return _broadcast(_raw(X_, t_), X_, t_)
+
+            self._cache[key] = fn
+        return self._cache[key]
+
+    def f(self, X_, t_) -> np.ndarray:
+        """Backbone displacement ``f(X, t)`` in metres (vectorised)."""
+        return self.partial(0, 0)(X_, t_)
+
+    def derivative(self, k: int):
+        """Numpy function ``(X, t) -> ∂^k f / ∂X^k`` (exact symbolic derivative)."""
+        return self.partial(k, 0)
+
+    def dt(self, X_, t_) -> np.ndarray:
+        """Time derivative ``∂f/∂t`` per unit cycle time (vectorised)."""
+        return self.partial(0, 1)(X_, t_)
+
+    def derivatives_at(self, Xm: float, t_: float, n: int) -> np.ndarray:
+        """Return ``[f, f_X, ..., ∂^n f/∂X^n]`` at the point ``(Xm, t)``.
+
+        Parameters
+        ----------
+        Xm : float
+            Axial coordinate (m).
+        t_ : float
+            Cycle time.
+        n : int
+            Highest order.
+
+        Returns
+        -------
+        ndarray, shape (n + 1,)
+            Exact derivatives (symbolic, evaluated in float64).
+
+        Notes
+        -----
+        One numpy function returning all ``n + 1`` values is built per ``n`` and
+        cached; the symbolic derivatives are shared between all ``n``.
+        """
+        key = ("all", n)
+        if key not in self._cache:
+            exprs = [self.partial_expr(k, 0) for k in range(n + 1)]
+            self._cache[key] = sympy.lambdify((X, t), exprs, modules="math")
+        return np.array(self._cache[key](float(Xm), float(t_)), dtype=np.float64)
+
+    def is_zero(self) -> bool:
+        """True if the expression is identically zero (no motion)."""
+        return self.expr == 0
+
+
+def trout_wave(**overrides: float) -> Wave:
+    """The default rainbow-trout wave (M1), ``(a X² + b X) sin(c X − 2π t)``.
+
+    Parameters
+    ----------
+    **overrides : float
+        Replacement values for ``a`` (1/m), ``b`` and ``c`` (1/m).
+
+    Returns
+    -------
+    Wave
+        The motion, travelling head to tail.
+
+    Notes
+    -----
+    METHODS (M1): ``a = 0.023``, ``b = 0.2573``, ``c = 15`` for a 0.40 m trout.
+    """
+    params = dict(TROUT_PARAMETERS)
+    unknown = sorted(set(overrides) - set(params))
+    if unknown:
+        raise MotionError(f"trout wave: unknown parameter(s) {unknown}; allowed are a, b, c")
+    params.update(overrides)
+    return Wave.from_string(TROUT_EXPRESSION, **params)

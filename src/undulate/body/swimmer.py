@@ -1,0 +1,476 @@
+"""The human swimmer: a prone mesh in the body frame, its pivot landmarks and body parts.
+
+METHODS §3 and §6.2.  The body frame has its origin at the shoulder mid-point,
+``x`` from the fingertips to the toes, ``z`` to the back.  The pivots of the
+dolphin-kick chain (fingertips, shoulder, hip, knee, ankle, toe tip) are the
+mid-plane points of the left/right landmark pairs.
+
+Body parts (labels as in the bundled reference file):
+
+====  =======================
+0     torso with head and neck
+1     arms and hands
+2     thighs
+3     shanks
+4     feet
+====  =======================
+
+The automatic labelling assigns each vertex to the nearest bone segment in 3D,
+each distance divided by the bone's typical radius, and splits the legs by the
+knee and ankle planes ``x = const``.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import json
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from undulate.body.body import Body
+from undulate.body.frame import BodyFrame
+from undulate.errors import ConfigError, LandmarkError, MeshReadError
+
+TORSO, ARMS, THIGHS, SHANKS, FEET = 0, 1, 2, 3, 4
+PART_NAMES = ("torso", "arms", "thighs", "shanks", "feet")
+
+#: Pivots of the chain along +x, proximal (fingertips) to distal (toe tip).
+PIVOT_NAMES = ("fingertips", "shoulder", "hip", "knee", "ankle", "toe")
+
+# Landmark names accepted in a landmarks file (singular or plural) → body mid-plane name.
+_MID_NAMES = {
+    "fingertips": ("fingertips", "fingertip"),
+    "shoulder": ("shoulders", "shoulder"),
+    "hip": ("hips", "hip"),
+    "knee": ("knees", "knee"),
+    "ankle": ("ankles", "ankle"),
+    "toe": ("toes", "toe"),
+    "T7": ("T7",),
+    "L3": ("L3",),
+    "neck": ("neck",),
+    "head_top": ("head_top",),
+    "elbow": ("elbows", "elbow"),
+    "wrist": ("wrists", "wrist"),
+}
+_REQUIRED = ("fingertips", "shoulder", "hip", "knee", "ankle", "toe")
+# Name under which a left/right pair is kept in Body.landmarks ("fingertips" is the mid point).
+_PAIR_KEY = {"fingertips": "fingertips_pair", "shoulder": "shoulders", "hip": "hips",
+             "knee": "knees", "ankle": "ankles", "toe": "toes", "elbow": "elbows",
+             "wrist": "wrists"}
+
+#: Fraction of the shoulder–hip distance by which the head top lies in front of the
+#: shoulders when no ``head_top`` landmark is given (adult proportions, about 0.5).
+HEAD_FRACTION = 0.5
+#: Quantile of the distances of a bone's nearest vertices that is its typical radius.
+RADIUS_QUANTILE = 0.75
+#: Tolerance of the landmarks-inside-the-mesh check, relative to the bounding-box diagonal.
+BOX_TOLERANCE = 1e-3
+
+
+def bundled_swimmer_dir() -> Path:
+    """Folder of the bundled swimmer mesh, landmarks and reference part labels."""
+    return Path(str(importlib.resources.files("undulate") / "data" / "swimmer-female"))
+
+
+def _read_mesh(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read a mesh file into deduplicated ``(V, F)`` in the file's triangle order."""
+    try:
+        from undulate.mesh.io import load_mesh
+    except ImportError:  # the general reader is optional; STL is always readable
+        load_mesh = None
+    if load_mesh is not None:
+        V, F = load_mesh(path)
+        return np.asarray(V, np.float64), np.asarray(F, np.int64)
+    from undulate.mesh.stl import deduplicate, read_stl
+
+    if path.suffix.lower() != ".stl":
+        raise MeshReadError(f"{path}: only STL meshes can be read here; convert it to STL")
+    return deduplicate(read_stl(path).triangles)
+
+
+def read_landmarks(source) -> tuple[dict, dict]:
+    """Read a landmarks file or table in the mesh's own coordinates.
+
+    Parameters
+    ----------
+    source : str, Path or Mapping
+        A landmarks JSON (as the bundled ``female_streamline.landmarks.json``: a
+        ``landmarks`` table plus optional ``unit``, ``axial``, ``dorsal``, ``mesh``),
+        or the mapping itself, or only its ``landmarks`` table.  Each landmark is one
+        point ``[x, y, z]`` or a pair ``[[left], [right]]``.
+
+    Returns
+    -------
+    points : dict of str to ndarray, shape (3,) or (2, 3)
+        Landmarks by their name in the file.
+    meta : dict
+        ``unit``, ``axial``, ``dorsal``, ``mesh`` when given, and ``where`` (a name
+        for messages).
+    """
+    where = "body.landmarks"
+    if isinstance(source, str | Path):
+        p = Path(source)
+        where = str(p)
+        if not p.is_file():
+            raise LandmarkError(f"{p}: no such landmarks file; check body.landmarks")
+        try:
+            data = json.loads(p.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise LandmarkError(f"{p}: not a valid landmarks JSON ({exc})") from None
+        base = p.parent
+    elif isinstance(source, Mapping):
+        data, base = dict(source), None
+    else:
+        raise LandmarkError(f"body.landmarks = {source!r}: expected a file path or a table")
+    table = data.get("landmarks", data)
+    if not isinstance(table, Mapping):
+        raise LandmarkError(f"{where}: 'landmarks' must be a table of name → point(s)")
+    points = {}
+    for name, value in table.items():
+        try:
+            a = np.asarray(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            continue  # notes and other non-numeric entries
+        if a.shape not in ((3,), (2, 3)):
+            raise LandmarkError(
+                f"{where}: landmark {name!r} has shape {a.shape}; give one point [x, y, z] "
+                "or a pair [[left], [right]]"
+            )
+        if not np.all(np.isfinite(a)):
+            raise LandmarkError(f"{where}: landmark {name!r} is not finite: {value!r}")
+        points[str(name)] = a
+    meta = {k: data[k] for k in ("unit", "axial", "dorsal") if k in data}
+    if "mesh" in data and isinstance(data["mesh"], str):
+        meta["mesh"] = Path(data["mesh"]) if base is None else base / data["mesh"]
+    meta["where"] = where
+    return points, meta
+
+
+def _pick(points: dict, canonical: str):
+    for n in _MID_NAMES[canonical]:
+        if n in points:
+            return points[n]
+    return None
+
+
+def body_landmarks(points: dict, frame: BodyFrame, *, where: str = "body.landmarks") -> dict:
+    """Landmarks in the body frame: mid-plane pivots plus the left/right pairs.
+
+    Parameters
+    ----------
+    points : dict
+        Landmarks in input coordinates, from :func:`read_landmarks`.
+    frame : BodyFrame
+        Map into the body frame.
+    where : str
+        Name used in error messages.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Mid-plane points (shape (3,), ``y = 0``) ``fingertips``, ``shoulder``,
+        ``T7``, ``L3``, ``hip``, ``knee``, ``ankle``, ``toe``, ``neck``,
+        ``head_top`` (and ``elbow``, ``wrist`` when given), the pairs (2, 3) as
+        ``shoulders``, ``hips``, ``knees``, ``ankles``, ``toes``, ``elbows``,
+        ``wrists``, ``fingertips_pair``, and any other point as read.
+    """
+    missing = [n for n in _REQUIRED if _pick(points, n) is None]
+    if missing:
+        raise LandmarkError(
+            f"{where}: missing landmark(s) {', '.join(missing)}; a human body needs "
+            "fingertips, shoulders, hips, knees, ankles and toes (pairs or mid-plane points)"
+        )
+    out = {}
+    used = set()
+    for canonical, names in _MID_NAMES.items():
+        a = _pick(points, canonical)
+        if a is None:
+            continue
+        used.update(names)
+        b = frame.to_body(np.atleast_2d(a))
+        mid = b.mean(axis=0)
+        mid[1] = 0.0
+        out[canonical] = mid
+        if canonical in _PAIR_KEY:
+            out[_PAIR_KEY[canonical]] = b if b.shape[0] == 2 else np.vstack([b, b])
+    for name, a in points.items():
+        if name not in used:
+            out[name] = frame.to_body(np.atleast_2d(a)).reshape(a.shape)
+    # Defaults for the optional torso points (METHODS §7 lists only the chain and T7/L3).
+    S, H = out["shoulder"], out["hip"]
+    out.setdefault("neck", S.copy())
+    out.setdefault("head_top", S - np.array([HEAD_FRACTION * (H[0] - S[0]), 0.0, 0.0]))
+    return out
+
+
+def check_landmarks(lm: dict, V: np.ndarray, *, where: str = "body.landmarks") -> None:
+    """Check pivot order along ``+x`` and that every landmark lies in the mesh's bounding box.
+
+    Raises
+    ------
+    LandmarkError
+        Naming the landmark and the fix.
+    """
+    for a, b in zip(PIVOT_NAMES[:-1], PIVOT_NAMES[1:], strict=True):
+        xa, xb = lm[a][0], lm[b][0]
+        if not xa < xb:
+            raise LandmarkError(
+                f"{where}: {a} (x = {xa:.4g} m) is not before {b} (x = {xb:.4g} m) along the "
+                "body axis (fingertips → toes); check the landmark names, the left/right pairs "
+                "and mesh.axial"
+            )
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    tol = BOX_TOLERANCE * float(np.linalg.norm(hi - lo))
+    for name, a in lm.items():
+        P = np.atleast_2d(a)
+        if np.any(P < lo - tol) or np.any(P > hi + tol):
+            raise LandmarkError(
+                f"{where}: landmark {name!r} at {np.round(P, 4).tolist()} m (body frame) lies "
+                f"outside the mesh's bounding box {np.round(lo, 4).tolist()} – "
+                f"{np.round(hi, 4).tolist()}; check mesh.unit, mesh.axial/dorsal and the "
+                "landmark coordinates (they are in the mesh file's own units and axes)"
+            )
+
+
+def bone_segments(lm: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bone segments of the labelling skeleton in the body frame.
+
+    Parameters
+    ----------
+    lm : dict
+        Body-frame landmarks from :func:`body_landmarks`.
+
+    Returns
+    -------
+    A, B : ndarray, shape (s, 3)
+        Segment end points.
+    part : ndarray of int, shape (s,)
+        Body-part label of each segment.
+
+    Notes
+    -----
+    Arms: shoulder → elbow → wrist → fingertip on each side; torso and head:
+    head top → neck → shoulder mid-point → T7 → L3 → hip mid-point and out to each
+    hip; thigh hip → knee, shank knee → ankle, foot ankle → toe tip on each side.
+    """
+    segs = []
+
+    def chain(points, label):
+        for a, b in zip(points[:-1], points[1:], strict=True):
+            if np.linalg.norm(b - a) > 0:
+                segs.append((a, b, label))
+
+    for s in (0, 1):
+        arm = [lm["shoulders"][s]]
+        for n in ("elbows", "wrists"):
+            if n in lm:
+                arm.append(lm[n][s])
+        arm.append(lm["fingertips_pair"][s])
+        chain(arm, ARMS)
+    torso = [lm["head_top"], lm["neck"], lm["shoulder"]]
+    torso += [lm[n] for n in ("T7", "L3") if n in lm]
+    torso.append(lm["hip"])
+    chain(torso, TORSO)
+    for s in (0, 1):
+        chain([lm["hip"], lm["hips"][s]], TORSO)
+        chain([lm["hips"][s], lm["knees"][s]], THIGHS)
+        chain([lm["knees"][s], lm["ankles"][s]], SHANKS)
+        chain([lm["ankles"][s], lm["toes"][s]], FEET)
+    A = np.array([s[0] for s in segs])
+    B = np.array([s[1] for s in segs])
+    return A, B, np.array([s[2] for s in segs], dtype=np.int64)
+
+
+def segment_distances(P: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Distances (p, s) from points ``P`` (p, 3) to the segments ``A[i]B[i]`` (s, 3)."""
+    AB = B - A
+    t = np.einsum("psk,sk->ps", P[:, None, :] - A[None], AB) / np.einsum("sk,sk->s", AB, AB)
+    t = np.clip(t, 0.0, 1.0)
+    foot = A[None] + t[..., None] * AB[None]
+    return np.linalg.norm(P[:, None, :] - foot, axis=-1)
+
+
+def nearest_bone_parts(V: np.ndarray, lm: dict, *, quantile: float = RADIUS_QUANTILE) -> np.ndarray:
+    """Body-part label per vertex from the nearest bone, distances scaled by bone radius.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        Prone vertices, body frame, metres.
+    lm : dict
+        Body-frame landmarks.
+    quantile : float
+        The typical radius of a bone is this quantile of the distances of the
+        vertices that are nearest to it (unscaled).
+
+    Returns
+    -------
+    ndarray of int, shape (n,)
+        Labels 0..4 (module docstring).
+
+    Notes
+    -----
+    Thick bones (trunk) would otherwise lose their surface to thin ones passing
+    close by (the arms beside the head in streamline): the distance to bone ``i``
+    is divided by its radius ``r_i`` before taking the nearest.  Leg vertices
+    (thigh, shank or foot bone nearest) are then split by the knee and ankle
+    planes ``x = const`` (METHODS §3).
+    """
+    A, B, part = bone_segments(lm)
+    D = segment_distances(V, A, B)
+    nearest = np.argmin(D, axis=1)
+    r = np.full(len(A), np.nan)
+    for i in range(len(A)):
+        d = D[nearest == i, i]
+        if d.size >= 10:
+            r[i] = np.quantile(d, quantile)
+    r = np.where(np.isfinite(r), r, np.nanmedian(r))
+    labels = part[np.argmin(D / r, axis=1)]
+    leg = labels >= THIGHS
+    x = V[:, 0]
+    labels[leg] = np.where(x[leg] < lm["knee"][0], THIGHS,
+                           np.where(x[leg] < lm["ankle"][0], SHANKS, FEET))
+    return labels
+
+
+def face_labels(F: np.ndarray, vertex_labels: np.ndarray, n_labels: int = 5) -> np.ndarray:
+    """Label per face: the majority of its three vertices, the first vertex's on a tie."""
+    L = vertex_labels[F]
+    counts = np.stack([(L == k).sum(axis=1) for k in range(n_labels)], axis=1)
+    out = np.argmax(counts, axis=1)
+    tie = counts.max(axis=1) == 1
+    out[tie] = L[tie, 0]
+    return out
+
+
+def vertex_labels(F: np.ndarray, face_labels_: np.ndarray, n: int, n_labels: int = 5) -> np.ndarray:
+    """Label per vertex: the majority of its faces, the smallest label on a tie."""
+    counts = np.zeros((n, n_labels), dtype=np.int64)
+    np.add.at(counts, (F.ravel(), np.repeat(face_labels_, 3)), 1)
+    return np.argmax(counts, axis=1)
+
+
+def read_face_parts(path, n_faces: int) -> np.ndarray:
+    """Read a per-triangle part label file (``.npy``, labels 0..4, STL triangle order)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"body.parts = {str(p)!r}: no such file; give a .npy label file")
+    try:
+        a = np.load(p, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"body.parts = {str(p)!r}: not a .npy array ({exc})") from None
+    if a.shape != (n_faces,) or not np.issubdtype(a.dtype, np.integer):
+        raise ConfigError(
+            f"body.parts = {str(p)!r}: expected {n_faces} integer labels (one per triangle), "
+            f"got shape {a.shape} of {a.dtype}"
+        )
+    if a.min() < 0 or a.max() > FEET:
+        raise ConfigError(
+            f"body.parts = {str(p)!r}: labels must be 0..4 ({', '.join(PART_NAMES)}), "
+            f"found {int(a.min())}..{int(a.max())}"
+        )
+    return a.astype(np.int64)
+
+
+def local_radius(
+    V: np.ndarray, pivot_x: float, *, pivot_w: float = 0.0, w: int = 2, band: float = 0.01,
+    mask: np.ndarray | None = None,
+) -> float:
+    """Local body radius at a pivot plane (METHODS §3.2).
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        Prone vertices, body frame, metres.
+    pivot_x : float
+        Axial position of the pivot plane, metres.
+    pivot_w : float
+        Bending coordinate of the pivot (its ``z`` for a human).
+    w : int
+        Index of the bending coordinate (2 for humans).
+    band : float
+        Half-width of the slab around the pivot plane, metres (METHODS: 1 cm).
+    mask : ndarray of bool, shape (n,), optional
+        Only these vertices count (e.g. one body part).
+
+    Returns
+    -------
+    float
+        ``r_j``: mean distance of the vertices with ``|x − x_j| < band`` from the
+        pivot axis, the lateral line through the pivot.
+    """
+    dx = V[:, 0] - pivot_x
+    sel = np.abs(dx) < band
+    if mask is not None:
+        sel &= mask
+    if not np.any(sel):
+        raise LandmarkError(
+            f"no mesh vertex within {band} m of the pivot plane x = {pivot_x:.4g} m; "
+            "check the landmark or the mesh resolution"
+        )
+    return float(np.mean(np.hypot(dx[sel], V[sel, w] - pivot_w)))
+
+
+def swimmer_body(
+    path=None, landmarks=None, parts=None, *, axial: str | None = None,
+    dorsal: str | None = None, unit: str | float | None = None, name: str | None = None,
+) -> Body:
+    """Prepare a human swimmer: mesh, body frame, landmarks and body-part labels.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The prone mesh (default the bundled female swimmer in streamline).
+    landmarks : str, Path or Mapping, optional
+        Landmarks file or table, see :func:`read_landmarks` (default: the
+        ``<stem>.landmarks.json`` beside the mesh).
+    parts : str or Path, optional
+        Per-triangle label file (``.npy``, labels 0..4); default automatic
+        labelling by :func:`nearest_bone_parts`.
+    axial, dorsal : str, optional
+        Input axes that become body ``+x`` and ``+z`` (default from the landmarks
+        file, else ``"-z"`` and ``"+y"`` as the bundled swimmer).
+    unit : str or float, optional
+        Input unit (default from the landmarks file, else metres).
+    name : str, optional
+        Name for reports (default the mesh file's stem).
+
+    Returns
+    -------
+    Body
+        ``kind="human"``, origin at the shoulder mid-point, landmarks as in
+        :func:`body_landmarks`, ``vertex_parts`` labels 0..4.
+    """
+    if path is None:
+        path = bundled_swimmer_dir() / "female_streamline.stl"
+        if landmarks is None:
+            landmarks = bundled_swimmer_dir() / "female_streamline.landmarks.json"
+    path = Path(path)
+    if landmarks is None:
+        guess = path.with_name(path.stem + ".landmarks.json")
+        if not guess.is_file():
+            raise LandmarkError(
+                f"{path}: a human body needs landmarks; give body.landmarks or put "
+                f"{guess.name} beside the mesh"
+            )
+        landmarks = guess
+    points, meta = read_landmarks(landmarks)
+    frame0 = BodyFrame.from_axes(axial or meta.get("axial", "-z"),
+                                 dorsal or meta.get("dorsal", "+y"),
+                                 unit=unit if unit is not None else meta.get("unit", "m"))
+    sh = _pick(points, "shoulder")
+    if sh is None:
+        raise LandmarkError(f"{meta['where']}: missing landmark 'shoulders'")
+    frame = frame0.with_origin(np.atleast_2d(sh).mean(axis=0))
+    V_in, F = _read_mesh(path)
+    V = frame.to_body(V_in)
+    lm = body_landmarks(points, frame, where=meta["where"])
+    check_landmarks(lm, V, where=meta["where"])
+    if parts is None:
+        vparts = nearest_bone_parts(V, lm)
+    else:
+        vparts = vertex_labels(F, read_face_parts(parts, len(F)), len(V))
+    return Body(kind="human", V=V, F=np.asarray(F, np.int64), frame=frame, landmarks=lm,
+                name=name or path.stem, source=path, vertex_parts=vparts)

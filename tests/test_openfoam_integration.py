@@ -161,18 +161,15 @@ def test_move_mesh_moves_the_body_by_the_boundary_data(moved_case: Path) -> None
         t = k * DT
         folder = moved_case / foam.time_name(t)
         assert (folder / "polyMesh" / "points").is_file(), f"moveMesh wrote no time {t}"
-        points = foam._read_points(folder / "polyMesh")
-        error = np.abs(points[labels] - (P0 + _wave(P0, t))).max()
+        labels_t, P = foam.read_patch_points(moved_case, "body", time=t)
+        np.testing.assert_array_equal(labels_t, labels)
+        error = np.abs(P - (P0 + _wave(P0, t))).max()
         assert error < 1e-6 * LENGTH, f"t = {t}: body points off by {error} m"
+        assert np.abs(P - P0).max() > 0.9 * AMPLITUDE  # the body did move
         # The far boundary does not move.
-        _, outer_moved = _patch_of(points, moved_case, "outer")
+        _, outer_moved = foam.read_patch_points(moved_case, "outer", time=t)
         _, outer0 = foam.read_patch_points(moved_case, "outer")
         np.testing.assert_array_equal(outer_moved, outer0)
-
-
-def _patch_of(points: np.ndarray, case: Path, patch: str) -> tuple[np.ndarray, np.ndarray]:
-    labels, _ = foam.read_patch_points(case, patch)
-    return labels, points[labels]
 
 
 def test_surface_check_reports_self_intersection(tmp_path: Path) -> None:

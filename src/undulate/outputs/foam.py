@@ -395,7 +395,7 @@ _FV_SOLUTION = (
 
 
 def read_patch_points(
-    case_dir: str | os.PathLike[str], patch: str
+    case_dir: str | os.PathLike[str], patch: str, *, time: float | str | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Read the points of one patch of an OpenFOAM case.
 
@@ -406,6 +406,11 @@ def read_patch_points(
         in ASCII format (gzip-compressed ``.gz`` files are read too).
     patch : str
         Name of the patch.
+    time : float or str, optional
+        Read the point coordinates of a moved mesh from ``<time>/polyMesh/points``
+        (a float is named by :func:`time_name`, a string is the folder name);
+        the topology always comes from ``constant/polyMesh``.  Default: the
+        ``constant/polyMesh`` points.
 
     Returns
     -------
@@ -440,7 +445,11 @@ def read_patch_points(
     patch_labels = flat[offsets[start] : offsets[start + n_faces]]
     _, first = np.unique(patch_labels, return_index=True)
     labels = patch_labels[np.sort(first)]
-    points = _read_points(mesh)
+    if time is not None:
+        folder = time if isinstance(time, str) else time_name(time)
+        points = _read_points(Path(case_dir) / folder / "polyMesh")
+    else:
+        points = _read_points(mesh)
     if len(labels) and (labels.min() < 0 or labels.max() >= len(points)):
         raise MeshReadError(
             f"faces of patch {patch!r} refer to point {int(labels.max())} but "

@@ -91,8 +91,8 @@ def edges_unique(F: np.ndarray) -> np.ndarray:
     return edge_table(F)[0]
 
 
-def edge_faces(F: np.ndarray) -> np.ndarray:
-    """The two faces on each edge of a closed manifold mesh, in :func:`edges_unique` order.
+def edge_faces(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The edges of a closed manifold mesh and the two faces on each.
 
     Parameters
     ----------
@@ -101,15 +101,21 @@ def edge_faces(F: np.ndarray) -> np.ndarray:
 
     Returns
     -------
-    ndarray of int64, shape (e, 2)
-        ``edge_faces[k]`` are the faces sharing edge ``edges_unique(F)[k]``, in face order.
+    edges : ndarray of int64, shape (e, 2)
+        :func:`edges_unique` of ``F``.
+    faces : ndarray of int64, shape (e, 2)
+        ``faces[k]`` are the two faces sharing ``edges[k]``, in face order.
 
     Raises
     ------
     MeshDefectError
         When some edge is used by one face (open surface) or more than two (non-manifold).
+
+    Notes
+    -----
+    Depends on ``F`` only: compute it once on the prone mesh and pass it to every frame.
     """
-    _, inverse, counts = edge_table(F)
+    edges, inverse, counts = edge_table(F)
     if (counts != 2).any():
         n_open, n_nm = int((counts == 1).sum()), int((counts > 2).sum())
         raise MeshDefectError(
@@ -117,7 +123,7 @@ def edge_faces(F: np.ndarray) -> np.ndarray:
             f"on a boundary and {n_nm} are shared by more than two faces; repair the mesh"
         )
     order = np.argsort(inverse, kind="stable")  # half-edges grouped by edge, two each
-    return (order // 3).reshape(-1, 2)
+    return edges, (order // 3).reshape(-1, 2)
 
 
 def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -141,21 +147,38 @@ def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
 
 
+def _normals_and_table(V, F, table, normals, what):
+    """Resolve the two call forms ``f(V, F, table)`` and ``f(normals, table)``."""
+    if table is None:  # f(normals, table)
+        if normals is not None:
+            raise TypeError(f"{what}: give normals either positionally or as normals=")
+        return np.asarray(V, dtype=np.float64), np.asarray(F)
+    N = face_normals(np.asarray(V, dtype=np.float64), np.asarray(F)) if normals is None else normals
+    return np.asarray(N, dtype=np.float64), np.asarray(table)
+
+
 def dihedral_angles(
-    V: np.ndarray, F: np.ndarray, edge_faces: np.ndarray, *, normals: np.ndarray | None = None
+    V: np.ndarray,
+    F: np.ndarray,
+    edge_faces: np.ndarray | None = None,
+    *,
+    normals: np.ndarray | None = None,
 ) -> np.ndarray:
     """Angle between the normals of the two faces of each edge, radians in ``[0, π]``.
+
+    Two call forms: ``dihedral_angles(V, F, edge_faces)``, or
+    ``dihedral_angles(normals, edge_faces)`` with unit face normals computed once.
 
     Parameters
     ----------
     V : ndarray, shape (n, 3)
-        Vertices.
+        Vertices (or the unit face normals (m, 3) in the two-argument form).
     F : ndarray of int, shape (m, 3)
-        Faces.
-    edge_faces : ndarray of int, shape (e, 2)
-        From :func:`edge_faces`.
+        Faces (or ``edge_faces`` in the two-argument form).
+    edge_faces : ndarray of int, shape (e, 2), optional
+        The two faces of each edge, from :func:`edge_faces`.
     normals : ndarray, shape (m, 3), optional
-        Unit face normals, if already computed.
+        Unit face normals of ``(V, F)``, if already computed.
 
     Returns
     -------
@@ -167,8 +190,8 @@ def dihedral_angles(
     -----
     ``atan2(|n1 × n2|, n1 · n2)`` is accurate near 0 and π, where ``arccos`` is not.
     """
-    N = face_normals(V, F) if normals is None else normals
-    n1, n2 = N[edge_faces[:, 0]], N[edge_faces[:, 1]]
+    N, EF = _normals_and_table(V, F, edge_faces, normals, "dihedral_angles")
+    n1, n2 = N[EF[:, 0]], N[EF[:, 1]]
     return np.arctan2(np.linalg.norm(np.cross(n1, n2), axis=1), np.einsum("ij,ij->i", n1, n2))
 
 
@@ -201,7 +224,7 @@ def crease_pairs(
     F : ndarray of int, shape (m, 3)
         Faces.
     edge_faces : ndarray of int, shape (e, 2)
-        From :func:`edge_faces`.
+        The faces of each edge, from :func:`edge_faces`.
     prone_creased : ndarray of bool, shape (e,)
         :func:`crease_edges` of the prone mesh (a real scan has creases already).
     normals : ndarray, shape (m, 3), optional
@@ -249,22 +272,25 @@ def expected_normals(N0: np.ndarray, F: np.ndarray, bend_angle: np.ndarray, w: i
 def fold_faces(
     V: np.ndarray,
     F: np.ndarray,
-    expected_normals: np.ndarray,
+    expected_normals: np.ndarray | None = None,
     *,
     normals: np.ndarray | None = None,
 ) -> np.ndarray:
     """Mask (m,) of faces whose normal turned by more than 90° against the expected one.
 
+    Two call forms: ``fold_faces(V, F, expected_normals)``, or
+    ``fold_faces(normals, expected_normals)`` with unit face normals computed once.
+
     Parameters
     ----------
     V : ndarray, shape (n, 3)
-        Deformed vertices.
+        Deformed vertices (or their unit face normals (m, 3) in the two-argument form).
     F : ndarray of int, shape (m, 3)
-        Faces.
-    expected_normals : ndarray, shape (m, 3)
+        Faces (or ``expected_normals`` in the two-argument form).
+    expected_normals : ndarray, shape (m, 3), optional
         Normals the faces would have after a rigid motion (:func:`expected_normals`).
     normals : ndarray, shape (m, 3), optional
-        Unit face normals of ``V``, if already computed.
+        Unit face normals of ``(V, F)``, if already computed.
 
     Returns
     -------
@@ -272,8 +298,8 @@ def fold_faces(
         Angle between ``n_f`` and ``ê_f`` above 90° (METHODS §1, folds, first part).
         A face collapsed to zero area has no normal and is not counted here.
     """
-    N = face_normals(V, F) if normals is None else normals
-    E = np.asarray(expected_normals, dtype=np.float64)
+    N, E = _normals_and_table(V, F, expected_normals, normals, "fold_faces")
+    E = np.asarray(E, dtype=np.float64)
     if E.shape != N.shape:
         raise ValueError(f"expected_normals must have shape {N.shape}, got {E.shape}")
     turn = np.arctan2(np.linalg.norm(np.cross(N, E), axis=1), np.einsum("ij,ij->i", N, E))
@@ -298,7 +324,7 @@ def count_folds(
     expected_normals : ndarray, shape (m, 3)
         From :func:`expected_normals`.
     edge_faces : ndarray of int, shape (e, 2)
-        From :func:`edge_faces` of the prone mesh.
+        The faces of each edge, from :func:`edge_faces` of the prone mesh.
     prone_creased : ndarray of bool, shape (e,)
         From :func:`crease_edges` of the prone mesh.
 
@@ -311,7 +337,7 @@ def count_folds(
         crease edge), to say where the surface folds.
     """
     N = face_normals(V, F)
-    folded = np.flatnonzero(fold_faces(V, F, expected_normals, normals=N))
+    folded = np.flatnonzero(fold_faces(N, expected_normals))
     creased = crease_pairs(V, F, edge_faces, prone_creased, normals=N)
     faces = np.union1d(folded, edge_faces[creased].ravel()).astype(np.int64)
     return int(len(folded) + len(creased)), faces

@@ -380,13 +380,16 @@ def self_intersections(
     pairs = np.asarray(result[1], dtype=np.int64).reshape(-1, 2)
     if pairs.size == 0:
         return 0, np.empty((0, 2), dtype=np.int64)
-    pairs = np.sort(pairs, axis=1)
+    pairs = unique_rows(np.sort(pairs, axis=1))[0]
     if not include_adjacent:
-        A, B = Fc[pairs[:, 0]], Fc[pairs[:, 1]]
-        shares = (A[:, :, None] == B[:, None, :]).any(axis=(1, 2))
-        pairs = pairs[~shares]
-    pairs = unique_rows(pairs)[0] if len(pairs) else pairs
+        pairs = pairs[~pairs_share_vertex(Fc, pairs)]
     return int(len(pairs)), pairs
+
+
+def pairs_share_vertex(F: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+    """Mask (k,) of face pairs ``(f, g)`` that have at least one vertex in common."""
+    A, B = F[pairs[:, 0]], F[pairs[:, 1]]
+    return (A[:, :, None] == B[:, None, :]).any(axis=(1, 2))
 
 
 def edge_stretch(V0: np.ndarray, V: np.ndarray, edges: np.ndarray) -> tuple[float, float]:

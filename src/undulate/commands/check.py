@@ -1,0 +1,194 @@
+"""``undulate check MESH``: integrity report of any surface mesh (METHODS §1, §7).
+
+The report says whether a mesh can be used as it is: size (and, for STL, how
+much deduplication shrank the triangle soup), topology (closed, manifold,
+oriented, components, genus), measures (volume, area, bounding box) and defects
+(non-finite or degenerate faces, self-intersections), then one verdict line
+``CFD-clean: yes`` or ``CFD-clean: no``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from undulate.body.frame import parse_unit
+from undulate.errors import MeshDefectError, OutputError
+from undulate.mesh.integrity import pairs_share_vertex, self_intersections
+from undulate.mesh.io import (
+    degenerate_faces,
+    face_components,
+    half_edge_counts,
+    load_mesh,
+    repair_surface,
+    surface_defects,
+)
+from undulate.mesh.measures import area, volume
+from undulate.mesh.stl import read_stl, write_stl
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    """Add the arguments of ``undulate check`` to ``parser``."""
+    parser.add_argument("mesh", type=Path, help="mesh file (.stl, .obj or .ply)")
+    parser.add_argument(
+        "--unit", default="m",
+        help="length unit of the file: m, cm, mm or metres per unit (default m)",
+    )
+    parser.add_argument(
+        "--repair", action="store_true",
+        help="remove duplicate faces and make the winding consistent and outward, then report",
+    )
+    parser.add_argument(
+        "--out", type=Path, default=None,
+        help="write the (repaired) mesh to this binary STL file; never the input",
+    )
+
+
+def _unit(text) -> float:
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        return parse_unit(str(text), where="--unit")
+    return parse_unit(value, where="--unit")
+
+
+def _yes(flag: bool) -> str:
+    return "yes" if flag else "no"
+
+
+def report_lines(V: np.ndarray, F: np.ndarray, *, scale: float = 1.0) -> tuple[list[str], bool]:
+    """Integrity report of ``(V, F)`` as text lines, and whether the mesh is CFD-clean.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        Vertices, in file units.
+    F : ndarray of int, shape (m, 3)
+        Faces.
+    scale : float
+        Metres per file unit, for the measures.
+
+    Returns
+    -------
+    lines : list of str
+        The report, without the verdict line.
+    clean : bool
+        True when the surface is closed, manifold, consistently outward, free of
+        non-finite and degenerate faces and of self-intersections (METHODS §1).
+    """
+    lines = []
+    n_used = len(np.unique(F))
+    lines.append(f"vertices: {len(V)} ({len(V) - n_used} unreferenced), faces: {len(F)}")
+    finite = bool(np.isfinite(V).all())
+    lines.append(f"non-finite vertices: {int((~np.isfinite(V).all(axis=1)).sum())}")
+    edges, uses, same = half_edge_counts(F)
+    n_open, n_nm, n_same = int((uses == 1).sum()), int((uses > 2).sum()), int((same > 0).sum())
+    closed, manifold, consistent = n_open == 0, n_nm == 0, n_same == 0
+    lines.append(f"edges: {len(edges)}")
+    lines.append(f"closed: {_yes(closed)} ({n_open} boundary edges)")
+    lines.append(f"manifold: {_yes(manifold)} ({n_nm} edges shared by more than two faces)")
+    lines.append(
+        f"consistently oriented: {_yes(consistent)} ({n_same} edges traversed twice the same way)"
+    )
+    n_comp, _ = face_components(F)
+    lines.append(f"components: {n_comp}")
+    chi = n_used - len(edges) + len(F)
+    if closed and manifold and consistent:
+        genus = n_comp - chi / 2
+        lines.append(f"Euler characteristic: {chi}, genus: {genus:g}")
+    else:
+        lines.append(f"Euler characteristic: {chi} (no genus: not a closed oriented surface)")
+    vol = None
+    if finite:
+        Vm = V * scale
+        lines.append(f"area: {area(Vm, F):.6g} m^2")
+        if closed and manifold and consistent:
+            vol = volume(Vm, F)
+            lines.append(
+                f"volume: {vol:.6g} m^3 ({vol * 1e3:.6g} L), "
+                f"orientation: {'outward' if vol > 0 else 'inward'}"
+            )
+        else:
+            lines.append("volume: undefined (the surface is not closed and consistently oriented)")
+        lo, hi = Vm[np.unique(F)].min(axis=0), Vm[np.unique(F)].max(axis=0)
+        fmt = ", ".join
+        lines.append(
+            f"bounding box: min ({fmt(f'{x:.6g}' for x in lo)}) max ({fmt(f'{x:.6g}' for x in hi)})"
+            f" size ({fmt(f'{x:.6g}' for x in hi - lo)}) m"
+        )
+        n_deg = int(degenerate_faces(V, F).sum())
+        lines.append(f"degenerate faces: {n_deg}")
+        n_all, pairs = self_intersections(V, F, include_adjacent=True)
+        n_si = n_all - int(pairs_share_vertex(F, pairs).sum())
+        extra = f" (+{n_all - n_si} between faces sharing a vertex)" if n_all > n_si else ""
+        lines.append(f"self-intersections: {n_si} face pairs{extra}")
+    else:
+        n_deg, n_si, n_all = 0, 0, 0
+    clean = (
+        finite and closed and manifold and consistent and vol is not None and vol > 0
+        and n_deg == 0 and n_all == 0
+    )
+    for d in surface_defects(V, F):
+        lines.append(f"defect: {d}")
+    return lines, clean
+
+
+def run(args: argparse.Namespace, *, stream=None) -> int:
+    """Print the integrity report of ``args.mesh``; return 0 if it is CFD-clean.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_args`.
+    stream : file-like, optional
+        Where to print (default standard output).
+
+    Returns
+    -------
+    int
+        0 for a CFD-clean mesh, otherwise :attr:`MeshDefectError.exit_code`.
+
+    Raises
+    ------
+    MeshReadError
+        When the file cannot be read (the command line prints it and exits with its code).
+    ConfigError
+        For a bad ``--unit``.
+    OutputError
+        When ``--out`` names the input or cannot be written.
+    """
+    out = sys.stdout if stream is None else stream
+    path = Path(args.mesh)
+    scale = _unit(getattr(args, "unit", "m"))
+    target = getattr(args, "out", None)
+    if target is not None and target.suffix.lower() != ".stl":
+        raise OutputError(f"{target}: --out writes binary STL; give a file name ending in .stl")
+    V, F = load_mesh(path)
+    print(f"mesh: {path}", file=out)
+    if path.suffix.lower() == ".stl":
+        stl = read_stl(path)
+        kind = "binary" if stl.binary else "ASCII"
+        print(
+            f"format: {kind} STL, {stl.n_triangles} triangles, {len(V)} unique vertices "
+            f"(dedup factor 3m/n = {3 * stl.n_triangles / len(V):.2f})",
+            file=out,
+        )
+    else:
+        print(f"format: {path.suffix[1:].upper()}, vertices merged by position", file=out)
+    if scale != 1.0:
+        print(f"unit: {scale:g} m per file unit", file=out)
+    if getattr(args, "repair", False):
+        V, F, notes = repair_surface(V, F)
+        for note in notes or ["nothing to repair"]:
+            print(f"repair: {note}", file=out)
+    lines, clean = report_lines(V, F, scale=scale)
+    for line in lines:
+        print(line, file=out)
+    print(f"CFD-clean: {_yes(clean)}", file=out)
+    if target is not None:
+        write_stl(target, V, F, protect=[path])
+        print(f"written: {target}", file=out)
+    return 0 if clean else MeshDefectError.exit_code

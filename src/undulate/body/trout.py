@@ -182,7 +182,7 @@ def _ellipse_perimeter(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.pi * (3.0 * (a + b) - np.sqrt((3.0 * a + b) * (a + 3.0 * b)))
 
 
-#: Largest section perimeter in units of L (≈ 0.52), for the resolution rule.
+#: Largest section perimeter in units of L (≈ 0.53), for the resolution rule.
 _XI_FINE = np.linspace(0.0, 1.0, 4001)
 _MAX_PERIMETER = float(
     _ellipse_perimeter(trout_half_width(_XI_FINE), trout_half_depth(_XI_FINE)).max()
@@ -227,16 +227,17 @@ def trout_resolution(
 
     Notes
     -----
-    Rule: stations ``ξ_i = (1 − cos π s_i)/2``, ``s_i = i/(n_axial + 1)``, are
-    furthest apart at mid-body, ``Δx ≈ π L / (2 (n_axial + 1))``; the spacing
-    around the largest section is ``P_max / n_around`` with ``P_max ≈ 0.52 L``
-    its perimeter.  Equal spacings there give ``n_around / n_axial =
-    2 P_max / (π L) ≈ 0.33``.  ``n_around`` is rounded to a multiple of 4 (so the
-    mesh is mirror-symmetric about both ``y = 0`` and ``z = 0``), then
-    ``n_axial = round(T / (2 n_around))``, which meets ``T`` to within
-    ``n_around / T`` (0.5 % at 10k triangles).  Towards the ends the cosine
-    clustering shrinks the axial spacing in step with the ring perimeter
-    (both ∝ s near the ``sqrt`` nose), so the aspect stays of order one.
+    Rule: stations ``ξ_i = (1 − cos π s_i)/2``, ``s_i = i/(n_axial + 1)``,
+    ``i = 1 … n_axial``, are furthest apart at mid-body,
+    ``Δx ≈ π L / (2 (n_axial + 1))``; the spacing around the largest section is
+    ``P_max / n_around`` with ``P_max ≈ 0.53 L`` its perimeter.  Equal spacings
+    there give ``n_around / n_axial = 2 P_max / (π L) ≈ 0.34``.  ``n_around`` is
+    rounded to a multiple of 4 (so the mesh is mirror-symmetric about both
+    ``y = 0`` and ``z = 0``), then ``n_axial = round(T / (2 n_around))``, which
+    meets ``T`` to within ``n_around / T`` (0.4 % at 10k triangles).  Towards the
+    ends the cosine clustering shrinks the axial spacing in step with the ring
+    perimeter (both ∝ s near the ``sqrt`` ends), so the aspect stays of order
+    one; only the two apex fans are thin (≈ 1 : 15 at 50k triangles).
     """
     if n_around is not None:
         n_around = _check_count(n_around, "n_around", _MIN_AROUND)

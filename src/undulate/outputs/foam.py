@@ -594,12 +594,17 @@ def _parse_numbers(text: str, dtype: type, path: Path) -> np.ndarray:
     """Parse whitespace-separated numbers; every token must be one."""
     n_tokens = len(text.split())
     with warnings.catch_warnings():
-        # numpy warns (and stops) at the first token that is not a number.
+        # At the first token that is not a number numpy either stops with a
+        # DeprecationWarning (older releases) or raises ValueError (newer ones).
         warnings.simplefilter("ignore", DeprecationWarning)
-        values = np.fromstring(text, dtype=dtype, sep=" ")
+        try:
+            values = np.fromstring(text, dtype=dtype, sep=" ")
+        except ValueError:
+            values = np.empty(0)
     if values.size != n_tokens:
         raise MeshReadError(
-            f"{str(path)!r}: entry {values.size + 1} of a list is not a valid number"
+            f"{str(path)!r}: a list entry is not a valid number (read {values.size} of "
+            f"{n_tokens} entries)"
         )
     return values
 

@@ -173,6 +173,16 @@ def _parse_ascii(p: Path, data: bytes) -> StlData:
             raise MeshReadError(
                 f"{p}: line {no}: expected {want!r}, found {tok[0]!r}; ASCII STL syntax error"
             )
+        if k % 7 == 1 and [t.lower() for t in tok] != ["outer", "loop"]:
+            raise MeshReadError(
+                f"{p}: line {no}: expected 'outer loop', found {' '.join(tok)!r}; "
+                "ASCII STL syntax error"
+            )
+        if k % 7 in (5, 6) and len(tok) != 1:
+            raise MeshReadError(
+                f"{p}: line {no}: expected {want!r} alone, found {' '.join(tok)!r}; "
+                "ASCII STL syntax error"
+            )
     if len(body) % 7:
         no = body[-1][0]
         raise MeshReadError(f"{p}: line {no}: file ends inside a facet; the file is truncated")

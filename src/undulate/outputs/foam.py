@@ -37,6 +37,8 @@ from undulate.outputs.atomic import atomic_write_bytes
 
 __all__ = [
     "FIELD_NAME",
+    "TIME_DIGITS",
+    "format_vector_list",
     "read_patch_points",
     "time_name",
     "write_boundary_points",

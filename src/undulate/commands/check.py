@@ -27,7 +27,7 @@ from undulate.mesh.io import (
     surface_defects,
 )
 from undulate.mesh.measures import area, volume
-from undulate.mesh.stl import read_stl, write_stl
+from undulate.mesh.stl import deduplicate, read_stl, write_stl
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -166,10 +166,14 @@ def run(args: argparse.Namespace, *, stream=None) -> int:
     target = getattr(args, "out", None)
     if target is not None and target.suffix.lower() != ".stl":
         raise OutputError(f"{target}: --out writes binary STL; give a file name ending in .stl")
-    V, F = load_mesh(path)
-    print(f"mesh: {path}", file=out)
     if path.suffix.lower() == ".stl":
         stl = read_stl(path)
+        V, F = deduplicate(stl.triangles)
+    else:
+        stl = None
+        V, F = load_mesh(path)
+    print(f"mesh: {path}", file=out)
+    if stl is not None:
         kind = "binary" if stl.binary else "ASCII"
         print(
             f"format: {kind} STL, {stl.n_triangles} triangles, {len(V)} unique vertices "

@@ -1,0 +1,132 @@
+"""``undulate check``: the integrity report of a mesh file."""
+
+import argparse
+import io
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from undulate.commands import check
+from undulate.errors import ConfigError, MeshDefectError, MeshReadError, OutputError
+from undulate.mesh.io import surface_defects
+from undulate.mesh.stl import deduplicate, read_stl, write_stl
+
+SWIMMER = Path("/work/shared/data/swimmer-female/female_streamline.stl")
+
+
+def run(*argv):
+    parser = argparse.ArgumentParser(prog="undulate check")
+    check.add_args(parser)
+    out = io.StringIO()
+    code = check.run(parser.parse_args([str(a) for a in argv]), stream=out)
+    return code, out.getvalue()
+
+
+def field(text, name):
+    m = re.search(rf"^{name}: (\S+)", text, flags=re.M)
+    assert m, f"no {name!r} line in report:\n{text}"
+    return m.group(1)
+
+
+@pytest.fixture()
+def sphere_stl(tmp_path):
+    m = trimesh.creation.icosphere(subdivisions=3, radius=0.1)
+    return write_stl(tmp_path / "ball.stl", m.vertices, m.faces)
+
+
+@pytest.mark.skipif(not SWIMMER.exists(), reason="reference swimmer not available")
+def test_swimmer_report_is_clean():
+    code, text = run(SWIMMER)
+    assert code == 0
+    assert "CFD-clean: yes" in text
+    # figures from the data README: 24,812 triangles, watertight, one component, genus 0, 60.4 L
+    assert "24812 triangles, 12408 unique vertices (dedup factor 3m/n = 6.00)" in text
+    assert field(text, "closed") == "yes" and field(text, "manifold") == "yes"
+    assert field(text, "components") == "1"
+    assert "genus: 0" in text
+    assert float(field(text, "volume")) == pytest.approx(0.0604, rel=0.005)
+    assert field(text, "self-intersections") == "0"
+    size = re.search(r"size \(([^)]*)\) m", text).group(1)
+    assert max(float(x) for x in size.split(",")) == pytest.approx(2.20, abs=0.01)
+
+
+def test_open_mesh_is_not_clean(tmp_path):
+    m = trimesh.creation.icosphere(subdivisions=2)
+    p = write_stl(tmp_path / "open.stl", m.vertices, m.faces[1:])
+    code, text = run(p)
+    assert code == MeshDefectError.exit_code != 0
+    assert "CFD-clean: no" in text
+    assert field(text, "closed") == "no"
+    assert "volume: undefined" in text
+    assert "defect: open surface: 3 boundary edges" in text
+
+
+def test_unit_scales_the_measures(sphere_stl):
+    _, in_m = run(sphere_stl)
+    _, in_mm = run(sphere_stl, "--unit", "mm")
+    _, in_number = run(sphere_stl, "--unit", "0.001")
+    assert float(field(in_mm, "volume")) == pytest.approx(1e-9 * float(field(in_m, "volume")))
+    assert float(field(in_mm, "area")) == pytest.approx(1e-6 * float(field(in_m, "area")))
+    assert field(in_number, "volume") == field(in_mm, "volume")
+    with pytest.raises(ConfigError, match="--unit"):
+        run(sphere_stl, "--unit", "furlong")
+
+
+def test_two_components_and_genus_of_a_torus(tmp_path):
+    t = trimesh.creation.torus(major_radius=1.0, minor_radius=0.3)
+    b = trimesh.creation.box()
+    b.apply_translation([5.0, 0, 0])
+    both = trimesh.util.concatenate([t, b])
+    p = write_stl(tmp_path / "two.stl", both.vertices, both.faces)
+    code, text = run(p)
+    assert code == 0, text
+    assert field(text, "components") == "2"
+    # χ = χ_torus + χ_sphere = 0 + 2, total genus 1
+    assert "Euler characteristic: 2, genus: 1" in text
+
+
+def test_repair_and_out_fix_an_inward_mesh(tmp_path, sphere_stl):
+    V, F = deduplicate(read_stl(sphere_stl).triangles)
+    inward = write_stl(tmp_path / "inward.stl", V, F[:, [0, 2, 1]])
+    code, text = run(inward)
+    assert code != 0 and "inward orientation" in text
+    fixed = tmp_path / "fixed.stl"
+    code, text = run(inward, "--repair", "--out", fixed)
+    assert code == 0 and "repair: flipped 1 of 1 closed components" in text
+    V2, F2 = deduplicate(read_stl(fixed).triangles)
+    assert surface_defects(V2, F2) == []
+    assert np.array_equal(V2[F2], V[F])
+    with pytest.raises(OutputError, match="refusing to overwrite"):
+        run(inward, "--out", inward)
+    with pytest.raises(OutputError, match=r"\.stl"):
+        run(inward, "--out", tmp_path / "x.obj")
+
+
+def test_self_intersecting_mesh_is_not_clean(tmp_path):
+    a = trimesh.creation.box()
+    b = trimesh.creation.box()
+    b.apply_translation([0.5, 0.3, 0.2])
+    both = trimesh.util.concatenate([a, b])
+    p = write_stl(tmp_path / "boxes.stl", both.vertices, both.faces)
+    code, text = run(p)
+    assert code != 0 and "CFD-clean: no" in text
+    assert int(field(text, "self-intersections")) > 0
+
+
+def test_read_errors_propagate_with_their_exit_code(tmp_path):
+    (tmp_path / "bad.stl").write_bytes(b"\x01" * 100)
+    with pytest.raises(MeshReadError, match="bad.stl") as err:
+        run(tmp_path / "bad.stl")
+    assert err.value.exit_code == 3
+
+
+def test_command_line_dispatch(tmp_path, sphere_stl, capsys):
+    from undulate.cli import main
+
+    assert main(["check", str(sphere_stl)]) == 0
+    assert "CFD-clean: yes" in capsys.readouterr().out
+    assert main(["check", str(tmp_path / "missing.stl")]) == MeshReadError.exit_code
+    assert "missing.stl" in capsys.readouterr().err

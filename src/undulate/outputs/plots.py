@@ -233,7 +233,7 @@ def plot_error_curves(
     colors = _method_colors([r.method for r in results])
     for ax, q in zip(axes, quantities, strict=True):
         col, label = QUANTITIES[q]
-        ax.axhline(0.0, color=IDEAL_COLOR, lw=2.0, label="ideal", zorder=1)
+        ax.axhline(0.0, color=IDEAL_COLOR, lw=3.0, label="ideal", zorder=1)
         for r, color in zip(results, colors, strict=True):
             t, y = r.column("t"), r.column(col)
             if close_cycle and len(t) > 1 and t[0] == 0.0:
@@ -310,7 +310,7 @@ def plot_static_n_study(
     axes = fig.subplots(1, 2)
     for ax, (i, ylabel) in zip(axes, ((1, "volume error (%)"), (2, "surface deviation (%)")),
                                strict=True):
-        ax.axhline(0.0, color=IDEAL_COLOR, lw=2.0, zorder=1)
+        ax.axhline(0.0, color=IDEAL_COLOR, lw=3.0, zorder=1)
         for label, row in rows.items():
             ax.plot(row[0], row[i], label=label, zorder=2, **style[label])
         _mark_steps(ax, marks)
@@ -443,7 +443,7 @@ def plot_backbones(
     ends : (str, str) or None
         Labels written at the first and last point of the first model's line.
     figsize : (float, float), optional
-        Inches; default 3.2 per panel by 3.2.
+        Inches; default 3.2 per panel, the height following the curves' aspect.
     dpi : int
         Pixels per inch.
 
@@ -476,7 +476,9 @@ def plot_backbones(
     pts = np.concatenate([c for by_step in checked.values() for c in by_step.values()])
     lo, hi = pts[:, [0, w]].min(axis=0), pts[:, [0, w]].max(axis=0)
     pad = 0.08 * float(max(hi - lo)) or 1e-3
-    fig = _figure(figsize or (3.2 * len(steps), 3.2), dpi)
+    span = (hi - lo) + 2 * pad
+    ratio = float(np.clip(span[1] / span[0], 0.25, 2.0))
+    fig = _figure(figsize or (3.2 * len(steps), 3.2 * ratio + 1.0), dpi)
     axes = fig.subplots(1, len(steps), squeeze=False)[0]
     for ax, s in zip(axes, steps, strict=True):
         first = True

@@ -288,10 +288,10 @@ class VolumeCorrectedDeformation:
         """Prone volume."""
         return volume(self.body.V, self.body.F)
 
-    def _frame(self, t: float) -> tuple[Pose, np.ndarray, np.ndarray]:
+    def _frame(self, t: float, *, cubic: bool = True) -> tuple[Pose, np.ndarray, np.ndarray]:
         p = self.skin.pose(t)
         Dt = rotate_in_plane(self.D0, p.bend_angle, W)
-        return p, Dt, volume_cubic(p.V, Dt, self.body.F, self.faces)
+        return p, Dt, (volume_cubic(p.V, Dt, self.body.F, self.faces) if cubic else None)
 
     def exact_N(self, t: float) -> float:
         """``N`` that restores the prone volume at ``t`` (smallest ``|N|`` root)."""
@@ -309,7 +309,7 @@ class VolumeCorrectedDeformation:
 
     def pose(self, t: float) -> Pose:
         """Return the body at cycle time ``t``: (M9) plus ``N(t) R(a) D_0`` (M10)."""
-        p, Dt, c = self._frame(t)
+        p, Dt, c = self._frame(t, cubic=self.mode == "exact")
         N = self.N(t, c)
         return Pose(t=p.t, V=p.V + N * Dt, skeleton=p.skeleton, bend_angle=p.bend_angle)
 

@@ -60,7 +60,9 @@ def build_body(settings: Settings) -> Body:
     from undulate.body.swimmer import swimmer_body
 
     return swimmer_body(path=path, landmarks=settings.get("body", "landmarks"),
-                        parts=settings.get("body", "parts"))
+                        parts=settings.get("body", "parts"), axial=settings.get("mesh", "axial"),
+                        dorsal=settings.get("mesh", "dorsal"), unit=settings.get("mesh", "unit"),
+                        name=settings.get("body", "name"))
 
 
 def fish_wave(settings: Settings):
@@ -71,7 +73,7 @@ def fish_wave(settings: Settings):
     if expr is None:
         if settings.get("motion", "parameters"):
             base = trout_wave()
-            params = {**base.parameters, **settings.motion["parameters"]}
+            params = {**dict(base.parameters), **settings.motion["parameters"]}
             return Wave.from_string(base.text, **params)
         return trout_wave()
     return Wave.from_string(expr, **settings.get("motion", "parameters", {}))

@@ -138,7 +138,8 @@ def validate(data: dict, *, where: str = "configuration", base: Path | None = No
     """
     _check_table(data, SCHEMA, "", where)
     sections = {k: dict(v) for k, v in data.items()}
-    for sec, key in (("mesh", "path"), ("body", "landmarks"), ("body", "parts")):
+    for sec, key in (("mesh", "path"), ("body", "landmarks"), ("body", "parts"),
+                     ("output", "folder")):
         value = sections.get(sec, {}).get(key)
         if isinstance(value, str) and base is not None:
             sections[sec][key] = str((base / value).resolve())

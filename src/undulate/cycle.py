@@ -171,6 +171,7 @@ class CycleResult:
     metrics: list
     seconds: float
     interrupted: bool = False
+    defects: list = field(default_factory=list)
 
     def column(self, name: str) -> np.ndarray:
         """One metric over the frames as an array."""
@@ -198,9 +199,61 @@ class CycleResult:
         out["intersecting_frames"] = [
             int(m.frame) for m in self.metrics if m.self_intersections > 0
         ]
+        out["defects"] = self.defects
         out["seconds"] = self.seconds
         out["interrupted"] = self.interrupted
         return out
+
+
+_PART_NAMES = ("torso", "arms", "thighs", "shanks", "feet")
+
+
+def defect_location(body: Body, faces: np.ndarray) -> str:
+    """Say where on the body the faces ``faces`` lie, for reports.
+
+    A fish gets the range of the faces' axial position as a fraction of the body
+    length from the nose; a human gets the body parts with their face counts.
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    if faces.size == 0:
+        return ""
+    if body.kind == "human" and body.vertex_parts is not None:
+        labels = body.vertex_parts[body.F[faces, 0]]
+        counts = np.bincount(labels, minlength=len(_PART_NAMES))
+        return ", ".join(f"{_PART_NAMES[i]} {c}" for i, c in enumerate(counts) if c)
+    x = body.V[body.F[faces], 0].mean(axis=1)
+    lo, hi = body.V[:, 0].min(), body.V[:, 0].max()
+    a, b = (x.min() - lo) / (hi - lo), (x.max() - lo) / (hi - lo)
+    return f"x/L {a:.2f}-{b:.2f} from the nose"
+
+
+def frame_defects(body: Body, deformation: Deformation, m: FrameMetrics) -> dict | None:
+    """A report entry for a frame that folds or self-intersects, else None.
+
+    Besides the mesh checks of :func:`measure_pose`, a method may offer a
+    continuum check ``fold_check(t)`` (the fish's ``κ w0 >= 1``, METHODS §2.2).
+    """
+    entry = {}
+    check = getattr(deformation, "fold_check", None)
+    if callable(check):
+        fc = check(m.t)
+        if fc.folded:
+            L = body.landmarks["tail"][0] - body.landmarks["nose"][0]
+            x_f = body.landmarks["fix_point"][0] - body.landmarks["nose"][0]
+            a, b = ((x_f + x) / L for x in fc.X_range)
+            entry["curvature_fold"] = (
+                f"kappa*w0 >= 1 at {fc.n_vertices} vertices, x/L {a:.2f}-{b:.2f} from the "
+                f"nose (max kappa*w0 = {fc.max_kw:.2f})"
+            )
+    if m.folds > 0:
+        entry["folds"] = m.folds
+        entry["folds_where"] = defect_location(body, m.fold_faces)
+    if m.self_intersections > 0:
+        entry["self_intersections"] = m.self_intersections
+        entry["self_intersections_where"] = defect_location(body, m.intersecting_faces)
+    if not entry:
+        return None
+    return {"frame": m.frame, "t": m.t, **entry}
 
 
 def frame_times(frames: int) -> np.ndarray:
@@ -268,7 +321,7 @@ def run_cycle(
         checked = set(np.unique(np.linspace(0, frames - 1, min(frames, 8)).round().astype(int)))
     else:
         checked = set(range(frames)) if intersections == "all" else set()
-    metrics, spent, interrupted = [], time.perf_counter() - t0, False
+    metrics, defects, spent, interrupted = [], [], time.perf_counter() - t0, False
     bar = progress_bar(total=frames, desc=f"{body.name} {deformation.name}", enabled=progress)
     try:
         for k, t in enumerate(frame_times(frames)):
@@ -277,6 +330,9 @@ def run_cycle(
             m = measure_pose(ref, body, pose, frame=k, intersections=k in checked)
             spent += time.perf_counter() - t1
             metrics.append(m)
+            entry = frame_defects(body, deformation, m)
+            if entry is not None:
+                defects.append(entry)
             if sink is not None:
                 sink(k, pose, m)
             bar.update(1)
@@ -285,4 +341,4 @@ def run_cycle(
     finally:
         bar.close()
     return CycleResult(method=deformation.name, body=body, reference=ref, metrics=metrics,
-                       seconds=spent, interrupted=interrupted)
+                       seconds=spent, interrupted=interrupted, defects=defects)

@@ -2,10 +2,13 @@
 
 The prone backbone is the straight line from the nose tip to the tail tip in
 the fish's plane of symmetry.  The body frame of a fish has its origin at the
-nose tip, ``x`` along the body axis and ``y = 0`` on the plane of symmetry
-(taken half-way between the lateral coordinates of nose and tail tip, so a
-symmetric fish is centred exactly).  The fix point defaults to 0.2 L behind the
-nose (METHODS §7).
+nose tip's axial position, ``x`` along the body axis, and ``y = 0``, ``z = 0``
+through the centroid of the enclosed volume.  The volume centroid rather than
+the two tips fixes the plane of symmetry because real meshes are rarely
+symmetric at their tips (a curved tail fin): with ``∫ w0 dV = 0`` the
+first-order volume change ``−∫ κ w0 dV`` of the bending vanishes for a body of
+uniform curvature, and exactly so, section by section, for a symmetric body.
+The fix point defaults to 0.2 L behind the nose (METHODS §7).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import numpy as np
 from undulate.body.body import Body
 from undulate.body.frame import BodyFrame
 from undulate.errors import LandmarkError
+from undulate.mesh.measures import volume_centroid
 
 #: Default fix point as a fraction of the body length behind the nose (METHODS §7).
 DEFAULT_FIX_FRACTION = 0.2
@@ -78,9 +82,10 @@ def fish_body(
     lo, hi = extreme_points(np.asarray(V_in, float), frame0.R[0])
     nose_in = lo if nose is None else np.asarray(nose, float).reshape(3)
     tail_in = hi if tail is None else np.asarray(tail, float).reshape(3)
-    # Origin: the nose tip, shifted laterally onto the mid-plane between nose and tail.
-    ey = frame0.R[1]
-    origin = nose_in + ey * (((tail_in - nose_in) @ ey) / 2.0)
+    # Origin: the nose tip along the axis; laterally and dorsally the volume centroid.
+    c = volume_centroid(np.asarray(V_in, float), np.asarray(F))
+    ex = frame0.R[0]
+    origin = c + ex * ((nose_in - c) @ ex)
     frame = frame0.with_origin(origin)
     V = frame.to_body(V_in)
     nose_b, tail_b = frame.to_body(nose_in[None])[0], frame.to_body(tail_in[None])[0]

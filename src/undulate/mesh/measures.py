@@ -37,6 +37,20 @@ def volume(V: np.ndarray, F: np.ndarray) -> float:
     return float(np.einsum("ij,ij->", a - o, np.cross(b - o, c - o)) / 6.0)
 
 
+def volume_centroid(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Centroid (3,) of the volume enclosed by a closed, outward mesh.
+
+    Notes
+    -----
+    Sum over the tetrahedra (o, v1, v2, v3) of their signed volume times their
+    centroid ``(o + v1 + v2 + v3) / 4``, with ``o`` the mean vertex.
+    """
+    o = V.mean(axis=0)
+    a, b, c = V[F[:, 0]] - o, V[F[:, 1]] - o, V[F[:, 2]] - o
+    v = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
+    return o + (v[:, None] * (a + b + c)).sum(axis=0) / (4.0 * v.sum())
+
+
 def area(V: np.ndarray, F: np.ndarray) -> float:
     """Surface area ``Σ_f |(v2 − v1) × (v3 − v1)| / 2`` (METHODS §1)."""
     return float(np.linalg.norm(face_cross(V, F), axis=1).sum() / 2.0)

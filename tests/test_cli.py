@@ -1,0 +1,117 @@
+"""The command line end to end: outputs of METHODS §7, exit codes, folders, input frames."""
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from undulate.body.trout import trout_mesh
+from undulate.cli import EXIT_FOLDED, main
+from undulate.mesh.stl import read_stl, write_stl
+
+ROOT = Path(__file__).resolve().parents[1]
+SUMMARY_KEYS = {
+    "method", "frames", "vertices", "faces", "L0", "V0", "A0", "length_error_mean_pct",
+    "length_error_max_pct", "volume_error_mean_pct", "volume_error_max_pct",
+    "area_deviation_mean_pct", "area_deviation_max_pct", "folds_max", "self_intersections_max",
+    "stretch_min", "stretch_max", "seconds",
+}
+
+
+def test_fish_run_writes_the_contract(tmp_path, capsys):
+    out = tmp_path / "fish"
+    assert main(["fish", "--frames", "4", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert SUMMARY_KEYS <= set(summary)
+    assert summary["method"] == "length-corrected" and summary["frames"] == 4
+    assert summary["length_error_max_pct"] < 1e-6
+    frames = sorted(p.name for p in (out / "frames").iterdir())
+    assert frames == [f"frame_{k:04d}.stl" for k in range(4)]
+    rows = (out / "metrics.csv").read_text().strip().splitlines()
+    assert len(rows) == 5 and rows[0].startswith("frame,t,length")
+    assert "length-corrected [%]" in capsys.readouterr().out
+
+
+def test_existing_output_folder_is_refused_then_overwritten(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["fish", "--frames", "1", "--out", str(out), "--method", "shift"]) == 0
+    assert main(["fish", "--frames", "1", "--out", str(out)]) == 9
+    assert "--overwrite" in capsys.readouterr().err
+    assert main(["fish", "--frames", "2", "--out", str(out), "--overwrite"]) == 0
+    assert json.loads((out / "summary.json").read_text())["frames"] == 2
+    other = tmp_path / "not-ours"
+    other.mkdir()
+    (other / "notes.txt").write_text("keep me")
+    assert main(["fish", "--frames", "1", "--out", str(other), "--overwrite"]) == 9
+    assert (other / "notes.txt").read_text() == "keep me"
+
+
+def test_frames_come_back_in_the_input_units_axes_and_order(tmp_path):
+    """A trout stored in mm with the nose along -y: frame 0 of a zero-amplitude wave is the input."""
+    V, F = trout_mesh(triangles=2000)
+    # body x -> input -y, body z -> input +x, in millimetres, shifted
+    V_in = np.column_stack([V[:, 2], -V[:, 0], -V[:, 1]]) * 1000.0 + [10.0, 20.0, 30.0]
+    F_in = F[np.random.default_rng(1).permutation(len(F))]
+    mesh = tmp_path / "trout_mm.stl"
+    write_stl(mesh, V_in, F_in)
+    cfg = tmp_path / "fish.toml"
+    cfg.write_text(
+        '[mesh]\npath = "trout_mm.stl"\nunit = "mm"\naxial = "-y"\ndorsal = "+x"\n'
+        '[body]\nkind = "fish"\n[motion]\nparameters = { a = 0.0, b = 0.0 }\n'
+        '[output]\nframes = 2\nfolder = "out"\n'
+    )
+    assert main(["run", str(cfg)]) == 0
+    original = read_stl(mesh).triangles
+    for k in range(2):
+        moved = read_stl(tmp_path / "out" / "frames" / f"frame_{k:04d}.stl").triangles
+        np.testing.assert_allclose(moved, original, atol=1e-3 * 1e-3 * 1000)  # float32 of mm
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert abs(summary["L0"] - 0.40) < 1e-3  # metres, whatever the input unit
+    assert summary["volume_error_max_pct"] < 1e-9
+
+
+def test_blub_example_reports_where_it_folds(tmp_path):
+    src = ROOT / "examples"
+    shutil.copytree(src / "blub", tmp_path / "blub")
+    shutil.copy(src / "blub.toml", tmp_path / "blub.toml")
+    out = tmp_path / "run"
+    code = main(["run", str(tmp_path / "blub.toml"), "--frames", "4", "--out", str(out),
+                 "--self-intersections", "none"])
+    summary = json.loads((out / "summary.json").read_text())
+    assert code == EXIT_FOLDED and summary["folds_max"] > 0
+    located = [d for d in summary["defects"] if "curvature_fold" in d]
+    assert located and "x/L" in located[0]["curvature_fold"]
+
+
+def test_on_fold_stop_ends_the_run(tmp_path, capsys):
+    src = ROOT / "examples"
+    shutil.copytree(src / "blub", tmp_path / "blub")
+    shutil.copy(src / "blub.toml", tmp_path / "blub.toml")
+    code = main(["run", str(tmp_path / "blub.toml"), "--frames", "4", "--out",
+                 str(tmp_path / "run"), "--on-fold", "stop", "--self-intersections", "none"])
+    assert code == 7
+    assert "folds" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("method", ["rigid", "skin-stretched", "volume-corrected"])
+def test_human_methods_run(tmp_path, method):
+    out = tmp_path / method
+    code = main(["human", "--method", method, "--frames", "2", "--out", str(out),
+                 "--self-intersections", "none"])
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["method"] == method
+    assert summary["length_error_max_pct"] < 1e-10
+    assert code in (0, EXIT_FOLDED)
+    assert "excursion_toe_m" in summary
+
+
+def test_bad_input_is_one_line_with_an_exit_code(tmp_path, capsys):
+    bad = tmp_path / "broken.stl"
+    bad.write_bytes(b"\0" * 80 + (5).to_bytes(4, "little") + b"\0" * 20)
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[mesh]\npath = "broken.stl"\n[body]\nkind = "fish"\n')
+    code = main(["run", str(cfg), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 3 and len(err) == 1 and "broken.stl" in err[0]

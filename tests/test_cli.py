@@ -49,7 +49,7 @@ def test_existing_output_folder_is_refused_then_overwritten(tmp_path, capsys):
 
 
 def test_frames_come_back_in_the_input_units_axes_and_order(tmp_path):
-    """A trout stored in mm with the nose along -y: frame 0 of a zero-amplitude wave is the input."""
+    """A trout in mm with the nose along -y: frames of a zero-amplitude wave are the input."""
     V, F = trout_mesh(triangles=2000)
     # body x -> input -y, body z -> input +x, in millimetres, shifted
     V_in = np.column_stack([V[:, 2], -V[:, 0], -V[:, 1]]) * 1000.0 + [10.0, 20.0, 30.0]

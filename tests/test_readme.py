@@ -10,7 +10,8 @@ README = (ROOT / "README.md").read_text()
 def test_readme_starts_with_two_setup_commands():
     block = re.search(r"```sh\n(.*?)```", README, re.S).group(1).strip().splitlines()
     assert len(block) == 2
-    assert "pip install ." in block[0] and "undulate fish" in block[0] and "undulate human" in block[0]
+    assert "pip install ." in block[0]
+    assert "undulate fish" in block[0] and "undulate human" in block[0]
     assert "pip install '.[test]'" in block[1] and "pytest" in block[1]
     ci = (ROOT / ".ci" / "run").read_text()
     assert ".venv/bin/python -m pytest" in ci and "'.[test]'" in ci

@@ -27,8 +27,7 @@ METRIC_COLUMNS = (
     "area_deviation_pct", "folds", "self_intersections", "stretch_min", "stretch_max",
 )
 
-#: Dihedral angle above which an edge counts as a crease (METHODS §1).
-CREASE_ANGLE = np.deg2rad(150.0)
+CREASE_ANGLE = integrity.CREASE_ANGLE
 
 
 @dataclass(frozen=True)

@@ -18,8 +18,14 @@ X_LO, X_HI = -0.083, 0.317  # 0.40 m trout, fix point 0.083 m behind the nose
 def test_m4_recursion_matches_symbolic_derivatives_of_g():
     w = trout_wave()
     Xm, tt, n = 0.05, 0.3, 8
-    g = sympy.sqrt(1 + sympy.diff(w.expr, X) ** 2).subs(t, tt)
-    ref = [float(sympy.diff(g, X, k).subs(X, Xm)) for k in range(n + 1)]
+    # Independent reference: high-precision numerical differentiation of g (mpmath),
+    # not symbolic differentiation of sqrt(1 + f_X²), which grows too large for sympy.
+    import mpmath
+
+    mpmath.mp.dps = 50
+    fx = sympy.lambdify(X, sympy.diff(w.expr, X).subs(t, tt), "mpmath")
+    ref = [float(mpmath.diff(lambda x: mpmath.sqrt(1 + fx(x) ** 2), Xm, k))
+           for k in range(n + 1)]
     fd = w.derivatives_at(Xm, tt, n + 1)
     lit = g_derivatives(fd)
     scaled = g_taylor_coefficients(fd) * np.array([math.factorial(k) for k in range(n + 1)])

@@ -1,0 +1,86 @@
+"""``undulate bench``: performance as ratios within one run (see :mod:`undulate.bench`).
+
+numpy must run with one BLAS thread: threadpoolctl is not a dependency, so the
+command sets ``OPENBLAS_NUM_THREADS=1`` (and the OpenMP/MKL equivalents) and, when
+numpy was already imported without it, runs itself again in a fresh interpreter
+with that environment.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    """Add the arguments of ``undulate bench`` to ``parser``."""
+    parser.add_argument("--faces", type=int, default=1_000_000,
+                        help="triangles of the trout and the refined swimmer (default 1 M)")
+    parser.add_argument("--json", type=Path, default=None, help="write every figure to this file")
+    parser.add_argument("--repeats", type=int, default=5, help="repeats per median (default 5)")
+    parser.add_argument("--scaling", action="store_true",
+                        help="also measure at 10 k and 100 k triangles")
+    parser.add_argument("--no-memory", dest="memory", action="store_false",
+                        help="skip the peak-memory subprocess (100-frame cycle)")
+
+
+def _single_threaded() -> bool:
+    return all(os.environ.get(v) == "1" for v in _THREAD_VARS)
+
+
+def _argv(args) -> list[str]:
+    out = ["--faces", str(args.faces), "--repeats", str(args.repeats)]
+    if args.json is not None:
+        out += ["--json", str(args.json)]
+    if args.scaling:
+        out.append("--scaling")
+    if not args.memory:
+        out.append("--no-memory")
+    return out
+
+
+def run(args) -> int:
+    """Run the benchmark, print the table, write the JSON; return the exit status."""
+    if not _single_threaded():
+        if "numpy" in sys.modules:
+            env = dict(os.environ, **{v: "1" for v in _THREAD_VARS})
+            code = "import sys; from undulate.commands.bench import main; sys.exit(main())"
+            return subprocess.call([sys.executable, "-c", code, *_argv(args)], env=env)
+        for v in _THREAD_VARS:
+            os.environ[v] = "1"
+    from undulate.bench import bench_table, run_bench
+    from undulate.errors import OutputError
+
+    if args.repeats < 1:
+        from undulate.errors import ConfigError
+
+        raise ConfigError(f"--repeats {args.repeats}: give at least 1")
+    result = run_bench(args.faces, repeats=args.repeats, scaling=args.scaling,
+                       memory=args.memory, log=lambda s: print(s, file=sys.stderr))
+    print(bench_table(result))
+    if args.json is not None:
+        try:
+            args.json.write_text(json.dumps(result, indent=2, default=float) + "\n")
+        except OSError as exc:
+            raise OutputError(f"{args.json}: cannot write the bench JSON ({exc.strerror})") from exc
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Stand-alone entry (used for the single-thread re-run): parse ``argv`` and run."""
+    from undulate.errors import UndulateError
+
+    parser = argparse.ArgumentParser(prog="undulate bench")
+    add_args(parser)
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except UndulateError as exc:
+        print(f"undulate: error: {exc}", file=sys.stderr)
+        return exc.exit_code

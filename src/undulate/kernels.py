@@ -1,0 +1,486 @@
+"""Compiled per-frame kernels: the same results as the reference modules, in one pass over memory.
+
+Each kernel here reproduces a function of another module to 1e-12 (tests compare
+them) with the work arranged for speed:
+
+- :func:`fish_pose` — the length-corrected fish (M3)/(P6) of
+  :class:`undulate.deform.fish.FishDeformation`.  (M3) is solved once per frame
+  on the backbone, and every vertex is mapped through a uniform table in the
+  prone coordinate ``X0`` (cubic Hermite with exact slopes), so the cost per
+  vertex is one table look-up, independent of the vertex order.
+- :class:`ChainKernel` — the rigid and skin-stretched chain motions (M8), (M9) of
+  :mod:`undulate.deform.chain` / :mod:`undulate.deform.skin`.  Vertices are
+  ordered once by body part (:func:`part_order`, :func:`reorder_body`), so each
+  rigid part is a contiguous slice moved by one rotation; only blend-zone
+  vertices need their own angle.
+- :class:`MeasureKernel` — :func:`undulate.cycle.measure_pose` without the
+  self-intersection test: volume, area, folds and stretch in one pass over the
+  faces and one over the edges.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from undulate.body.body import Body
+from undulate.cycle import CREASE_ANGLE, FrameMetrics, ProneReference
+from undulate.deform.backbone import GL_NODES, excess_density
+from undulate.deform.pose import Pose
+from undulate.errors import ConfigError
+
+#: Cells of the per-frame table in ``X0``.  Cubic Hermite error ``h⁴ max|q''''| / 384``:
+#: for the trout (wave number 15 1/m, 0.4 m) 2048 cells give ~1e-14 m, far below the
+#: 1e-12 tolerance of (M3).
+TABLE_CELLS = 2048
+#: Panels of the arc-length quadrature per table (Gauss–Legendre, :data:`GL_NODES` points).
+ARC_PANELS = 2048
+_NEWTON = 8
+
+
+# ------------------------------------------------------------------ fish (M3)
+def _hermite_coefficients(q0, q1, m0, m1, h):
+    """Coefficients ``c0..c3`` in ``u ∈ [0, 1]`` of the cubic with values ``q`` and slopes ``m``."""
+    return np.stack([q0, h * m0, 3.0 * (q1 - q0) - h * (2.0 * m0 + m1),
+                     2.0 * (q0 - q1) + h * (m0 + m1)], axis=-1)
+
+
+@dataclass(frozen=True)
+class FishTable:
+    """The length-corrected map of one frame tabulated in the prone coordinate ``X0``.
+
+    Attributes
+    ----------
+    lo : float
+        ``X0`` of the first node (m).
+    inv_h : float
+        Inverse cell size (1/m).
+    coef : ndarray, shape (K, 5, 4)
+        Per cell, cubic coefficients in ``u`` of ``D = X_t − X0``, ``f(X_t)``,
+        ``a = f_X/g``, ``b = (g − 1)/g`` and ``θ = atan f_X``.
+    """
+
+    lo: float
+    inv_h: float
+    coef: np.ndarray
+
+
+def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
+               panels: int = ARC_PANELS) -> FishTable:
+    """Solve (M3) on the backbone at time ``t`` and tabulate the vertex map.
+
+    Parameters
+    ----------
+    deformation : FishDeformation
+        A ``"length-corrected"`` fish method.
+    t : float
+        Cycle time.
+    cells, panels : int
+        Table cells in ``X0`` and quadrature panels in ``X``.
+
+    Returns
+    -------
+    FishTable
+
+    Notes
+    -----
+    (M3): ``S(X) = X + E(X)``, ``E = ∫_0^X (g − 1)`` by composite Gauss–Legendre on
+    panels with ``X = 0`` as an edge; ``S`` is inverted at the table nodes by Newton
+    on its cubic Hermite (slope ``g``).  The slopes of the tabulated quantities in
+    ``X0`` follow from ``dX_t/dX0 = 1/g``: ``D' = −(g − 1)/g``, ``f' = f_X/g``,
+    ``a' = f_XX/g⁴``, ``b' = f_X f_XX/g⁴``, ``θ' = f_XX/g³``.
+    """
+    if deformation.name != "length-corrected":
+        raise ConfigError(f"fish_pose: method {deformation.name!r}; the kernel is length-corrected")
+    wave, t = deformation.wave, float(t)
+    fx, fxx = wave.derivative(1), wave.derivative(2)
+    lo, hi = deformation.X_lo, deformation.X_hi
+    span = hi - lo
+    # Arc length table on panels with 0 as an edge.
+    h = span / panels
+    n_neg = max(int(math.ceil(-lo / h - 1e-9)), 1)
+    n_pos = max(int(math.ceil(hi / h - 1e-9)), 1)
+    X = h * np.arange(-n_neg, n_pos + 1, dtype=np.float64)
+    x, wts = np.polynomial.legendre.leggauss(GL_NODES)
+    mid = 0.5 * (X[:-1] + X[1:])
+    _, q = excess_density(fx(mid[:, None] + 0.5 * h * x, t))
+    panel = 0.5 * h * (q @ wts)
+    E = np.zeros_like(X)
+    E[n_neg + 1:] = np.cumsum(panel[n_neg:])
+    E[:n_neg] = -np.cumsum(panel[:n_neg][::-1])[::-1]
+    g, gm1 = excess_density(fx(X, t))
+    # Invert S(X) = s at the table nodes (S is increasing; |X_t| <= |s| keeps X_t in range).
+    s = np.linspace(lo, hi, cells + 1)
+    S = X + E
+    i = np.clip(np.searchsorted(S, s) - 1, 0, len(X) - 2)
+    cE = _hermite_coefficients(E[i], E[i + 1], gm1[i], gm1[i + 1], h)
+    u = np.clip((s - S[i]) / (S[i + 1] - S[i]), 0.0, 1.0)
+    for _ in range(_NEWTON):
+        Eu = ((cE[:, 3] * u + cE[:, 2]) * u + cE[:, 1]) * u + cE[:, 0]
+        dE = ((3.0 * cE[:, 3] * u + 2.0 * cE[:, 2]) * u + cE[:, 1]) / h
+        r = X[i] + h * u + Eu - s
+        u = u - r / (h * (1.0 + dE))
+    Xt = X[i] + h * u
+    D = Xt - s
+    D[np.abs(s) == 0.0] = 0.0
+    f = wave.f(Xt, t)
+    f1, f2 = fx(Xt, t), fxx(Xt, t)
+    gt, gtm1 = excess_density(f1)
+    vals = np.stack([D, f, f1 / gt, gtm1 / gt, np.arctan(f1)], axis=1)
+    slopes = np.stack([-gtm1 / gt, f1 / gt, f2 / gt**4, f1 * f2 / gt**4, f2 / gt**3], axis=1)
+    hs = span / cells
+    coef = _hermite_coefficients(vals[:-1], vals[1:], slopes[:-1], slopes[1:], hs)
+    return FishTable(lo=lo, inv_h=1.0 / hs, coef=np.ascontiguousarray(coef))
+
+
+@nb.njit(cache=True, nogil=True)
+def _fish_apply(P0, x_f, w, lo, inv_h, coef, out, angle):  # pragma: no cover - compiled
+    n = P0.shape[0]
+    last = coef.shape[0] - 1
+    o = 3 - w
+    for k in range(n):
+        x0 = P0[k, 0]
+        v = (x0 - x_f - lo) * inv_h
+        i = int(math.floor(v))
+        i = 0 if i < 0 else (last if i > last else i)
+        u = v - i
+        c = coef[i]
+        D = ((c[0, 3] * u + c[0, 2]) * u + c[0, 1]) * u + c[0, 0]
+        f = ((c[1, 3] * u + c[1, 2]) * u + c[1, 1]) * u + c[1, 0]
+        a = ((c[2, 3] * u + c[2, 2]) * u + c[2, 1]) * u + c[2, 0]
+        b = ((c[3, 3] * u + c[3, 2]) * u + c[3, 1]) * u + c[3, 0]
+        th = ((c[4, 3] * u + c[4, 2]) * u + c[4, 1]) * u + c[4, 0]
+        w0 = P0[k, w]
+        out[k, 0] = x0 + D - w0 * a
+        out[k, w] = w0 + f - w0 * b
+        out[k, o] = P0[k, o]
+        angle[k] = th
+
+
+def map_fish_points(deformation, P0: np.ndarray, table: FishTable) -> tuple[np.ndarray, np.ndarray]:
+    """Map prone points ``P0`` (p, 3) through a :class:`FishTable`: ``B(X_t) + w0 N(X_t)`` (P6).
+
+    Returns
+    -------
+    P : ndarray, shape (p, 3)
+        Moved points.
+    angle : ndarray, shape (p,)
+        Bend angle ``atan f_X(X_t)``.
+    """
+    P0 = np.ascontiguousarray(P0, dtype=np.float64)
+    out = np.empty_like(P0)
+    angle = np.empty(len(P0))
+    _fish_apply(P0, float(deformation.x_f), int(deformation.w), table.lo, table.inv_h,
+                table.coef, out, angle)
+    return out, angle
+
+
+def fish_pose(deformation, t: float, *, cells: int = TABLE_CELLS) -> Pose:
+    """The length-corrected fish at time ``t``, as ``FishDeformation.pose(t)`` (to 1e-12 m).
+
+    Parameters
+    ----------
+    deformation : FishDeformation
+        A ``"length-corrected"`` fish method.
+    t : float
+        Cycle time.
+    cells : int
+        Table cells in ``X0``.
+
+    Returns
+    -------
+    Pose
+        Vertices, skeleton line and bend angles.
+
+    Notes
+    -----
+    (M3)/(P6) through :func:`fish_table`; one backbone solve per frame.
+    """
+    table = fish_table(deformation, t, cells=cells)
+    V, angle = map_fish_points(deformation, deformation.V0, table)
+    sk, _ = map_fish_points(deformation, deformation.prone_skeleton, table)
+    return Pose(t=float(t), V=V, skeleton=sk, bend_angle=angle)
+
+
+# ------------------------------------------------------------ chain (M8), (M9)
+def axial_order(V: np.ndarray) -> np.ndarray:
+    """Vertex order along the body axis ``x`` (for :func:`reorder_body` of a fish at load)."""
+    return np.argsort(np.asarray(V)[:, 0], kind="stable").astype(np.int64)
+
+
+def part_order(weights, x: np.ndarray, *, min_group: int = 64) -> np.ndarray:
+    """A vertex order in which each rigid part is a contiguous slice, blend-zone vertices last.
+
+    Parameters
+    ----------
+    weights : ChainWeights
+        Pivot and angle coefficients per vertex.
+    x : ndarray, shape (n,)
+        Axial coordinate of the vertices.
+    min_group : int
+        A (pivot, coefficient row) shared by at least this many vertices is a rigid part.
+
+    Returns
+    -------
+    ndarray of int64, shape (n,)
+        New vertex ``i`` is old vertex ``order[i]`` (use with :func:`reorder_body`);
+        within a part vertices run along ``x``, so that faces touch nearby memory.
+    """
+    gid, _ = _groups(weights, min_group)
+    return np.lexsort((x, gid)).astype(np.int64)
+
+
+def _groups(weights, min_group):
+    key = np.column_stack([weights.pivot.astype(np.float64), weights.coeff])
+    _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    rigid = cnt[inv] >= min_group
+    gid = np.where(rigid, inv, len(cnt))  # blended vertices share the last id
+    return gid, len(cnt)
+
+
+def reorder_body(body: Body, order: np.ndarray) -> Body:
+    """The same body with vertex ``i`` the old vertex ``order[i]``; faces keep their order."""
+    order = np.asarray(order, dtype=np.int64)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    parts = None if body.vertex_parts is None else np.asarray(body.vertex_parts)[order]
+    return Body(kind=body.kind, V=np.ascontiguousarray(body.V[order]), F=rank[body.F],
+                frame=body.frame, landmarks=body.landmarks, name=body.name, source=body.source,
+                vertex_parts=parts)
+
+
+@nb.njit(cache=True, nogil=True)
+def _chain_apply(rel, starts, cs, trans, b0, b_ang, b_trans, out, angle):  # pragma: no cover
+    w = 2
+    for g in range(starts.shape[0] - 1):
+        c, s, a = cs[g, 0], cs[g, 1], cs[g, 2]
+        tx, ty, tz = trans[g, 0], trans[g, 1], trans[g, 2]
+        for k in range(starts[g], starts[g + 1]):
+            x, y = rel[k, 0], rel[k, w]
+            out[k, 0] = c * x - s * y + tx
+            out[k, 1] = rel[k, 1] + ty
+            out[k, w] = s * x + c * y + tz
+            angle[k] = a
+    for j in range(b_ang.shape[0]):
+        k = b0 + j
+        a = b_ang[j]
+        c, s = math.cos(a), math.sin(a)
+        x, y = rel[k, 0], rel[k, w]
+        out[k, 0] = c * x - s * y + b_trans[j, 0]
+        out[k, 1] = rel[k, 1] + b_trans[j, 1]
+        out[k, w] = s * x + c * y + b_trans[j, 2]
+        angle[k] = a
+
+
+@dataclass(frozen=True)
+class ChainKernel:
+    """A chain motion (rigid or skin-stretched) prepared for one-pass frames.
+
+    Attributes
+    ----------
+    deformation : ChainDeformation
+        The method, on a body ordered by :func:`part_order`.
+    starts : ndarray of int64, shape (g + 1,)
+        Slice bounds of the rigid parts.
+    group_pivot : ndarray of int64, shape (g,)
+        Pivot of each rigid part.
+    group_coeff : ndarray, shape (g, 5)
+        Angle coefficients of each rigid part.
+    blend_start : int
+        First blend-zone vertex (they run to the end).
+    """
+
+    deformation: object
+    starts: np.ndarray
+    group_pivot: np.ndarray
+    group_coeff: np.ndarray
+    blend_start: int
+
+    @classmethod
+    def build(cls, deformation, *, min_group: int = 64) -> ChainKernel:
+        """Prepare the kernel; the body must be ordered by :func:`part_order`."""
+        w = deformation.weights
+        gid, blend_id = _groups(w, min_group)
+        if np.any(np.diff(gid) < 0):
+            raise ConfigError(
+                "ChainKernel: the body's vertices are not ordered by part; build the method on "
+                "reorder_body(body, part_order(weights)) first"
+            )
+        blend_start = int(np.searchsorted(gid, blend_id))
+        change = np.flatnonzero(np.diff(gid[:blend_start])) + 1
+        starts = np.concatenate([[0], change, [blend_start]]).astype(np.int64)
+        if blend_start == 0:
+            starts = np.zeros(1, dtype=np.int64)
+        return cls(deformation=deformation, starts=starts, group_pivot=w.pivot[starts[:-1]],
+                   group_coeff=np.ascontiguousarray(w.coeff[starts[:-1]]), blend_start=blend_start)
+
+    def pose(self, t: float) -> Pose:
+        """Vertices, skeleton and bend angles at ``t``, as the method's ``pose(t)``."""
+        d = self.deformation
+        Pt = d.kick.pivots(t, d.prone)
+        theta = d.kick.joint_angles(t)
+        w = d.weights
+        ga = self.group_coeff @ theta
+        cs = np.column_stack([np.cos(ga), np.sin(ga), ga])
+        b = self.blend_start
+        b_ang = w.coeff[b:] @ theta
+        rel = d.rel
+        out = np.empty_like(rel)
+        angle = np.empty(len(rel))
+        _chain_apply(rel, self.starts, cs, np.ascontiguousarray(Pt[self.group_pivot]), b,
+                     b_ang, np.ascontiguousarray(Pt[w.pivot[b:]]), out, angle)
+        return Pose(t=float(t), V=out, skeleton=Pt, bend_angle=angle)
+
+
+# ------------------------------------------------------------------ measures
+_COS_CREASE = math.cos(CREASE_ANGLE)
+
+
+@nb.njit(cache=True, nogil=True)
+def _measure_faces(V, F, N0, ang, w, o, N, flipped):  # pragma: no cover - compiled
+    n = V.shape[0]
+    cb = np.empty(n)
+    sb = np.empty(n)
+    prev = np.nan
+    c0 = 1.0
+    s0 = 0.0
+    for k in range(n):
+        a = ang[k]
+        if a != prev:
+            c0, s0, prev = math.cos(a), math.sin(a), a
+        cb[k], sb[k] = c0, s0
+    vol = 0.0
+    area = 0.0
+    nflip = 0
+    for f in range(F.shape[0]):
+        i, j, k = F[f, 0], F[f, 1], F[f, 2]
+        ax, ay, az = V[i, 0], V[i, 1], V[i, 2]
+        ux, uy, uz = V[j, 0] - ax, V[j, 1] - ay, V[j, 2] - az
+        vx, vy, vz = V[k, 0] - ax, V[k, 1] - ay, V[k, 2] - az
+        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+        # v1 · (v2 × v3) about the centroid o equals (a − o) · n.
+        vol += (ax - o[0]) * nx + (ay - o[1]) * ny + (az - o[2]) * nz
+        L = math.sqrt(nx * nx + ny * ny + nz * nz)
+        area += L
+        if L > 0:
+            nx, ny, nz = nx / L, ny / L, nz / L
+        N[f, 0], N[f, 1], N[f, 2] = nx, ny, nz
+        C = cb[i] + cb[j] + cb[k]
+        S = sb[i] + sb[j] + sb[k]
+        r = math.sqrt(C * C + S * S)
+        if r > 0:
+            ct, st = C / r, S / r
+        else:
+            ct, st = 1.0, 0.0
+        ex = ct * N0[f, 0] - st * N0[f, w]
+        ew = st * N0[f, 0] + ct * N0[f, w]
+        eo = N0[f, 3 - w]
+        d = nx * ex + (ny * ew + nz * eo if w == 1 else ny * eo + nz * ew)
+        fl = d < 0.0
+        flipped[f] = fl
+        nflip += fl
+    return vol / 6.0, area / 2.0, nflip
+
+
+@nb.njit(cache=True, nogil=True)
+def _measure_edges(V, N, edges, EF, creased, l0, new):  # pragma: no cover - compiled
+    smin = np.inf
+    smax = -np.inf
+    nnew = 0
+    for e in range(edges.shape[0]):
+        f, g = EF[e, 0], EF[e, 1]
+        d = N[f, 0] * N[g, 0] + N[f, 1] * N[g, 1] + N[f, 2] * N[g, 2]
+        c = (d < _COS_CREASE) and not creased[e]
+        new[e] = c
+        nnew += c
+        p, q = edges[e, 0], edges[e, 1]
+        dx, dy, dz = V[q, 0] - V[p, 0], V[q, 1] - V[p, 1], V[q, 2] - V[p, 2]
+        r = math.sqrt(dx * dx + dy * dy + dz * dz) / l0[e]
+        smin = min(smin, r)
+        smax = max(smax, r)
+    return smin, smax, nnew
+
+
+@nb.njit(cache=True, nogil=True)
+def _polyline(P):  # pragma: no cover - compiled
+    s = 0.0
+    for k in range(P.shape[0] - 1):
+        dx, dy, dz = P[k + 1, 0] - P[k, 0], P[k + 1, 1] - P[k, 1], P[k + 1, 2] - P[k, 2]
+        s += math.sqrt(dx * dx + dy * dy + dz * dz)
+    return s
+
+
+@dataclass(frozen=True)
+class MeasureKernel:
+    """:func:`undulate.cycle.measure_pose` (without self-intersections) in two compiled passes.
+
+    Attributes
+    ----------
+    ref : ProneReference
+        Prone measures and topology.
+    F : ndarray of int64, shape (m, 3)
+        Faces.
+    w : int
+        Bend axis.
+    """
+
+    ref: ProneReference
+    F: np.ndarray
+    w: int
+    face_order: np.ndarray
+    normals: np.ndarray
+    edge_faces: np.ndarray
+
+    @classmethod
+    def build(cls, ref: ProneReference, body: Body) -> MeasureKernel:
+        """Prepare the kernel for a body and its prone reference.
+
+        Faces are visited in the order of their smallest vertex (sums and counts do
+        not depend on the order), so that a body whose vertices run along the axis
+        (:func:`reorder_body`) is read nearly sequentially.
+        """
+        F = np.asarray(body.F, dtype=np.int64)
+        order = np.argsort(F.min(axis=1), kind="stable")
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        return cls(ref=ref, F=np.ascontiguousarray(F[order]), w=int(body.bend_axis),
+                   face_order=order, normals=np.ascontiguousarray(ref.normals[order]),
+                   edge_faces=np.ascontiguousarray(rank[ref.edge_faces]))
+
+    def measure(self, pose: Pose, *, frame: int = 0) -> FrameMetrics:
+        """Measures of one frame, equal to ``measure_pose(..., intersections=False)``.
+
+        Notes
+        -----
+        METHODS §1.  Equivalences used: a turn above 90° is a negative dot product
+        with the expected normal; a dihedral angle above 150° between unit normals is
+        a dot product below ``cos 150°``.
+        """
+        ref = self.ref
+        V = np.ascontiguousarray(pose.V, dtype=np.float64)
+        m = len(self.F)
+        N = np.empty((m, 3))
+        flipped = np.empty(m, dtype=np.bool_)
+        vol, A, nflip = _measure_faces(V, self.F, self.normals, np.ascontiguousarray(
+            pose.bend_angle, dtype=np.float64), self.w, V.mean(axis=0), N, flipped)
+        new = np.empty(len(ref.edges), dtype=np.bool_)
+        smin, smax, nnew = _measure_edges(V, N, ref.edges, self.edge_faces, ref.creased,
+                                          ref.edge_length0, new)
+        L = _polyline(np.ascontiguousarray(pose.skeleton, dtype=np.float64))
+        if nflip or nnew:
+            fold_faces = np.union1d(self.face_order[flipped], ref.edge_faces[new].ravel())
+        else:
+            fold_faces = np.zeros(0, np.int64)
+        return FrameMetrics(
+            frame=frame, t=float(pose.t), length=L, volume=vol, area=A,
+            length_error_pct=100.0 * (L - ref.L0) / ref.L0,
+            volume_error_pct=100.0 * (vol - ref.V0) / ref.V0,
+            area_deviation_pct=100.0 * (A - ref.A0) / ref.A0,
+            folds=int(nflip + nnew), self_intersections=-1,
+            stretch_min=float(smin), stretch_max=float(smax),
+            fold_faces=fold_faces, intersecting_faces=np.zeros(0, np.int64),
+        )

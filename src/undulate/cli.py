@@ -20,6 +20,8 @@ from undulate.errors import UndulateError
 EXIT_FOLDED = 10
 #: Exit status of a run stopped with Ctrl-C (the summary says ``interrupted``).
 EXIT_INTERRUPTED = 130
+#: Subcommands implemented by a module of :mod:`undulate.commands` (name → module).
+_COMMANDS = {"check": "check", "compare": "compare", "n-study": "nstudy"}
 
 
 def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
@@ -43,7 +45,7 @@ def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``undulate`` with all subcommands."""
-    from undulate.commands import check
+    from undulate.commands import check, compare, nstudy
 
     parser = argparse.ArgumentParser(
         prog="undulate",
@@ -61,6 +63,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(p, kind=None)
     p = sub.add_parser("check", help="integrity report of any mesh")
     check.add_args(p)
+    p = sub.add_parser("compare", help="every method on the built-in bodies: the paper's tables")
+    compare.add_args(p)
+    p = sub.add_parser("n-study", help="static volume-correction factors N (paper Fig 13)")
+    nstudy.add_args(p)
     return parser
 
 
@@ -125,10 +131,10 @@ def main(argv: list[str] | None = None) -> int:
             return _run(args, args.command)
         if args.command == "run":
             return _run(args, None)
-        if args.command == "check":
-            from undulate.commands import check
+        if args.command in _COMMANDS:
+            from importlib import import_module
 
-            return check.run(args)
+            return import_module(f"undulate.commands.{_COMMANDS[args.command]}").run(args)
     except UndulateError as exc:
         print(f"undulate: error: {exc}", file=sys.stderr)
         return exc.exit_code

@@ -210,6 +210,10 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
     summary.update(_extra_summary(body, deformation, options))
     write_metrics(options.out / "metrics.csv", result)
     write_summary(options.out / "summary.json", summary)
+    if options.plots and not result.interrupted:
+        from undulate.outputs.figures import write_run_figures
+
+        write_run_figures(options.out / "plots", body, deformation, result)
     return result, summary
 
 

@@ -1,0 +1,139 @@
+"""``undulate compare``: every method on the built-in bodies, the paper's Tables 2–4 side by side.
+
+One run of each method over the same frames; the tables are printed and saved
+(``tables.md``, ``comparison.json``) next to the paper's figures, with the
+comparison plots (paper Figs 5, 6, 8, 10) and the backbones of Fig 14C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from undulate.outputs.atomic import atomic_write_bytes
+from undulate.outputs.report import summary_table
+
+#: The paper's tables (mean, max of |error| in %; length, volume, surface), for comparison.
+PAPER = {
+    "table2": {"simple": (10.21, 12.55, 5.47, 6.43, 8.10, 9.40),
+               "length-corrected": (0.08, 0.15, 0.28, 0.58, 0.01, 0.03)},
+    "table3": {"rigid": (None, None, 2.24, 2.58, 1.21, 2.71),
+               "skin-stretched": (None, None, 2.15, 2.77, 1.53, 2.70),
+               "volume-corrected": (None, None, 0.02, 0.16, 0.68, 1.77)},
+    "table4": {"flexible fish": (0.08, 0.15, 0.28, 0.58, 0.01, 0.03),
+               "rigid swimmer": (0.00, 0.00, 0.02, 0.16, 0.68, 1.77),
+               "hybrid swimmer": (0.00, 0.00, 0.00, 0.54, 0.60, 2.17)},
+}
+FISH = ("shift", "simple", "length-corrected")
+HUMAN = ("rigid", "skin-stretched", "volume-corrected", "hybrid")
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    """Register the options of ``undulate compare``."""
+    parser.add_argument("--frames", type=int, default=40, help="frames per cycle (default 40)")
+    parser.add_argument("--out", type=Path, default=Path("out/compare"), help="output folder")
+    parser.add_argument("--triangles", type=int, default=50_000,
+                        help="triangles of the built-in trout (default 50000)")
+    parser.add_argument("--no-plots", dest="plots", action="store_false",
+                        help="skip the comparison figures")
+
+
+def _paper_rows(table: str) -> list[str]:
+    rows = []
+    for name, vals in PAPER[table].items():
+        cells = ["-" if v is None else f"{v:.2f}" for v in vals]
+        rows.append(f"| {name} (paper) | " + " | ".join(cells) + " |")
+    return rows
+
+
+def _rows(summaries: dict) -> list[str]:
+    keys = ("length_error", "volume_error", "area_deviation")
+    rows = []
+    for label, s in summaries.items():
+        cells = []
+        for k in keys:
+            cells += [f"{s[f'{k}_mean_pct']:.2g}", f"{s[f'{k}_max_pct']:.2g}"]
+        rows.append(f"| {label} | " + " | ".join(cells) + f" | {s['folds_max']} | "
+                    f"{s['self_intersections_max']} |")
+    return rows
+
+
+def markdown_tables(fish: dict, human: dict) -> str:
+    """The three tables as Markdown, undulate's rows above the paper's."""
+    head = ("| method | length mean | length max | volume mean | volume max | surface mean | "
+            "surface max | folds max | self-int. max |\n|---|---|---|---|---|---|---|---|---|")
+    head_p = head.rsplit("|", 3)[0] + "|"
+    parts = ["## Table 2 — fish (built-in trout), % of the prone value", head, *_rows(fish),
+             "", head_p.replace("folds max | self-int. max |", ""), *_paper_rows("table2"), ""]
+    parts += ["## Table 3 — rigid-chain swimmer, %", head, *_rows(
+        {k: v for k, v in human.items() if k != "hybrid"}), "",
+        *_paper_rows("table3"), ""]
+    t4 = {"flexible fish (length-corrected)": fish["length-corrected"],
+          "rigid swimmer (volume-corrected)": human["volume-corrected"]}
+    if "hybrid" in human:
+        t4["hybrid swimmer"] = human["hybrid"]
+    parts += ["## Table 4 — flexible, rigid and hybrid, %", head, *_rows(t4), "",
+              *_paper_rows("table4"), ""]
+    return "\n".join(parts)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run every method on the built-in bodies and write the comparison."""
+    from undulate.body.swimmer import swimmer_body
+    from undulate.body.trout import trout_body
+    from undulate.config import validate
+    from undulate.cycle import run_cycle
+    from undulate.deform.fish import fish_deformation
+    from undulate.deform.human import human_deformation
+    from undulate.motion import trout_wave
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    results, summaries = {"fish": {}, "human": {}}, {"fish": {}, "human": {}}
+    trout = trout_body(triangles=args.triangles)
+    wave = trout_wave()
+    deforms = {}
+    for m in FISH:
+        d = fish_deformation(trout, wave, method=m)
+        r = run_cycle(trout, d, frames=args.frames)
+        results["fish"][m], summaries["fish"][m], deforms[("fish", m)] = r, r.summary(), d
+    swimmer = swimmer_body()
+    for m in HUMAN:
+        try:
+            d = human_deformation(swimmer, validate({"body": {"kind": "human"},
+                                                     "method": {"name": m}}))
+        except ImportError:
+            continue  # a method not available in this build
+        r = run_cycle(swimmer, d, frames=args.frames)
+        results["human"][m], summaries["human"][m], deforms[("human", m)] = r, r.summary(), d
+    text = markdown_tables(summaries["fish"], summaries["human"])
+    atomic_write_bytes(out / "tables.md", (text + "\n").encode())
+    atomic_write_bytes(out / "comparison.json", (json.dumps(
+        {"summaries": summaries, "paper": PAPER}, indent=2, sort_keys=True,
+        default=float) + "\n").encode())
+    print(summary_table(summaries["fish"].values(), title="fish (built-in trout)"))
+    print()
+    print(summary_table(summaries["human"].values(), title="swimmer (built-in)"))
+    if args.plots:
+        from undulate.outputs import plots
+        from undulate.outputs.figures import time_steps
+
+        marks_f = time_steps(deforms[("fish", "length-corrected")], trout)
+        plots.plot_error_curves(list(results["fish"].values()), out / "fish_errors.png",
+                                marks=marks_f, title="trout: length, volume, surface")
+        marks_h = time_steps(deforms[("human", "rigid")], swimmer)
+        plots.plot_error_curves(list(results["human"].values()), out / "human_errors.png",
+                                quantities=("volume", "area"), marks=marks_h,
+                                title="swimmer: volume and surface")
+        if ("human", "hybrid") in deforms:
+            from undulate.deform.hybrid import backbone_curves, write_backbone_table
+
+            times = {"I": marks_h["I"], "II": marks_h["II"], "III": marks_h["III"],
+                     "IV": marks_h["IV"]}
+            curves = backbone_curves(deforms[("human", "hybrid")], deforms[("human", "rigid")],
+                                     times)
+            write_backbone_table(out / "backbones.csv", curves)
+            plots.plot_backbones(curves, out / "backbones.png", w=2)
+    print(f"tables: {out / 'tables.md'}")
+    return 0

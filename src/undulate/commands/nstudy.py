@@ -51,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
         t, ve, ad = r.column("t"), r.column("volume_error_pct"), r.column("area_deviation_pct")
         table[label] = (t, ve, ad)
         for k in range(len(t)):
-            csv.write(f"{label},{d.N(float(t[k])):.17g},{k},{t[k]!r},{ve[k]!r},{ad[k]!r}\n")
+            csv.write(f"{label},{d.N(float(t[k])):.17g},{k},{t[k]:.17g},{ve[k]:.17g},"
+                      f"{ad[k]:.17g}\n")
         s = r.summary()
         s["method"] = label
         summaries.append(s)

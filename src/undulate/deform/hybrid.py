@@ -92,6 +92,7 @@ from undulate.deform.volume import (
     CALIBRATION_FRAMES,
     DEFAULT_K2,
     MODES,
+    _finite,
     calibrate_wave,
     correction_vectors,
     smallest_root,
@@ -99,6 +100,13 @@ from undulate.deform.volume import (
 )
 from undulate.errors import ConfigError, LandmarkError, OutputError, SolverError
 from undulate.mesh.measures import volume
+
+__all__ = [
+    "HybridDeformation", "SpineCurve", "SpineMotion", "SpineState", "backbone_curves",
+    "foot_points", "hybrid_deformation", "piece_lengths", "piecewise_solver",
+    "solve_hip_end", "spine_motion", "spine_state", "step_table", "torso_frame",
+    "write_backbone_table",
+]
 
 W = 2  # human bending coordinate: z
 #: Vertebrae of the flexible spine and their default motion (METHODS §6.3):
@@ -425,16 +433,37 @@ def spine_state(u7: float, u3: float, deviations: np.ndarray, target: float, t: 
     ``∫_0^{u_t} sqrt(1 + δ_t'²) = s``, inverted on a backbone grid.
     """
     d7, d3 = (float(v) for v in deviations)
-    head = SpineCurve(knots=np.array([0.0, u7, u3, u3 + 1.0]), values=np.array([0, d7, d3, 0.]))
-    t12 = (head.piece_table(0, t, tol=tol), head.piece_table(1, t, tol=tol))
+    t12 = (step_table(u7, d7, t, tol=tol), step_table(u3 - u7, d3 - d7, t, tol=tol))
     l12 = np.array([t12[0].arc_length(u7), t12[1].arc_length(u3 - u7)])
     uH = solve_hip_end(u3, d3, target - l12.sum(), t, tol=tol)
-    curve = SpineCurve(knots=np.array([0.0, u7, u3, uH]), values=head.values)
+    curve = SpineCurve(knots=np.array([0.0, u7, u3, uH]), values=np.array([0.0, d7, d3, 0.0]))
     tables = t12 + (curve.piece_table(2, t, tol=tol),)
     lengths = np.append(l12, tables[2].arc_length(uH - u3))
     amap = ArcLengthMap.build(curve.slope_function, t, 0.0, float(lengths.sum()), tol=tol,
                               solver=piecewise_solver(curve, tables, lengths, tol=tol))
     return SpineState(t=float(t), curve=curve, lengths=lengths, arc_map=amap)
+
+
+def torso_frame(P: np.ndarray, origin: np.ndarray, angle: float
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Torso-frame coordinates ``(u, v)`` of body-frame points.
+
+    Parameters
+    ----------
+    P : ndarray, shape (n, 3)
+        Points, body frame (m).
+    origin : ndarray, shape (3,)
+        The shoulder ``S``.
+    angle : float
+        Angle of the torso line in the ``x → z`` sense (rad).
+
+    Returns
+    -------
+    u, v : ndarray, shape (n,)
+        Coordinate along the torso line and deviation from it towards the back (m).
+    """
+    Q = rotate_in_plane(np.asarray(P, np.float64) - origin, -angle, W)
+    return Q[:, 0], Q[:, W]
 
 
 def foot_points(u: np.ndarray, v: np.ndarray, curve: SpineCurve, *,
@@ -509,8 +538,9 @@ class PreparedPoints:
         ``p_0 − P_j,0`` with ``j`` the point's pivot.
     flex : ndarray of int, shape (f,)
         Points carried by the torso map (torso, arms, hip zone).
-    s, n0 : ndarray, shape (f,)
-        Prone arc-length coordinate and signed normal offset of those points (m).
+    s, y, n0 : ndarray, shape (f,)
+        Prone arc-length coordinate, lateral coordinate and signed normal offset of
+        those points (m).
     psi0 : ndarray, shape (f,)
         Prone backbone angle ``atan δ_0'`` at their foot points (rad).
     D0 : ndarray, shape (n, 3)
@@ -521,6 +551,7 @@ class PreparedPoints:
     rel: np.ndarray
     flex: np.ndarray
     s: np.ndarray
+    y: np.ndarray
     n0: np.ndarray
     psi0: np.ndarray
     D0: np.ndarray
@@ -575,8 +606,7 @@ class HybridDeformation:
 
     def torso_frame(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Prone torso-frame coordinates ``(u, v)`` of body-frame points ``P`` (n, 3)."""
-        Q = rotate_in_plane(np.asarray(P, np.float64) - self.prone[SHOULDER], -self.line_angle, W)
-        return Q[:, 0], Q[:, W]
+        return torso_frame(P, self.prone[SHOULDER], self.line_angle)
 
     @cached_property
     def knots0(self) -> tuple[float, float, float]:
@@ -643,8 +673,8 @@ class HybridDeformation:
         n0 = (v - c.value(us)) * np.sqrt(1.0 + fx * fx)
         s = prone_arc_length(us, c, self.prone_tables, self.prone_lengths)
         D0 = correction_vectors(P0, arms, self.body, h, self.k2)
-        return PreparedPoints(weights=w, rel=P0 - self.prone[w.pivot], flex=flex, s=s, n0=n0,
-                              psi0=np.arctan(fx), D0=D0)
+        return PreparedPoints(weights=w, rel=P0 - self.prone[w.pivot], flex=flex, s=s,
+                              y=P0[flex, 1], n0=n0, psi0=np.arctan(fx), D0=D0)
 
     @cached_property
     def points(self) -> PreparedPoints:
@@ -706,8 +736,7 @@ class HybridDeformation:
         P[0], P[-1] = Pt[SHOULDER], Pt[HIP]
         return s, P
 
-    def _place(self, pp: PreparedPoints, y: np.ndarray, t: float
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _place(self, pp: PreparedPoints, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (M9 with the flexible torso), local rotation angles and pivots at ``t``."""
         st = self.state(t)
         Pt = self.pivots(t)
@@ -719,7 +748,7 @@ class HybridDeformation:
             D = st.correction(pp.s)
             u = pp.s + D
             fx = st.curve.slope(u)
-            Q0 = np.column_stack([pp.s, y[f], pp.n0])
+            Q0 = np.column_stack([pp.s, pp.y, pp.n0])
             Q, psi = bend_points(Q0, D, st.curve.value(u), fx, w=W)
             T = rotate_in_plane(Q, a1 + self.line_angle, W) + Pt[SHOULDER]
             rel = pp.rel[f]
@@ -728,7 +757,7 @@ class HybridDeformation:
         return V, angle, Pt
 
     def _frame(self, t: float, *, cubic: bool = True):
-        V, angle, Pt = self._place(self.points, self.body.V[:, 1], t)
+        V, angle, Pt = self._place(self.points, t)
         Dt = rotate_in_plane(self.points.D0, angle, W)
         c = volume_cubic(V, Dt, self.body.F, self.faces) if cubic else None
         return V, angle, Pt, Dt, c
@@ -757,7 +786,7 @@ class HybridDeformation:
         """Move prone points ``P0`` (p, 3) with the body's ``N(t)``; arms by the nearest label."""
         P0 = np.asarray(P0, dtype=np.float64).reshape(-1, 3)
         pp = self.prepare(P0, _nearest_labels(self.body, P0) == ARMS)
-        V, angle, _ = self._place(pp, P0[:, 1], t)
+        V, angle, _ = self._place(pp, t)
         return V + self.N(t) * rotate_in_plane(pp.D0, angle, W)
 
     def report(self, frames: int = 40) -> dict:
@@ -859,16 +888,16 @@ def hybrid_deformation(body: Body, kick: DolphinKick | None = None, *, spine=Non
     prone = prone_pivots(body)
     radii = joint_radii(body)
     h = blend_half_widths(prone, radii, k)
-    probe = HybridDeformation(body=body, kick=kick, spine=spine_motion(None, np.zeros(2)),
-                              half_widths=h, radii=radii, k2=k2v)
     lm = body.landmarks
-    _, dev = probe.torso_frame(np.array([lm["T7"], lm["L3"]]))
-    u7, u3, uH = probe.knots0
+    angle = float(np.arctan2(*(prone[HIP] - prone[SHOULDER])[[W, 0]]))
+    (u7, u3, uH), (dev7, dev3, _) = torso_frame(np.array([lm["T7"], lm["L3"], prone[HIP]]),
+                                                prone[SHOULDER], angle)
     if not 0.0 < u7 < u3 < uH:
         raise LandmarkError(
             f"body {body.name!r}: T7 (u = {u7:.4g} m) and L3 (u = {u3:.4g} m) must lie in this "
             f"order between shoulder (0) and hip ({uH:.4g} m) along the torso; check the landmarks"
         )
+    dev = np.array([dev7, dev3])
     dfm = HybridDeformation(body=body, kick=kick, spine=spine_motion(spine, dev),
                             half_widths=h, radii=radii, k2=k2v, mode=mode)
     wave = None
@@ -895,16 +924,6 @@ def hybrid_deformation(body: Body, kick: DolphinKick | None = None, *, spine=Non
         dfm = HybridDeformation(body=body, kick=kick, spine=dfm.spine, half_widths=h,
                                 radii=radii, k2=k2v, mode=mode, wave=wave)
     return dfm
-
-
-def _finite(v, what: str) -> float:
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        x = float("nan")
-    if not np.isfinite(x):
-        raise ConfigError(f"method.{what} = {v!r}: expected a finite number")
-    return x
 
 
 # --------------------------------------------------------------------------- Fig 14C
@@ -939,10 +958,7 @@ def backbone_curves(deformation_hybrid: HybridDeformation, deformation_rigid,
         sk = getattr(deformation_rigid, "skeleton", None)
         piv = sk(t) if callable(sk) else deformation_rigid.pose(t).skeleton
         S, H = piv[SHOULDER], piv[HIP]
-        d = H - S
-        L = float(np.linalg.norm(d))
-        out["rigid"][t] = S + np.clip(s / s[-1], 0.0, 1.0)[:, None] * d if L > 0 else \
-            np.repeat(S[None], len(s), axis=0)
+        out["rigid"][t] = S + (s / s[-1])[:, None] * (H - S)
     return out
 
 
@@ -978,9 +994,3 @@ def write_backbone_table(path, curves: Mapping) -> Path:
         raise OutputError(f"{path}: cannot write the backbone table ({exc})") from None
     return path
 
-
-__all__ = [
-    "HybridDeformation", "SpineCurve", "SpineMotion", "SpineState", "backbone_curves",
-    "foot_points", "hybrid_deformation", "piece_lengths", "piecewise_solver",
-    "solve_hip_end", "step_table", "spine_motion", "spine_state", "write_backbone_table",
-]

@@ -81,5 +81,6 @@ def human_deformation(body: Body, settings) -> object:
 
         return hybrid_deformation(body, kick, spine=settings.kick, k=k,
                                   k2=settings.get("method", "k2"),
-                                  mode=settings.get("method", "volume_mode", "exact"))
+                                  mode=settings.get("method", "volume_mode", "exact"),
+                                  N=settings.get("method", "N"))
     raise ConfigError(f"method.name = {method!r}: human methods are {', '.join(HUMAN_METHODS)}")

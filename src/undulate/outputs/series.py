@@ -215,15 +215,26 @@ class FoamSeries:
         """Write frame ``k`` of the cycle runner."""
         return self.write_time(pose.t, pose.V if self._P0 is None else None)
 
-    def close(self) -> list[Path]:
+    def close(self, *, close_cycle: bool = True) -> list[Path]:
         """Close a full cycle with ``τ = 1/f_Hz`` and write the case template for the times written.
+
+        Parameters
+        ----------
+        close_cycle : bool
+            Add ``τ = 1/f_Hz`` (the displacement of ``t = 0``) when all K frames
+            from ``t = 0`` were written (default True).
+
+        Returns
+        -------
+        list of Path
+            The files of the case template.
 
         Raises
         ------
         OutputError
             If fewer than two times were written (the template needs a time step).
         """
-        if (len(self.times) == self.frames and self._first is not None
+        if (close_cycle and len(self.times) == self.frames and self._first is not None
                 and self._first[0] == 0.0):
             tau = 1.0 / self.f_hz
             foam.write_point_displacement(self.case, self.patch, tau, self._first[1])

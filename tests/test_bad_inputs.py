@@ -510,3 +510,43 @@ def test_the_table_covers_every_error_class():
     assert {c.code for c in CASES} == {3, 4, 5, 6, 7, 9}
     assert len(CASES) >= 24
     assert len({c.id for c in CASES}) == len(CASES)
+
+
+EXTREME = '[motion]\nexpression = "2*X*sin(15*X - 2*pi*t)"\n'  # folds from frame 0
+
+
+def test_extreme_motion_warns_and_keeps_every_frame(tmp_path, capsys):
+    w = Work(tmp_path)
+    w.mesh("fish.stl", *w.trout())
+    code = main(["run", str(w.fish(extra=EXTREME)), "--frames", "3", "--out", str(w.out)])
+    assert code == 10
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and "folded frames [0, 1, 2]" in lines[0]
+    summary = json.loads((w.out / "summary.json").read_text())
+    assert summary["folded_frames"] == [0, 1, 2] and summary["defects"]
+    assert len(list((w.out / "frames").iterdir())) == 3
+
+
+def test_extreme_motion_stops_with_a_clear_error(tmp_path, capsys):
+    w = Work(tmp_path)
+    w.mesh("fish.stl", *w.trout())
+    argv = ["run", str(w.fish(extra=EXTREME)), "--frames", "3", "--on-fold", "stop",
+            "--self-intersections", "none", "--out", str(w.out)]
+    assert main(argv) == 7
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and "frame 0" in lines[0] and "folds" in lines[0]
+    assert not list(tmp_path.rglob("*.tmp"))
+
+
+@pytest.mark.xfail(strict=True, reason="under --on-fold stop run_job writes the folded frame "
+                   "and then neither metrics.csv nor summary.json, so the folder cannot even "
+                   "be replaced with --overwrite")
+def test_a_stopped_run_keeps_its_record(tmp_path, capsys):
+    w = Work(tmp_path)
+    w.mesh("fish.stl", *w.trout())
+    argv = ["run", str(w.fish(extra=EXTREME)), "--frames", "3", "--on-fold", "stop",
+            "--self-intersections", "none", "--out", str(w.out)]
+    assert main(argv) == 7
+    summary = json.loads((w.out / "summary.json").read_text())
+    assert summary["frames"] == len(list((w.out / "frames").iterdir()))
+    assert main(argv + ["--overwrite"]) == 7

@@ -50,7 +50,9 @@ def _read_list(path):
 def _main(argv):
     from undulate import cli
 
-    if "foam" in cli.build_parser()._subparsers._group_actions[0].choices:
+    parser = cli.build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    if "foam" in commands.choices:  # registered in the command line
         return cli.main(["foam", *argv])
     parser = argparse.ArgumentParser(prog="undulate foam")
     foam_command.add_args(parser)

@@ -83,6 +83,7 @@ def run(args) -> int:
         raise ConfigError(
             f"--times {times}: write between 2 and K + 1 = {frames + 1} sample times"
         )
+    _, P = read_patch_points(args.case, args.patch)  # fail early on a bad case
     body = build_body(settings)
     deformation = build_deformation(body, settings)
     if args.momentum_free:
@@ -90,7 +91,6 @@ def run(args) -> int:
 
         deformation = momentum_free_deformation(deformation, body)
     f_hz = args.f_hz if args.f_hz is not None else cycle_frequency(settings, body.kind)
-    _, P = read_patch_points(args.case, args.patch)
     series = FoamSeries(args.case, args.patch, body, deformation, f_hz=f_hz, frames=frames,
                         points=P, overwrite=args.overwrite)
     for k in range(min(times, frames)):

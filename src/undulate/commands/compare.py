@@ -53,7 +53,7 @@ def _rows(summaries: dict) -> list[str]:
     for label, s in summaries.items():
         cells = []
         for k in keys:
-            cells += [f"{s[f'{k}_mean_pct']:.2g}", f"{s[f'{k}_max_pct']:.2g}"]
+            cells += [f"{s[f'{k}_mean_pct']:.3g}", f"{s[f'{k}_max_pct']:.3g}"]
         rows.append(f"| {label} | " + " | ".join(cells) + f" | {s['folds_max']} | "
                     f"{s['self_intersections_max']} |")
     return rows
@@ -63,18 +63,20 @@ def markdown_tables(fish: dict, human: dict) -> str:
     """The three tables as Markdown, undulate's rows above the paper's."""
     head = ("| method | length mean | length max | volume mean | volume max | surface mean | "
             "surface max | folds max | self-int. max |\n|---|---|---|---|---|---|---|---|---|")
-    head_p = head.rsplit("|", 3)[0] + "|"
-    parts = ["## Table 2 — fish (built-in trout), % of the prone value", head, *_rows(fish),
-             "", head_p.replace("folds max | self-int. max |", ""), *_paper_rows("table2"), ""]
-    parts += ["## Table 3 — rigid-chain swimmer, %", head, *_rows(
-        {k: v for k, v in human.items() if k != "hybrid"}), "",
-        *_paper_rows("table3"), ""]
+    head_p = ("| paper | length mean | length max | volume mean | volume max | surface mean | "
+              "surface max |\n|---|---|---|---|---|---|---|")
+    rigid = {k: v for k, v in human.items() if k != "hybrid"}
     t4 = {"flexible fish (length-corrected)": fish["length-corrected"],
           "rigid swimmer (volume-corrected)": human["volume-corrected"]}
     if "hybrid" in human:
         t4["hybrid swimmer"] = human["hybrid"]
-    parts += ["## Table 4 — flexible, rigid and hybrid, %", head, *_rows(t4), "",
-              *_paper_rows("table4"), ""]
+    parts = []
+    for title, rows, paper in (
+        ("Table 2 — fish (built-in trout), % of the prone value", fish, "table2"),
+        ("Table 3 — rigid-chain swimmer (built-in), %", rigid, "table3"),
+        ("Table 4 — flexible, rigid and hybrid, %", t4, "table4"),
+    ):
+        parts += [f"## {title}", "", head, *_rows(rows), "", head_p, *_paper_rows(paper), ""]
     return "\n".join(parts)
 
 
@@ -129,11 +131,12 @@ def run(args: argparse.Namespace) -> int:
         if ("human", "hybrid") in deforms:
             from undulate.deform.hybrid import backbone_curves, write_backbone_table
 
-            times = {"I": marks_h["I"], "II": marks_h["II"], "III": marks_h["III"],
-                     "IV": marks_h["IV"]}
-            curves = backbone_curves(deforms[("human", "hybrid")], deforms[("human", "rigid")],
-                                     times)
-            write_backbone_table(out / "backbones.csv", curves)
+            steps = ("I", "II", "III", "IV")
+            raw = backbone_curves(deforms[("human", "hybrid")], deforms[("human", "rigid")],
+                                  [marks_h[k] for k in steps])
+            curves = {model: {f"{k} t={marks_h[k]:.2f}": by_t[float(marks_h[k])]
+                              for k in steps} for model, by_t in raw.items()}
+            write_backbone_table(out / "backbones.csv", raw)
             plots.plot_backbones(curves, out / "backbones.png", w=2)
     print(f"tables: {out / 'tables.md'}")
     return 0

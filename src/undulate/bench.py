@@ -110,7 +110,7 @@ def naive_fish_vertex_seconds(deformation, t: float, sample: int, *, seed: int =
 
 
 def lbs_setup(deformation):
-    """libigl linear blend skinning of a chain method: the sparse ``M`` and a bone-transform function.
+    """Linear blend skinning (libigl) of a chain method: sparse ``M`` and the bone transforms.
 
     Bones: torso (shoulder), arms (shoulder), thigh (hip), shank (knee), foot (ankle).
     A vertex in blend zone ``j`` with step ``β`` weighs the bone distal to ``j`` by
@@ -177,13 +177,12 @@ def memory_child(faces: int, frames: int, folder: str) -> dict:
     Called in a fresh interpreter by :func:`peak_memory` so the parent's arrays do
     not count.
     """
-    from undulate.cycle import run_cycle
-    from undulate.deform.fish import fish_deformation
-    from undulate.mesh.stl import write_stl
-
     from undulate.body.body import Body
     from undulate.body.refine import permute_vertices
     from undulate.body.trout import trout_body
+    from undulate.cycle import run_cycle
+    from undulate.deform.fish import fish_deformation
+    from undulate.mesh.stl import write_stl
 
     tr = trout_body(triangles=int(faces))
     V, F, _ = permute_vertices(tr.V, tr.F)

@@ -70,7 +70,7 @@ def split_edges(V: np.ndarray, F: np.ndarray, marked: np.ndarray
     r = np.argmax(mid[f1] >= 0, axis=1)
     a, b, c, M = _rotated(F, mid, f1, r)
     out += [np.column_stack([a, M[0], c]), np.column_stack([M[0], b, c])]
-    # Two split edges: rotate the unsplit one into slot 2, then (M0, b, M1), (a, M0, M1), (a, M1, c).
+    # Two split edges: unsplit one into slot 2, then (M0, b, M1), (a, M0, M1), (a, M1, c).
     f2 = rows[cnt == 2]
     r = (np.argmin(mid[f2] >= 0, axis=1) + 1) % 3
     a, b, c, M = _rotated(F, mid, f2, r)

@@ -1,0 +1,176 @@
+"""Tests of mesh refinement, the compiled kernels (against the reference modules) and the bench.
+
+No timing is asserted: only that every figure exists and every ratio is finite and positive.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from undulate.body.refine import permute_vertices, refine_to, refined_body, split_edges, subdivide
+from undulate.body.swimmer import swimmer_body
+from undulate.body.trout import trout_body
+from undulate.cycle import ProneReference, measure_pose, prone_skeleton
+from undulate.deform.fish import fish_deformation
+from undulate.deform.skin import skin_stretched_deformation
+from undulate.errors import ConfigError
+from undulate.mesh.integrity import edge_faces, edge_table, self_intersections
+from undulate.mesh.measures import area, volume
+
+
+def _octahedron():
+    V = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+    F = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4],
+                  [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
+    return V, F
+
+
+@pytest.fixture(scope="module")
+def trout():
+    from undulate.body.body import Body
+
+    tr = trout_body(triangles=6000)
+    V, F, _ = permute_vertices(tr.V, tr.F, seed=3)
+    return Body(kind="fish", V=V, F=F, landmarks=tr.landmarks, name="trout")
+
+
+@pytest.fixture(scope="module")
+def swimmer():
+    return swimmer_body()
+
+
+# ------------------------------------------------------------------ refinement
+def test_subdivide_octahedron_closed_form():
+    # 1 -> 4 split: 8 faces -> 32, 12 edges -> 24 (+12 midpoints) -> V = 6 + 12; Euler 2.
+    V, F = _octahedron()
+    V2, F2, src = subdivide(V, F)
+    assert (len(V2), len(F2)) == (18, 32)
+    assert len(V2) - len(edge_table(F2)[0]) + len(F2) == 2
+    edge_faces(F2)  # closed manifold
+    assert volume(V2, F2) == pytest.approx(4 / 3, rel=1e-14)  # the same polyhedron
+    assert area(V2, F2) == pytest.approx(area(V, F), rel=1e-14)
+    assert np.all(src < 6)
+
+
+@pytest.mark.parametrize("frac", [0.1, 0.5, 0.9])
+def test_partial_split_is_conforming_and_oriented(frac):
+    V, F = _octahedron()
+    V, F, _ = subdivide(V, F)
+    rng = np.random.default_rng(1)
+    marked = rng.random(len(edge_table(F)[0])) < frac
+    V2, F2, _ = split_edges(V, F, marked)
+    assert len(F2) == len(F) + 2 * marked.sum()
+    edge_faces(F2)  # raises on a hanging vertex (an edge with one face)
+    assert volume(V2, F2) == pytest.approx(volume(V, F), rel=1e-13)  # orientation kept
+    assert area(V2, F2) == pytest.approx(area(V, F), rel=1e-13)
+
+
+def test_refine_to_count_and_labels(swimmer):
+    body = refined_body(swimmer, 3 * swimmer.n_faces + 7, seed=2)
+    assert body.n_faces in (3 * swimmer.n_faces + 7, 3 * swimmer.n_faces + 6)
+    assert body.vertex_parts.shape == (body.n_vertices,)
+    assert volume(body.V, body.F) == pytest.approx(volume(swimmer.V, swimmer.F), rel=1e-12)
+    # the permutation is not the identity, and the original vertices are still there
+    assert not np.array_equal(body.V[: swimmer.n_vertices], swimmer.V)
+    assert len(np.unique(np.vstack([body.V, swimmer.V]), axis=0)) == body.n_vertices
+
+
+def test_refine_to_rejects_coarsening():
+    V, F = _octahedron()
+    with pytest.raises(ConfigError, match="only adds"):
+        refine_to(V, F, 4)
+
+
+def test_refined_swimmer_still_clean(swimmer):
+    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=0)
+    assert self_intersections(body.V, body.F)[0] == 0
+
+
+# ------------------------------------------------------------------ kernels
+@pytest.mark.parametrize("t", [0.0, 0.3, 0.77])
+def test_fish_kernel_equals_fish_deformation(trout, t):
+    from undulate.kernels import fish_pose
+
+    d = fish_deformation(trout)
+    a, b = d.pose(t), fish_pose(d, t)
+    # both solve (M3) to 1e-12 of the 0.4 m span; the table adds ~1e-14 m
+    assert np.abs(a.V - b.V).max() < 1e-12
+    assert np.abs(a.skeleton - b.skeleton).max() < 1e-12
+    # angles follow X_t with slope |f_XX|/g² (< ~20 1/m here): the solver's 4e-13 m becomes ~1e-11
+    assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-10
+
+
+def test_fish_kernel_independent_of_vertex_order(trout):
+    from undulate.kernels import axial_order, fish_pose, reorder_body
+
+    order = axial_order(trout.V)
+    a = fish_pose(fish_deformation(trout), 0.4)
+    b = fish_pose(fish_deformation(reorder_body(trout, order)), 0.4)
+    assert np.array_equal(a.V[order], b.V)
+
+
+def test_chain_kernel_equals_skin_deformation(swimmer):
+    from undulate.kernels import ChainKernel, part_order, reorder_body
+
+    d = skin_stretched_deformation(swimmer)
+    order = part_order(d.weights, swimmer.V[:, 0])
+    d2 = skin_stretched_deformation(reorder_body(swimmer, order))
+    k = ChainKernel.build(d2)
+    assert len(k.starts) - 1 >= 4 and k.blend_start < swimmer.n_vertices
+    for t in (0.0, 0.35, 0.8):
+        a, b = d.pose(t), k.pose(t)
+        assert np.abs(a.V[order] - b.V).max() < 1e-12
+        assert np.abs(a.bend_angle[order] - b.bend_angle).max() < 1e-12
+    with pytest.raises(ConfigError, match="not ordered"):
+        ChainKernel.build(skin_stretched_deformation(
+            reorder_body(swimmer, np.random.default_rng(0).permutation(swimmer.n_vertices))))
+
+
+@pytest.mark.parametrize("case", ["fish", "human"])
+def test_measure_kernel_equals_measure_pose(trout, swimmer, case):
+    from undulate.deform.chain import rigid_deformation
+    from undulate.kernels import MeasureKernel
+
+    body = trout if case == "fish" else swimmer
+    d = fish_deformation(trout) if case == "fish" else rigid_deformation(swimmer)
+    ref = ProneReference.of(body, prone_skeleton(d, body))
+    k = MeasureKernel.build(ref, body)
+    for t in (0.1, 0.6):
+        pose = d.pose(t)
+        a = measure_pose(ref, body, pose, intersections=False)
+        b = k.measure(pose)
+        for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
+            assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
+        assert b.folds == a.folds
+        assert np.array_equal(np.sort(b.fold_faces), np.sort(a.fold_faces))
+    if case == "human":  # the rigid kick folds at the joints: counts must be non-trivial
+        assert max(k.measure(d.pose(t)).folds for t in np.arange(8) / 8) > 0
+
+
+# ------------------------------------------------------------------ bench
+def test_bench_smoke(tmp_path):
+    from undulate.bench import run_bench
+    from undulate.commands import bench as command
+
+    result = run_bench(5000, repeats=1, memory=False, log=lambda s: None)
+    keys = ("fish_over_reference", "skin_over_reference", "measures_over_reference",
+            "naive_over_fish", "skin_over_igl_lbs", "stl_write_over_tofile")
+    for k in keys:
+        v = result["ratios"][k]
+        assert v is not None and np.isfinite(v) and v > 0, k
+    for k in ("reference_pass", "fish_length_corrected", "skin_stretched", "measures",
+              "self_intersections", "naive_fish", "igl_lbs", "stl_write", "stl_tofile"):
+        assert result["figures"][k] > 0, k
+    assert result["figures"]["igl_lbs_vs_skin_max_m"] < 0.05  # same bones, other blend
+    assert set(result["targets"]) >= set(keys)
+    json.dumps(result)
+    # the command: argument parsing and the JSON written
+    import argparse
+
+    p = argparse.ArgumentParser()
+    command.add_args(p)
+    args = p.parse_args(["--faces", "0", "--json", str(tmp_path / "b.json")])
+    assert args.faces == 0 and args.memory

@@ -342,7 +342,6 @@ def run_bench(faces: int = 1_000_000, *, repeats: int = 5, scaling: bool = False
     with tempfile.TemporaryDirectory(prefix="undulate-bench-") as tmp:
         tmp = Path(tmp)
         (tmp / "mem").mkdir()
-        child = start_peak_memory(faces, MEMORY_FRAMES, tmp / "mem") if memory else None
         log(f"bench at {faces} triangles")
         fig = size_figures(faces, repeats, log, folder=tmp)
         sizes = {}
@@ -353,7 +352,10 @@ def run_bench(faces: int = 1_000_000, *, repeats: int = 5, scaling: bool = False
                     sizes[n] = size_figures(n, repeats, log, heavy=False, folder=tmp)
         sizes[faces] = {k: fig[k] for k in fig}
         mem = None
+        # After the timings: a concurrent cycle shares the memory bus and slows them.
+        child = start_peak_memory(faces, MEMORY_FRAMES, tmp / "mem") if memory else None
         if child is not None:
+            log(f"peak memory: {MEMORY_FRAMES}-frame cycle in a subprocess")
             out, err = child.communicate()
             if child.returncode == 0:
                 mem = json.loads(out.strip().splitlines()[-1])

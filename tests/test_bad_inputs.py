@@ -375,13 +375,6 @@ def _out_contains_the_input(w):
     return argv, mesh
 
 
-ASCII_HOLE = "a missing ASCII line is reported at the end of the file ('endsolid' inside a facet)"
-FOLDER_HOLE = "--out at a file raises NotADirectoryError (traceback) in prepare_folder"
-FRAMES_HOLE = "--frames 0 on the command line is not validated: an empty run exits 0"
-FORMAT_HOLE = "--formats on the command line is not validated: an unknown format is ignored"
-TWO_HOLE = "check_surface accepts a fish made of two closed bodies"
-HUMAN_MESH_HOLE = "swimmer_body never calls check_surface: the message says 'mesh:'"
-SOURCE_HOLE = "raised below the config layer, the message does not name the configuration"
 
 CASES = [
     Case("missing-mesh", "mesh file missing", _missing, 3, "no such file"),
@@ -391,7 +384,7 @@ CASES = [
     Case("wrong-count", "binary STL header with a wrong triangle count", _wrong_count, 3,
          "header says"),
     Case("ascii-syntax", "ASCII STL with a vertex line missing", _ascii_missing_vertex, 3,
-         "line 6: expected 'vertex'", message_hole=ASCII_HOLE),
+         "line 6: expected 'vertex'"),
     Case("not-stl", "random bytes named .stl", _not_stl, 3, "truncated or damaged"),
     Case("unknown-suffix", "mesh file of an unknown format", _unknown_suffix, 3,
          "unknown mesh format"),
@@ -403,10 +396,8 @@ CASES = [
     Case("inconsistent", "one face wound the other way", _inconsistent, 4,
          "inconsistent orientation"),
     Case("inward", "all faces flipped (inward)", _inward, 4, "inward orientation"),
-    Case("two-bodies", "fish mesh of two separate closed bodies", _two_bodies, 4, "component",
-         hole=TWO_HOLE),
-    Case("human-open", "human mesh with one face removed", _human_open, 4, "boundary",
-         names_hole=HUMAN_MESH_HOLE),
+    Case("two-bodies", "fish mesh of two separate closed bodies", _two_bodies, 4, "component"),
+    Case("human-open", "human mesh with one face removed", _human_open, 4, "boundary"),
     Case("missing-config", "configuration file missing", _missing_config, 5,
          "no such configuration file"),
     Case("bad-toml", "TOML syntax error", _bad_toml, 5, "not valid toml"),
@@ -414,17 +405,15 @@ CASES = [
     Case("wrong-type", "wrong type (output.frames = \"ten\")", _wrong_type, 5,
          "must be an integer"),
     Case("unknown-unit", "unknown unit (mesh.unit = \"furlong\")", _unknown_unit, 5,
-         "furlong", names_hole=SOURCE_HOLE),
-    Case("same-axis", "same axis for axial and dorsal", _same_axis, 5, "same axis",
-         names_hole=SOURCE_HOLE),
-    Case("method-kind", "human method for a fish", _method_of_other_kind, 5, "rigid",
-         names_hole=SOURCE_HOLE),
+         "furlong"),
+    Case("same-axis", "same axis for axial and dorsal", _same_axis, 5, "same axis"),
+    Case("method-kind", "human method for a fish", _method_of_other_kind, 5, "rigid"),
     Case("frames-0-config", "output.frames = 0", _frames_zero_config, 5, "at least 1"),
-    Case("frames-0-cli", "--frames 0", _frames_zero_cli, 5, "at least 1", hole=FRAMES_HOLE),
+    Case("frames-0-cli", "--frames 0", _frames_zero_cli, 5, "at least 1"),
     Case("format-config", "unknown output format in the config", _unknown_format_config, 5,
          "'obj'"),
     Case("format-cli", "unknown output format on the command line", _unknown_format_cli, 5,
-         "'obj'", hole=FORMAT_HOLE),
+         "'obj'"),
     Case("fix-point", "fish fix point outside the body", _fix_point_outside, 6,
          "outside the body"),
     Case("landmark-outside", "human landmark outside the body", _landmark_outside, 6,
@@ -434,15 +423,13 @@ CASES = [
     Case("landmark-missing", "human landmark missing", _landmark_missing, 6,
          "missing landmark"),
     Case("unknown-symbol", "motion with an unknown symbol", _unknown_symbol, 7,
-         "unknown name(s) q", names_hole=SOURCE_HOLE),
-    Case("f0-not-zero", "motion with f(0, t) != 0", _fix_point_moves, 7, "f(0, t) must be 0",
-         names_hole=SOURCE_HOLE),
+         "unknown name(s) q"),
+    Case("f0-not-zero", "motion with f(0, t) != 0", _fix_point_moves, 7, "f(0, t) must be 0"),
     Case("out-exists", "output folder exists, no --overwrite", _folder_exists, 9,
          "pass --overwrite"),
     Case("out-foreign", "--overwrite on a folder that is not an undulate run",
          _overwrite_foreign_folder, 9, "only replaces an undulate output folder"),
-    Case("out-is-file", "--out names an existing file", _out_is_a_file, 9, "not a folder",
-         hole=FOLDER_HOLE),
+    Case("out-is-file", "--out names an existing file", _out_is_a_file, 9, "not a folder"),
     Case("out-is-input", "--out names the input mesh", _out_is_the_input, 9,
          "contains the input"),
     Case("out-contains-input", "--out is the folder of the input mesh",
@@ -538,9 +525,6 @@ def test_extreme_motion_stops_with_a_clear_error(tmp_path, capsys):
     assert not list(tmp_path.rglob("*.tmp"))
 
 
-@pytest.mark.xfail(strict=True, reason="under --on-fold stop run_job writes the folded frame "
-                   "and then neither metrics.csv nor summary.json, so the folder cannot even "
-                   "be replaced with --overwrite")
 def test_a_stopped_run_keeps_its_record(tmp_path, capsys):
     w = Work(tmp_path)
     w.mesh("fish.stl", *w.trout())

@@ -64,8 +64,6 @@ def test_interrupt_in_pose_keeps_complete_frames(tmp_path, monkeypatch, capsys):
     _check_run(out, STOP, 2000)
 
 
-@pytest.mark.xfail(strict=True, reason="run_cycle appends the metrics of a frame before its "
-                   "sink has written it, so the summary counts the interrupted frame")
 def test_interrupt_while_a_frame_is_written(tmp_path, monkeypatch):
     """Ctrl-C in the middle of writing frame 3: its temporary file goes, it is not counted."""
     real = frames_module.write_stl

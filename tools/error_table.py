@@ -2,7 +2,7 @@
 
 Every case is built in a fresh temporary folder and run through ``undulate.cli.main``;
 the message is the one line it printed on stderr, with the temporary folder shown as
-``…/``.  Usage: ``/tmp/venv/bin/python tools/error_table.py > table.md``.
+``…/``.  Usage: ``.venv/bin/python tools/error_table.py > table.md``.
 """
 
 from __future__ import annotations

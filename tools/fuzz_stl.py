@@ -5,9 +5,9 @@
 
 Usage (not part of the test suite)::
 
-    /tmp/venv/bin/pip install atheris
-    /tmp/venv/bin/python tools/fuzz_stl.py --seeds CORPUS_DIR
-    /tmp/venv/bin/python tools/fuzz_stl.py CORPUS_DIR -atheris_runs=200000
+    .venv/bin/pip install atheris
+    .venv/bin/python tools/fuzz_stl.py --seeds CORPUS_DIR
+    .venv/bin/python tools/fuzz_stl.py CORPUS_DIR -atheris_runs=200000
 
 ``--seeds DIR`` writes a small binary and ASCII STL into ``DIR`` as a starting corpus;
 all other arguments go to libFuzzer (``-max_total_time=120``, ``-atheris_runs=N``, ...).

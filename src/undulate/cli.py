@@ -11,6 +11,7 @@ exit status 2 is a usage error, 10 a run that finished with folded frames under
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -21,7 +22,9 @@ EXIT_FOLDED = 10
 #: Exit status of a run stopped with Ctrl-C (the summary says ``interrupted``).
 EXIT_INTERRUPTED = 130
 #: Subcommands implemented by a module of :mod:`undulate.commands` (name → module).
-_COMMANDS = {"check": "check", "compare": "compare", "n-study": "nstudy"}
+_COMMANDS = {
+    "check": "check", "compare": "compare", "n-study": "nstudy", "foam": "foam", "bench": "bench",
+}
 
 
 def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
@@ -45,7 +48,7 @@ def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``undulate`` with all subcommands."""
-    from undulate.commands import check, compare, nstudy
+    from undulate.commands import bench, check, compare, foam, nstudy
 
     parser = argparse.ArgumentParser(
         prog="undulate",
@@ -67,6 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_args(p)
     p = sub.add_parser("n-study", help="static volume-correction factors N (paper Fig 13)")
     nstudy.add_args(p)
+    p = sub.add_parser("foam", help="OpenFOAM boundary data that move the body patch of a case")
+    foam.add_args(p)
+    p = sub.add_parser("bench", help="performance as ratios within one run")
+    bench.add_args(p)
     return parser
 
 
@@ -95,6 +102,8 @@ def _settings_for(args, kind: str | None):
         data = {k: v for k, v in data.items() if v}
         settings = validate(data, where=str(args.config) if getattr(args, "config", None)
                             else "command line")
+        if getattr(args, "config", None) is not None:
+            settings = dataclasses.replace(settings, source=Path(args.config))
     return settings
 
 
@@ -107,7 +116,10 @@ def _run(args, kind: str | None) -> int:
     options = job_options(settings, out=args.out, frames=args.frames, formats=args.formats,
                           overwrite=args.overwrite, on_fold=args.on_fold,
                           plots=args.plots, intersections=args.intersections)
-    result, summary = run_job(settings, options)
+    try:
+        result, summary = run_job(settings, options)
+    except UndulateError as exc:
+        raise _naming_config(exc, settings.source) from exc
     print(summary_table([summary], title=f"{summary['body']}: {summary['frames']} frames, "
                         f"{summary['faces']} triangles -> {options.out}"))
     for line in summary.get("notes", []):
@@ -120,6 +132,14 @@ def _run(args, kind: str | None) -> int:
               f"{summary['intersecting_frames']} (see metrics.csv)", file=sys.stderr)
         return EXIT_FOLDED
     return 0
+
+
+def _naming_config(exc: UndulateError, source) -> UndulateError:
+    """The same error with the configuration file named in front, unless a file is named."""
+    text = str(exc)
+    if source is None or str(source) in text or "/" in text.split(":")[0]:
+        return exc
+    return type(exc)(f"{source}: {text}")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -156,7 +156,7 @@ def validate(data: dict, *, where: str = "configuration", base: Path | None = No
         if p is not None and (len(p) != 3 or not all(isinstance(x, _NUM) for x in p)):
             raise ConfigError(f"{where}: 'body.{sec}' must be three numbers [x, y, z], got {p!r}")
     method = sections.get("method", {}).get("name")
-    kind = sections.get("body", {}).get("kind")
+    kind = sections.get("body", {}).get("kind", "fish")
     allowed = {"fish": FISH_METHODS, "human": HUMAN_METHODS}.get(kind)
     if method is not None and allowed is not None and method not in allowed:
         raise ConfigError(

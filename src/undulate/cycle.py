@@ -328,12 +328,14 @@ def run_cycle(
             pose = deformation.pose(float(t))
             m = measure_pose(ref, body, pose, frame=k, intersections=k in checked)
             spent += time.perf_counter() - t1
-            metrics.append(m)
             entry = frame_defects(body, deformation, m)
-            if entry is not None:
-                defects.append(entry)
             if sink is not None:
                 sink(k, pose, m)
+            # counted only once its outputs are complete: an interrupt inside the sink
+            # leaves the frame out of the record as it is out of the folder
+            metrics.append(m)
+            if entry is not None:
+                defects.append(entry)
             bar.update(1)
     except KeyboardInterrupt:
         interrupted = True

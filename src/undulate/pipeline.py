@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from undulate.body.body import Body
-from undulate.config import Settings
+from undulate.config import FORMATS, Settings
 from undulate.cycle import CycleResult, run_cycle
 from undulate.errors import ConfigError, MotionError, OutputError
 
@@ -46,10 +46,9 @@ def build_body(settings: Settings) -> Body:
                 kw["fix_point"] = float(settings.body["fix_point"][0])
             return trout_body(**kw)
         from undulate.body.fish import fish_body
-        from undulate.mesh.io import check_surface, load_mesh
+        from undulate.mesh.io import load_body_mesh
 
-        V, F = load_mesh(path)
-        check_surface(V, F, path=path)
+        V, F = load_body_mesh(path)
         return fish_body(
             V, F, axial=settings.get("mesh", "axial", "+x"),
             dorsal=settings.get("mesh", "dorsal", "+z"), unit=settings.get("mesh", "unit", "m"),
@@ -122,9 +121,18 @@ def job_options(settings: Settings, *, out=None, frames=None, formats=None, over
     o = settings.output
     default_out = Path("out") / (settings.get("body", "kind", "fish"))
     fmts = formats if formats is not None else tuple(o.get("formats", ("stl",)))
+    n_frames = int(frames if frames is not None else o.get("frames", 40))
+    if n_frames < 1:
+        raise ConfigError(f"--frames = {n_frames}: a cycle needs at least 1 frame")
+    unknown = [f for f in fmts if f not in FORMATS]
+    if unknown:
+        raise ConfigError(
+            f"--formats {','.join(fmts)}: unknown {', '.join(map(repr, unknown))}; choose from "
+            f"{', '.join(FORMATS)}"
+        )
     return JobOptions(
         out=Path(out if out is not None else o.get("folder", default_out)),
-        frames=int(frames if frames is not None else o.get("frames", 40)),
+        frames=n_frames,
         formats=tuple(fmts),
         stl_binary=o.get("stl", "binary") == "binary",
         intersections=intersections or o.get("self_intersections", "all"),
@@ -148,6 +156,8 @@ def prepare_folder(out: Path, *, overwrite: bool, inputs=()) -> None:
             raise OutputError(
                 f"{out}: the output folder contains the input {p}; choose another --out"
             )
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"{out}: --out is a file, not a folder; choose a folder path")
     if out.exists() and any(out.iterdir()):
         if not overwrite:
             raise OutputError(
@@ -186,30 +196,52 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
 
     body = body if body is not None else build_body(settings)
     deformation = deformation if deformation is not None else build_deformation(body, settings)
-    prepare_folder(options.out, overwrite=options.overwrite, inputs=[body.source])
+    landmarks = settings.get("body", "landmarks")
+    inputs = [body.source, settings.source, landmarks if isinstance(landmarks, str) else None]
+    prepare_folder(options.out, overwrite=options.overwrite, inputs=inputs)
     frames_dir = options.out / "frames"
     writers = []
     if "stl" in options.formats:
         writers.append(lambda k, pose, m: write_stl_frame(
             frames_dir, k, options.frames, body, pose.V, binary=options.stl_binary))
+    series = []
+    if {"vtp", "foam"} & set(options.formats):
+        from undulate.outputs.series import FoamSeries, VtpSeries, cycle_frequency
+
+        f_hz = cycle_frequency(settings, body.kind)
+        if "vtp" in options.formats:
+            series.append(VtpSeries(options.out, body, deformation, f_hz=f_hz,
+                                    frames=options.frames))
+        if "foam" in options.formats:
+            series.append(FoamSeries(options.out / "foam", "body", body, deformation,
+                                     f_hz=f_hz, frames=options.frames))
+        writers.extend(series)
     stop_on_fold = options.on_fold == "stop"
 
+    stopped = []
+
     def sink(k, pose, m):
-        for w in writers:
-            w(k, pose, m)
         if stop_on_fold and (m.folds > 0 or m.self_intersections > 0):
-            raise MotionError(
+            stopped.append(MotionError(
                 f"frame {k} (t = {pose.t:.4g}): the surface folds ({m.folds} folds, "
                 f"{max(m.self_intersections, 0)} self-intersecting face pairs); reduce the "
                 "amplitude, or run with --on-fold warn to go on"
-            )
+            ))
+            raise KeyboardInterrupt  # ends the cycle; the record is written below
+        for w in writers:
+            w(k, pose, m)
 
     result = run_cycle(body, deformation, frames=options.frames,
                        intersections=options.intersections, sink=sink, progress=options.progress)
+    if not result.interrupted:
+        for s in series:
+            s.close()
     summary = result.summary()
     summary.update(_extra_summary(body, deformation, options))
     write_metrics(options.out / "metrics.csv", result)
     write_summary(options.out / "summary.json", summary)
+    if stopped:
+        raise stopped[0]
     if options.plots and not result.interrupted:
         from undulate.outputs.figures import write_run_figures
 

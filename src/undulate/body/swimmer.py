@@ -31,7 +31,7 @@ import numpy as np
 
 from undulate.body.body import Body
 from undulate.body.frame import BodyFrame
-from undulate.errors import ConfigError, LandmarkError, MeshReadError
+from undulate.errors import ConfigError, LandmarkError
 
 TORSO, ARMS, THIGHS, SHANKS, FEET = 0, 1, 2, 3, 4
 PART_NAMES = ("torso", "arms", "thighs", "shanks", "feet")
@@ -75,19 +75,11 @@ def bundled_swimmer_dir() -> Path:
 
 
 def _read_mesh(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read a mesh file into deduplicated ``(V, F)`` in the file's triangle order."""
-    try:
-        from undulate.mesh.io import load_mesh
-    except ImportError:  # the general reader is optional; STL is always readable
-        load_mesh = None
-    if load_mesh is not None:
-        V, F = load_mesh(path)
-        return np.asarray(V, np.float64), np.asarray(F, np.int64)
-    from undulate.mesh.stl import deduplicate, read_stl
+    """Read and check a body mesh into deduplicated ``(V, F)`` in the file's triangle order."""
+    from undulate.mesh.io import load_body_mesh
 
-    if path.suffix.lower() != ".stl":
-        raise MeshReadError(f"{path}: only STL meshes can be read here; convert it to STL")
-    return deduplicate(read_stl(path).triangles)
+    V, F = load_body_mesh(path)
+    return np.asarray(V, np.float64), np.asarray(F, np.int64)
 
 
 def read_landmarks(source) -> tuple[dict, dict]:

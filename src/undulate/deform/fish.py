@@ -35,9 +35,10 @@ SOLVERS = ("quadrature", "taylor")
 #: the solver's 1e-12 tolerance.
 SKELETON_POINTS = 200_001
 #: Step in cycle time of the 4th-order central difference for velocities of
-#: the length-corrected map: truncation ``h⁴ f^(5)/30 ≈ 1e-10`` of the
-#: velocity scale, round-off ``tol·L/h ≈ 2e-10`` m per unit cycle time.
-VELOCITY_STEP = 2e-3
+#: the length-corrected map.  The map carries time harmonics up to about the
+#: third, so the truncation is ``≈ (2π·3·h)⁴/30``: 5e-9 relative at this step
+#: (measured against a 6th-order difference), round-off ``tol·L/h ≈ 4e-10`` m.
+VELOCITY_STEP = 1e-3
 
 
 @dataclass(frozen=True)

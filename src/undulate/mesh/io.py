@@ -376,3 +376,38 @@ def repair_surface(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray
             f"flipped {int(inward.sum())} of {n_comp} closed components that faced inward"
         )
     return V, F, notes
+
+
+def load_body_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
+    """Read the closed surface of one body: :func:`load_mesh`, :func:`check_surface`, one piece.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Mesh file (``.stl``, ``.obj``, ``.ply``).
+
+    Returns
+    -------
+    V : ndarray, shape (n, 3)
+        Vertices in the file's coordinates.
+    F : ndarray of int64, shape (m, 3)
+        Faces in the file's triangle order.
+
+    Raises
+    ------
+    MeshReadError
+        The file cannot be read.
+    MeshDefectError
+        The surface is not closed, manifold, outward and finite, or has several
+        separate pieces (a swimmer or a fish is one body; ``undulate check``
+        reports meshes of several pieces without refusing them).
+    """
+    V, F = load_mesh(path)
+    check_surface(V, F, path=path)
+    n, _ = face_components(F)
+    if n > 1:
+        raise MeshDefectError(
+            f"{path}: {n} separate components (closed surfaces); a body must be one: remove the "
+            "extra parts or merge them"
+        )
+    return V, F

@@ -154,35 +154,37 @@ def _parse_ascii(p: Path, data: bytes) -> StlData:
     if first[0].lower() != "solid":
         raise MeshReadError(f"{p}: line {first_no}: expected 'solid', found {first[0]!r}")
     name = " ".join(first[1:]).encode("ascii")
+    body = []
+    for no, tok in rows:
+        key = tok[0].lower()
+        want = _FACET_KEYWORDS[len(body) % 7]
+        if key in ("solid", "endsolid") and want != "facet":
+            raise MeshReadError(
+                f"{p}: line {no}: expected {want!r}, found {tok[0]!r} inside a facet; "
+                "ASCII STL syntax error"
+            )
+        if key in ("solid", "endsolid"):  # several solids in one file are concatenated
+            continue
+        if key != want:
+            raise MeshReadError(
+                f"{p}: line {no}: expected {want!r}, found {tok[0]!r}; ASCII STL syntax error"
+            )
+        if len(body) % 7 == 1 and [t.lower() for t in tok] != ["outer", "loop"]:
+            raise MeshReadError(
+                f"{p}: line {no}: expected 'outer loop', found {' '.join(tok)!r}; "
+                "ASCII STL syntax error"
+            )
+        if len(body) % 7 in (5, 6) and len(tok) != 1:
+            raise MeshReadError(
+                f"{p}: line {no}: expected {want!r} alone, found {' '.join(tok)!r}; "
+                "ASCII STL syntax error"
+            )
+        body.append((no, key, tok))
     if rows[-1][1][0].lower() != "endsolid":
         raise MeshReadError(
             f"{p}: line {rows[-1][0]}: expected 'endsolid' at the end of the file, found "
             f"{rows[-1][1][0]!r}; the file is truncated: export it again"
         )
-    body = []
-    for no, tok in rows:
-        key = tok[0].lower()
-        if key in ("solid", "endsolid"):  # several solids in one file are concatenated
-            if len(body) % 7:
-                raise MeshReadError(f"{p}: line {no}: {tok[0]!r} inside a facet")
-            continue
-        body.append((no, key, tok))
-    for k, (no, key, tok) in enumerate(body):
-        want = _FACET_KEYWORDS[k % 7]
-        if key != want:
-            raise MeshReadError(
-                f"{p}: line {no}: expected {want!r}, found {tok[0]!r}; ASCII STL syntax error"
-            )
-        if k % 7 == 1 and [t.lower() for t in tok] != ["outer", "loop"]:
-            raise MeshReadError(
-                f"{p}: line {no}: expected 'outer loop', found {' '.join(tok)!r}; "
-                "ASCII STL syntax error"
-            )
-        if k % 7 in (5, 6) and len(tok) != 1:
-            raise MeshReadError(
-                f"{p}: line {no}: expected {want!r} alone, found {' '.join(tok)!r}; "
-                "ASCII STL syntax error"
-            )
     if len(body) % 7:
         no = body[-1][0]
         raise MeshReadError(f"{p}: line {no}: file ends inside a facet; the file is truncated")

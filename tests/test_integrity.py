@@ -13,8 +13,9 @@ from undulate.mesh.io import check_surface, load_mesh, repair_surface, surface_d
 from undulate.mesh.measures import area, volume
 from undulate.mesh.stl import deduplicate, read_stl, write_stl
 
-BLUB = Path("/work/shared/data/fish-blub/blub_fish.obj")
-SWIMMER = Path("/work/shared/data/swimmer-female/female_streamline.stl")
+BLUB = Path(__file__).resolve().parents[1] / "examples" / "blub" / "blub_fish.obj"
+SWIMMER = (Path(__file__).resolve().parents[1] / "src" / "undulate" / "data" / "swimmer-female"
+           / "female_streamline.stl")
 
 
 def ico(sub=2, radius=1.0, offset=(0.0, 0.0, 0.0)):

@@ -122,6 +122,10 @@ def _run(args, kind: str | None) -> int:
         raise _naming_config(exc, settings.source) from exc
     print(summary_table([summary], title=f"{summary['body']}: {summary['frames']} frames, "
                         f"{summary['faces']} triangles -> {options.out}"))
+    exc = [(k[len("excursion_"):-2], v) for k, v in summary.items() if k.startswith("excursion_")]
+    if exc:
+        print("peak-to-peak vertical excursion (m): "
+              + ", ".join(f"{name} {v:.3f}" for name, v in exc))
     for line in summary.get("notes", []):
         print(line)
     if result.interrupted:

@@ -95,12 +95,14 @@ def test_fish_kernel_equals_fish_deformation(trout, t):
     from undulate.kernels import fish_pose
 
     d = fish_deformation(trout)
-    a, b = d.pose(t), fish_pose(d, t)
+    a, b = d.pose_reference(t), fish_pose(d, t)
     # both solve (M3) to 1e-12 of the 0.4 m span; the table adds ~1e-14 m
     assert np.abs(a.V - b.V).max() < 1e-12
     assert np.abs(a.skeleton - b.skeleton).max() < 1e-12
     # angles follow X_t with slope |f_XX|/g² (< ~20 1/m here): the solver's 4e-13 m becomes ~1e-11
     assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-10
+    c = d.pose(t)  # the shipped path is the kernel
+    assert np.array_equal(c.V, b.V) and np.array_equal(c.skeleton, b.skeleton)
 
 
 def test_fish_kernel_independent_of_vertex_order(trout):

@@ -20,6 +20,7 @@ them) with the work arranged for speed:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -39,6 +40,8 @@ TABLE_CELLS = 2048
 #: Panels of the arc-length quadrature per table (Gauss–Legendre, :data:`GL_NODES` points).
 ARC_PANELS = 2048
 _NEWTON = 8
+#: Fused multiply-add in the Horner steps of the table look-ups: 1 ulp per step, ~30 % faster.
+_CONTRACT = {"contract"}
 
 
 # ------------------------------------------------------------------ fish (M3)
@@ -46,6 +49,14 @@ def _hermite_coefficients(q0, q1, m0, m1, h):
     """Coefficients ``c0..c3`` in ``u ∈ [0, 1]`` of the cubic with values ``q`` and slopes ``m``."""
     return np.stack([q0, h * m0, 3.0 * (q1 - q0) - h * (2.0 * m0 + m1),
                      2.0 * (q0 - q1) + h * (m0 + m1)], axis=-1)
+
+
+@functools.lru_cache(maxsize=4)
+def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    x, w = np.polynomial.legendre.leggauss(n)
+    x.flags.writeable = False
+    w.flags.writeable = False
+    return x, w
 
 
 @dataclass(frozen=True)
@@ -69,7 +80,8 @@ class FishTable:
 
 
 def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
-               panels: int = ARC_PANELS) -> FishTable:
+               panels: int = ARC_PANELS, X_lo: float | None = None,
+               X_hi: float | None = None) -> FishTable:
     """Solve (M3) on the backbone at time ``t`` and tabulate the vertex map.
 
     Parameters
@@ -79,7 +91,10 @@ def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
     t : float
         Cycle time.
     cells, panels : int
-        Table cells in ``X0`` and quadrature panels in ``X``.
+        Table cells in ``X0`` and quadrature panels in ``X`` over the body's range.
+    X_lo, X_hi : float, optional
+        Extend the range (m from the fix point) beyond the body's ``[X_lo, X_hi]``;
+        cells and panels grow in proportion, so the cell size stays that of the body.
 
     Returns
     -------
@@ -98,13 +113,19 @@ def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
     wave, t = deformation.wave, float(t)
     fx, fxx = wave.derivative(1), wave.derivative(2)
     lo, hi = deformation.X_lo, deformation.X_hi
+    body_span = hi - lo
+    lo = lo if X_lo is None else min(float(X_lo), lo)
+    hi = hi if X_hi is None else max(float(X_hi), hi)
     span = hi - lo
+    if span > body_span:
+        grow = span / body_span
+        cells, panels = int(math.ceil(cells * grow)), int(math.ceil(panels * grow))
     # Arc length table on panels with 0 as an edge.
     h = span / panels
     n_neg = max(int(math.ceil(-lo / h - 1e-9)), 1)
     n_pos = max(int(math.ceil(hi / h - 1e-9)), 1)
     X = h * np.arange(-n_neg, n_pos + 1, dtype=np.float64)
-    x, wts = np.polynomial.legendre.leggauss(GL_NODES)
+    x, wts = _gauss_legendre(GL_NODES)
     mid = 0.5 * (X[:-1] + X[1:])
     _, q = excess_density(fx(mid[:, None] + 0.5 * h * x, t))
     panel = 0.5 * h * (q @ wts)
@@ -136,7 +157,7 @@ def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
     return FishTable(lo=lo, inv_h=1.0 / hs, coef=np.ascontiguousarray(coef))
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, fastmath=_CONTRACT)
 def _fish_apply(P0, x_f, w, lo, inv_h, coef, out, angle):  # pragma: no cover - compiled
     n = P0.shape[0]
     last = coef.shape[0] - 1
@@ -158,6 +179,42 @@ def _fish_apply(P0, x_f, w, lo, inv_h, coef, out, angle):  # pragma: no cover - 
         out[k, w] = w0 + f - w0 * b
         out[k, o] = P0[k, o]
         angle[k] = th
+
+
+@nb.njit(cache=True, nogil=True, fastmath=_CONTRACT)
+def _fish_line(P0, x_f, w, lo, inv_h, coef, out):  # pragma: no cover - compiled
+    # Points on the prone backbone (w0 = 0): only D and f are needed.
+    n = P0.shape[0]
+    last = coef.shape[0] - 1
+    o = 3 - w
+    for k in range(n):
+        x0 = P0[k, 0]
+        v = (x0 - x_f - lo) * inv_h
+        i = int(math.floor(v))
+        i = 0 if i < 0 else (last if i > last else i)
+        u = v - i
+        c = coef[i]
+        D = ((c[0, 3] * u + c[0, 2]) * u + c[0, 1]) * u + c[0, 0]
+        f = ((c[1, 3] * u + c[1, 2]) * u + c[1, 1]) * u + c[1, 0]
+        out[k, 0] = x0 + D
+        out[k, w] = f
+        out[k, o] = P0[k, o]
+
+
+def map_fish_line(deformation, P0: np.ndarray, table: FishTable) -> np.ndarray:
+    """Map prone backbone points (``w0 = 0``, p × 3) through a :class:`FishTable`: ``B(X_t)``.
+
+    Equal to ``map_fish_points(...)[0]`` for such points (the ``w0`` terms vanish)
+    at two of the five table look-ups per point.
+    """
+    P0 = np.ascontiguousarray(P0, dtype=np.float64)
+    w = int(deformation.w)
+    if np.any(P0[:, w] != 0.0):
+        raise ConfigError("map_fish_line: points off the prone backbone (w0 != 0); "
+                          "use map_fish_points")
+    out = np.empty_like(P0)
+    _fish_line(P0, float(deformation.x_f), w, table.lo, table.inv_h, table.coef, out)
+    return out
 
 
 def map_fish_points(deformation, P0: np.ndarray, table: FishTable) -> tuple[np.ndarray, np.ndarray]:
@@ -201,7 +258,7 @@ def fish_pose(deformation, t: float, *, cells: int = TABLE_CELLS) -> Pose:
     """
     table = fish_table(deformation, t, cells=cells)
     V, angle = map_fish_points(deformation, deformation.V0, table)
-    sk, _ = map_fish_points(deformation, deformation.prone_skeleton, table)
+    sk = map_fish_line(deformation, deformation.prone_skeleton, table)
     return Pose(t=float(t), V=V, skeleton=sk, bend_angle=angle)
 
 

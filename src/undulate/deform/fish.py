@@ -151,13 +151,41 @@ class FishDeformation:
         -------
         ndarray, shape (p, 3)
             Moved points ((M2), (M3)/(P6) or the lateral shift).
+
+        Notes
+        -----
+        Length-corrected with the quadrature solver: the table kernel of
+        :meth:`pose` over the body's range extended to the points', so that the
+        body's vertices map exactly as in :meth:`pose`.
         """
         P0 = _points(P0)
         X0 = P0[:, 0] - self.x_f
+        if self.name == "length-corrected" and self.solver == "quadrature":
+            from undulate.kernels import fish_table, map_fish_points
+
+            lo = float(X0.min()) if X0.size else None
+            hi = float(X0.max()) if X0.size else None
+            return map_fish_points(self, P0, fish_table(self, float(t), X_lo=lo, X_hi=hi))[0]
         return self._map(P0, X0, float(t), self._prepare(X0, float(t)))[0]
 
     def pose(self, t: float) -> Pose:
-        """Vertices, skeleton and bend angles at cycle time ``t`` (one backbone solve)."""
+        """Vertices, skeleton and bend angles at cycle time ``t`` (one backbone solve).
+
+        Notes
+        -----
+        The length-corrected method with the quadrature solver runs the compiled
+        table kernel :func:`undulate.kernels.fish_pose` ((M3) solved once on the
+        backbone, one table look-up per vertex; equal to :meth:`pose_reference` to
+        1e-12 m); the other methods and the Taylor solver run :meth:`pose_reference`.
+        """
+        if self.name == "length-corrected" and self.solver == "quadrature":
+            from undulate.kernels import fish_pose
+
+            return fish_pose(self, t)
+        return self.pose_reference(t)
+
+    def pose_reference(self, t: float) -> Pose:
+        """:meth:`pose` by the vectorised numpy path on the adaptive backbone map (M2), (M3)."""
         t = float(t)
         bmap = self._prepare(np.array([self.X_lo, self.X_hi]), t)
         V, angle = self._map(self.V0, self._X0, t, bmap)

@@ -9,7 +9,8 @@ import pytest
 
 from undulate.body.trout import trout_mesh
 from undulate.cli import EXIT_FOLDED, main
-from undulate.mesh.stl import read_stl, write_stl
+from undulate.mesh.measures import volume
+from undulate.mesh.stl import deduplicate, read_stl, write_stl
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARY_KEYS = {
@@ -115,3 +116,26 @@ def test_bad_input_is_one_line_with_an_exit_code(tmp_path, capsys):
     code = main(["run", str(cfg), "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 3 and len(err) == 1 and "broken.stl" in err[0]
+
+
+def test_repair_fixes_flipped_faces_and_says_so(tmp_path, capsys):
+    V, F = trout_mesh(triangles=2000)
+    F = F.copy()
+    F[::7] = F[::7, ::-1]  # every 7th triangle inside out
+    mesh = tmp_path / "flipped.stl"
+    write_stl(mesh, V, F)
+    before = mesh.read_bytes()
+    cfg = tmp_path / "fish.toml"
+    cfg.write_text('[mesh]\npath = "flipped.stl"\n[body]\nkind = "fish"\n')
+    assert main(["run", str(cfg), "--frames", "1", "--out", str(tmp_path / "a")]) == 4
+    assert "inconsistent orientation" in capsys.readouterr().err
+    assert main(["run", str(cfg), "--frames", "1", "--out", str(tmp_path / "b"), "--repair"]) == 0
+    summary = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert any("repaired" in n and "flip" in n.lower() for n in summary["notes"])
+    assert "repaired" in capsys.readouterr().out
+    assert mesh.read_bytes() == before  # the input is never rewritten
+    frame = read_stl(tmp_path / "b" / "frames" / "frame_0000.stl").triangles
+    assert len(frame) == len(F)
+    Vr, Fr = deduplicate(frame)
+    good = trout_mesh(triangles=2000)
+    assert abs(volume(Vr, Fr) - volume(*good)) < 1e-6 * volume(*good)  # outward again

@@ -44,6 +44,8 @@ def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
     p.add_argument("--self-intersections", dest="intersections",
                    choices=("all", "sampled", "none"), help="frames checked for self-intersections")
     p.add_argument("--plots", action="store_true", default=None, help="write figures of the run")
+    p.add_argument("--repair", action="store_true",
+                   help="fix duplicate faces and orientation of the input mesh first, and say so")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -115,7 +117,8 @@ def _run(args, kind: str | None) -> int:
     kind = settings.get("body", "kind", "fish")
     options = job_options(settings, out=args.out, frames=args.frames, formats=args.formats,
                           overwrite=args.overwrite, on_fold=args.on_fold,
-                          plots=args.plots, intersections=args.intersections)
+                          plots=args.plots, intersections=args.intersections,
+                          repair=args.repair)
     try:
         result, summary = run_job(settings, options)
     except UndulateError as exc:

@@ -19,13 +19,15 @@ from undulate.errors import ConfigError, MotionError, OutputError
 DEFAULT_METHOD = {"fish": "length-corrected", "human": "volume-corrected"}
 
 
-def build_body(settings: Settings) -> Body:
+def build_body(settings: Settings, *, repair: bool = False) -> Body:
     """Prepare the body of a configuration: a mesh file, or the built-in trout or swimmer.
 
     Parameters
     ----------
     settings : Settings
         Validated configuration.
+    repair : bool
+        Repair the mesh file's safely fixable defects on loading (``--repair``).
 
     Returns
     -------
@@ -48,20 +50,22 @@ def build_body(settings: Settings) -> Body:
         from undulate.body.fish import fish_body
         from undulate.mesh.io import load_body_mesh
 
-        V, F = load_body_mesh(path)
+        notes: list = []
+        V, F = load_body_mesh(path, repair=repair, notes=notes)
         return fish_body(
             V, F, axial=settings.get("mesh", "axial", "+x"),
             dorsal=settings.get("mesh", "dorsal", "+z"), unit=settings.get("mesh", "unit", "m"),
             nose=settings.get("body", "nose"), tail=settings.get("body", "tail"),
             fix_point=settings.get("body", "fix_point"),
             name=settings.get("body", "name", Path(path).stem), source=Path(path),
+            notes=tuple(notes),
         )
     from undulate.body.swimmer import swimmer_body
 
     return swimmer_body(path=path, landmarks=settings.get("body", "landmarks"),
                         parts=settings.get("body", "parts"), axial=settings.get("mesh", "axial"),
                         dorsal=settings.get("mesh", "dorsal"), unit=settings.get("mesh", "unit"),
-                        name=settings.get("body", "name"))
+                        name=settings.get("body", "name"), repair=repair)
 
 
 def fish_wave(settings: Settings):
@@ -113,10 +117,11 @@ class JobOptions:
     overwrite: bool = False
     plots: bool = False
     progress: bool | None = None
+    repair: bool = False
 
 
 def job_options(settings: Settings, *, out=None, frames=None, formats=None, overwrite=None,
-                on_fold=None, plots=None, intersections=None) -> JobOptions:
+                on_fold=None, plots=None, intersections=None, repair=False) -> JobOptions:
     """Merge command-line overrides (not None) over the configuration's ``[output]`` table."""
     o = settings.output
     default_out = Path("out") / (settings.get("body", "kind", "fish"))
@@ -139,6 +144,7 @@ def job_options(settings: Settings, *, out=None, frames=None, formats=None, over
         on_fold=on_fold or o.get("on_fold", "warn"),
         overwrite=bool(overwrite if overwrite is not None else o.get("overwrite", False)),
         plots=bool(plots if plots is not None else o.get("plots", False)),
+        repair=bool(repair),
     )
 
 
@@ -194,7 +200,7 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
     from undulate.outputs.frames import write_stl_frame
     from undulate.outputs.report import write_metrics, write_summary
 
-    body = body if body is not None else build_body(settings)
+    body = body if body is not None else build_body(settings, repair=options.repair)
     deformation = deformation if deformation is not None else build_deformation(body, settings)
     landmarks = settings.get("body", "landmarks")
     inputs = [body.source, settings.source, landmarks if isinstance(landmarks, str) else None]
@@ -251,7 +257,7 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
 
 def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:
     extra = {"kind": body.kind, "source": str(body.source) if body.source else "built-in",
-             "formats": list(options.formats)}
+             "formats": list(options.formats), "notes": list(body.notes)}
     report = getattr(deformation, "report", None)
     if callable(report):
         extra.update(json.loads(json.dumps(report(), default=float)))

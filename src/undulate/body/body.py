@@ -42,6 +42,8 @@ class Body:
         The mesh file the body was read from (None for a generated body).
     vertex_parts : ndarray of int, shape (n,), optional
         Body-part label per vertex (human), see :mod:`undulate.body.swimmer`.
+    notes : tuple of str
+        What was changed on loading (``--repair``), for the run's report.
     """
 
     kind: str
@@ -52,6 +54,7 @@ class Body:
     name: str = "body"
     source: Path | None = None
     vertex_parts: np.ndarray | None = None
+    notes: tuple = ()
 
     @property
     def bend_axis(self) -> int:

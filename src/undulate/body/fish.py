@@ -49,6 +49,7 @@ def fish_body(
     fix_point=None,
     name: str = "fish",
     source: Path | None = None,
+    notes: tuple = (),
 ) -> Body:
     """Prepare a fish: map a mesh into the fish body frame and place its landmarks.
 
@@ -70,6 +71,8 @@ def fish_body(
         Name for reports.
     source : Path, optional
         The mesh file.
+    notes : tuple of str
+        What was changed on loading, for the report.
 
     Returns
     -------
@@ -110,4 +113,4 @@ def fish_body(
         "fix_point": np.array([fix_b[0], 0.0, 0.0]),
     }
     return Body(kind="fish", V=V, F=np.asarray(F), frame=frame, landmarks=landmarks,
-                name=name, source=source)
+                name=name, source=source, notes=tuple(notes))

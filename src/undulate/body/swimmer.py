@@ -74,11 +74,12 @@ def bundled_swimmer_dir() -> Path:
     return Path(str(importlib.resources.files("undulate") / "data" / "swimmer-female"))
 
 
-def _read_mesh(path: Path) -> tuple[np.ndarray, np.ndarray]:
+def _read_mesh(path: Path, repair: bool = False, notes: list | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
     """Read and check a body mesh into deduplicated ``(V, F)`` in the file's triangle order."""
     from undulate.mesh.io import load_body_mesh
 
-    V, F = load_body_mesh(path)
+    V, F = load_body_mesh(path, repair=repair, notes=notes)
     return np.asarray(V, np.float64), np.asarray(F, np.int64)
 
 
@@ -408,6 +409,7 @@ def local_radius(
 def swimmer_body(
     path=None, landmarks=None, parts=None, *, axial: str | None = None,
     dorsal: str | None = None, unit: str | float | None = None, name: str | None = None,
+    repair: bool = False,
 ) -> Body:
     """Prepare a human swimmer: mesh, body frame, landmarks and body-part labels.
 
@@ -428,6 +430,9 @@ def swimmer_body(
         Input unit (default from the landmarks file, else metres).
     name : str, optional
         Name for reports (default the mesh file's stem).
+    repair : bool
+        Repair what can be fixed safely on loading (see
+        :func:`undulate.mesh.io.load_body_mesh`); the notes go to ``Body.notes``.
 
     Returns
     -------
@@ -456,7 +461,8 @@ def swimmer_body(
     if sh is None:
         raise LandmarkError(f"{meta['where']}: missing landmark 'shoulders'")
     frame = frame0.with_origin(np.atleast_2d(sh).mean(axis=0))
-    V_in, F = _read_mesh(path)
+    notes: list = []
+    V_in, F = _read_mesh(path, repair, notes)
     V = frame.to_body(V_in)
     lm = body_landmarks(points, frame, where=meta["where"])
     check_landmarks(lm, V, where=meta["where"])
@@ -465,4 +471,4 @@ def swimmer_body(
     else:
         vparts = vertex_labels(F, read_face_parts(parts, len(F)), len(V))
     return Body(kind="human", V=V, F=np.asarray(F, np.int64), frame=frame, landmarks=lm,
-                name=name or path.stem, source=path, vertex_parts=vparts)
+                name=name or path.stem, source=path, vertex_parts=vparts, notes=tuple(notes))

@@ -378,13 +378,20 @@ def repair_surface(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return V, F, notes
 
 
-def load_body_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
+def load_body_mesh(
+    path: str | os.PathLike, *, repair: bool = False, notes: list | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Read the closed surface of one body: :func:`load_mesh`, :func:`check_surface`, one piece.
 
     Parameters
     ----------
     path : str or os.PathLike
         Mesh file (``.stl``, ``.obj``, ``.ply``).
+    repair : bool
+        Fix what can be fixed safely first (:func:`repair_surface`: duplicate and
+        repeated-vertex faces, orientation) and append what was changed to ``notes``.
+    notes : list, optional
+        Receives the repair notes, prefixed with the file name.
 
     Returns
     -------
@@ -403,6 +410,10 @@ def load_body_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         reports meshes of several pieces without refusing them).
     """
     V, F = load_mesh(path)
+    if repair:
+        V, F, changed = repair_surface(V, F)
+        if notes is not None:
+            notes.extend(f"{path}: repaired: {note}" for note in changed)
     check_surface(V, F, path=path)
     n, _ = face_components(F)
     if n > 1:

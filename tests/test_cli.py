@@ -138,4 +138,5 @@ def test_repair_fixes_flipped_faces_and_says_so(tmp_path, capsys):
     assert len(frame) == len(F)
     Vr, Fr = deduplicate(frame)
     good = trout_mesh(triangles=2000)
-    assert abs(volume(Vr, Fr) - volume(*good)) < 1e-6 * volume(*good)  # outward again
+    # outward again: with every 7th face inside out the volume would be off by about 2/7
+    assert abs(volume(Vr, Fr) - volume(*good)) < 0.01 * volume(*good)

@@ -131,6 +131,21 @@ def test_chain_kernel_equals_skin_deformation(swimmer):
             reorder_body(swimmer, np.random.default_rng(0).permutation(swimmer.n_vertices))))
 
 
+@pytest.mark.parametrize("method", ["rigid", "skin-stretched"])
+def test_chain_pose_in_input_order_equals_numpy_path(swimmer, method):
+    from undulate.deform.chain import rigid_deformation
+
+    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=4)  # shuffled vertices
+    make = rigid_deformation if method == "rigid" else skin_stretched_deformation
+    d = make(body)
+    assert len(d.plan.pivot) < body.n_vertices  # rigid parts share a slot
+    for t in (0.0, 0.35, 0.8):
+        a, b = d.pose_reference(t), d.pose(t)
+        assert np.abs(a.V - b.V).max() < 1e-14
+        assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-15
+        assert np.array_equal(a.skeleton, b.skeleton)
+
+
 @pytest.mark.parametrize("case", ["fish", "human"])
 def test_measure_kernel_equals_measure_pose(trout, swimmer, case):
     from undulate.deform.chain import rigid_deformation

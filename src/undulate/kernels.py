@@ -393,6 +393,88 @@ class ChainKernel:
         return Pose(t=float(t), V=out, skeleton=Pt, bend_angle=angle)
 
 
+@nb.njit(cache=True, nogil=True)
+def _chain_slots(rel, slot, cos_a, sin_a, ang, piv, Pt, out, angle):  # pragma: no cover
+    # Vertices in their own order; each reads its slot (rigid part or own blend angle).
+    for k in range(rel.shape[0]):
+        q = slot[k]
+        c, s = cos_a[q], sin_a[q]
+        p = piv[q]
+        x, y = rel[k, 0], rel[k, 2]
+        out[k, 0] = c * x - s * y + Pt[p, 0]
+        out[k, 1] = rel[k, 1] + Pt[p, 1]
+        out[k, 2] = s * x + c * y + Pt[p, 2]
+        angle[k] = ang[q]
+
+
+@dataclass(frozen=True)
+class ChainPlan:
+    """A chain motion (M8)/(M9) prepared for one-pass frames in the body's own vertex order.
+
+    Vertices that share a pivot and an angle-coefficient row (a rigid part) share
+    one slot: its angle, cosine and sine are computed once per frame.  Every other
+    (blend-zone) vertex has a slot of its own, numbered in vertex order so that
+    the per-frame tables are read forwards.  The output keeps the input order (no
+    reordering of the body, no scatter).
+
+    Attributes
+    ----------
+    slot : ndarray of int64, shape (n,)
+        Slot of each vertex.
+    coeff : ndarray, shape (s, 5)
+        Angle coefficients per slot.
+    pivot : ndarray of int64, shape (s,)
+        Pivot index per slot.
+    """
+
+    slot: np.ndarray
+    coeff: np.ndarray
+    pivot: np.ndarray
+
+    @classmethod
+    def build(cls, weights, *, min_group: int = 64) -> ChainPlan:
+        """Slots of a :class:`~undulate.deform.chain.ChainWeights` (rigid parts ≥ ``min_group``)."""
+        gid, n_groups = _groups(weights, min_group)
+        rigid = gid < n_groups
+        ids, first = np.unique(gid[rigid], return_index=True)
+        rigid_idx = np.flatnonzero(rigid)[first]  # one vertex per rigid part
+        blend_idx = np.flatnonzero(~rigid)
+        slot = np.empty(len(gid), dtype=np.int64)
+        slot[rigid] = np.searchsorted(ids, gid[rigid])
+        slot[blend_idx] = len(ids) + np.arange(len(blend_idx))
+        src = np.concatenate([rigid_idx, blend_idx])
+        return cls(slot=slot, coeff=np.ascontiguousarray(weights.coeff[src]),
+                   pivot=np.ascontiguousarray(weights.pivot[src].astype(np.int64)))
+
+    def positions(self, rel: np.ndarray, Pt: np.ndarray,
+                  theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`undulate.deform.chain.chain_positions` of the planned points (M8), (M9).
+
+        Parameters
+        ----------
+        rel : ndarray, shape (n, 3)
+            ``p_0 − P_j,0`` per point.
+        Pt : ndarray, shape (6, 3)
+            Pivots at time t.
+        theta : ndarray, shape (5,)
+            Joint angles at time t, radians.
+
+        Returns
+        -------
+        V : ndarray, shape (n, 3)
+            ``R(c · θ) (p_0 − P_j,0) + P_j,t``.
+        angle : ndarray, shape (n,)
+            Rotation angle per point.
+        """
+        ang = self.coeff @ np.asarray(theta, dtype=np.float64)
+        rel = np.ascontiguousarray(rel, dtype=np.float64)
+        out = np.empty_like(rel)
+        angle = np.empty(len(rel))
+        _chain_slots(rel, self.slot, np.cos(ang), np.sin(ang), ang, self.pivot,
+                     np.ascontiguousarray(Pt, dtype=np.float64), out, angle)
+        return out, angle
+
+
 # ------------------------------------------------------------------ measures
 _COS_CREASE = math.cos(CREASE_ANGLE)
 

@@ -291,8 +291,28 @@ class ChainDeformation:
         """Bone chain fingertips, shoulder, hip, knee, ankle, toe at ``t`` (6, 3)."""
         return self.kick.pivots(t, self.prone)
 
+    @cached_property
+    def plan(self):
+        """The compiled one-pass layout of the vertices (:class:`undulate.kernels.ChainPlan`)."""
+        from undulate.kernels import ChainPlan
+
+        return ChainPlan.build(self.weights)
+
     def pose(self, t: float) -> Pose:
-        """Return the body at cycle time ``t`` (M5)–(M8)."""
+        """Return the body at cycle time ``t`` (M5)–(M8).
+
+        Notes
+        -----
+        One compiled pass in the body's vertex order (:attr:`plan`): each rigid
+        part's rotation is computed once, blend-zone vertices get their own
+        angle; equal to :meth:`pose_reference` to rounding.
+        """
+        Pt = self.kick.pivots(t, self.prone)
+        V, angle = self.plan.positions(self.rel, Pt, self.kick.joint_angles(t))
+        return Pose(t=float(t), V=V, skeleton=Pt, bend_angle=angle)
+
+    def pose_reference(self, t: float) -> Pose:
+        """:meth:`pose` by :func:`chain_positions` in numpy (M5)–(M8)."""
         Pt = self.kick.pivots(t, self.prone)
         V, angle = chain_positions(self.rel, self.weights, Pt, self.kick.joint_angles(t))
         return Pose(t=float(t), V=V, skeleton=Pt, bend_angle=angle)

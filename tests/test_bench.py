@@ -13,7 +13,7 @@ import pytest
 from undulate.body.refine import permute_vertices, refine_to, refined_body, split_edges, subdivide
 from undulate.body.swimmer import swimmer_body
 from undulate.body.trout import trout_body
-from undulate.cycle import ProneReference, measure_pose, prone_skeleton
+from undulate.cycle import ProneReference, measure_pose, measure_pose_reference, prone_skeleton
 from undulate.deform.fish import fish_deformation
 from undulate.deform.skin import skin_stretched_deformation
 from undulate.errors import ConfigError
@@ -157,12 +157,23 @@ def test_measure_kernel_equals_measure_pose(trout, swimmer, case):
     k = MeasureKernel.build(ref, body)
     for t in (0.1, 0.6):
         pose = d.pose(t)
-        a = measure_pose(ref, body, pose, intersections=False)
+        a = measure_pose_reference(ref, body, pose, intersections=False)
         b = k.measure(pose)
         for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
             assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
         assert b.folds == a.folds
         assert np.array_equal(np.sort(b.fold_faces), np.sort(a.fold_faces))
+        c = measure_pose(ref, body, pose, intersections=True)  # the shipped path
+        a = measure_pose_reference(ref, body, pose, intersections=True)
+        for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
+            assert getattr(c, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
+        # errors in percent of quantities equal to 1e-12 relative: equal to 1e-10 percent
+        for name in ("length_error_pct", "volume_error_pct", "area_deviation_pct"):
+            assert getattr(c, name) == pytest.approx(getattr(a, name), rel=0, abs=1e-10)
+        assert (c.folds, c.self_intersections, c.frame, c.t) == (
+            a.folds, a.self_intersections, a.frame, a.t)
+        assert np.array_equal(c.fold_faces, a.fold_faces)
+        assert np.array_equal(c.intersecting_faces, a.intersecting_faces)
     if case == "human":  # the rigid kick folds at the joints: counts must be non-trivial
         assert max(k.measure(d.pose(t)).folds for t in np.arange(8) / 8) > 0
 

@@ -10,6 +10,7 @@ with the number of frames.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -58,6 +59,19 @@ class ProneReference:
     edge_faces: np.ndarray
     creased: np.ndarray
     edge_length0: np.ndarray
+    #: Compiled measure kernels built for this reference, keyed by the faces array.
+    _kernels: list = field(default_factory=list, repr=False, compare=False)
+
+    def kernel(self, body: Body):
+        """The compiled :class:`undulate.kernels.MeasureKernel` of this reference on ``body``."""
+        from undulate.kernels import MeasureKernel
+
+        for F, w, k in self._kernels:
+            if F is body.F and w == body.bend_axis:
+                return k
+        k = MeasureKernel.build(self, body)
+        self._kernels[:] = [(body.F, body.bend_axis, k)]  # one body at a time
+        return k
 
     @classmethod
     def of(cls, body: Body, prone_skeleton: np.ndarray) -> ProneReference:
@@ -118,7 +132,26 @@ def measure_pose(
     Returns
     -------
     FrameMetrics
+
+    Notes
+    -----
+    Volume, area, length, folds, creases and stretch come from the compiled
+    :class:`undulate.kernels.MeasureKernel` (two passes, faces then edges; equal to
+    :func:`measure_pose_reference` to rounding, fold face sets identical); the
+    self-intersection test is separate.
     """
+    m = ref.kernel(body).measure(pose, frame=frame)
+    if not intersections:
+        return m
+    n_si, pairs = integrity.self_intersections(pose.V, body.F)
+    si_faces = np.unique(np.asarray(pairs, dtype=np.int64).ravel())
+    return dataclasses.replace(m, self_intersections=int(n_si), intersecting_faces=si_faces)
+
+
+def measure_pose_reference(
+    ref: ProneReference, body: Body, pose: Pose, *, frame: int = 0, intersections: bool = True
+) -> FrameMetrics:
+    """:func:`measure_pose` by the vectorised numpy path (METHODS §1)."""
     V, F = pose.V, body.F
     L, vol, A = polyline_length(pose.skeleton), volume(V, F), area(V, F)
     N = integrity.face_normals(V, F)

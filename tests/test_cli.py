@@ -140,3 +140,13 @@ def test_repair_fixes_flipped_faces_and_says_so(tmp_path, capsys):
     good = trout_mesh(triangles=2000)
     # outward again: with every 7th face inside out the volume would be off by about 2/7
     assert abs(volume(Vr, Fr) - volume(*good)) < 0.01 * volume(*good)
+
+
+def test_momentum_free_run_writes_its_series(tmp_path):
+    """--momentum-free runs through the whole pipeline (the frame itself: test_reference_frame)."""
+    out = tmp_path / "mf"
+    assert main(["fish", "--frames", "2", "--out", str(out), "--momentum-free",
+                 "--formats", "vtp", "--self-intersections", "none"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["reference_frame"] == "momentum-free"
+    assert (out / "cycle.pvd").exists() and (out / "frames" / "frame_0001.vtp").exists()

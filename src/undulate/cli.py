@@ -44,6 +44,9 @@ def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
     p.add_argument("--self-intersections", dest="intersections",
                    choices=("all", "sampled", "none"), help="frames checked for self-intersections")
     p.add_argument("--plots", action="store_true", default=None, help="write figures of the run")
+    p.add_argument("--momentum-free", action="store_true",
+                   help="frames in a frame of reference where the deformation carries no net "
+                   "linear or angular momentum (self-propelled CFD)")
     p.add_argument("--repair", action="store_true",
                    help="fix duplicate faces and orientation of the input mesh first, and say so")
 
@@ -118,7 +121,7 @@ def _run(args, kind: str | None) -> int:
     options = job_options(settings, out=args.out, frames=args.frames, formats=args.formats,
                           overwrite=args.overwrite, on_fold=args.on_fold,
                           plots=args.plots, intersections=args.intersections,
-                          repair=args.repair)
+                          repair=args.repair, momentum_free=args.momentum_free)
     try:
         result, summary = run_job(settings, options)
     except UndulateError as exc:

@@ -118,10 +118,12 @@ class JobOptions:
     plots: bool = False
     progress: bool | None = None
     repair: bool = False
+    momentum_free: bool = False
 
 
 def job_options(settings: Settings, *, out=None, frames=None, formats=None, overwrite=None,
-                on_fold=None, plots=None, intersections=None, repair=False) -> JobOptions:
+                on_fold=None, plots=None, intersections=None, repair=False,
+                momentum_free=False) -> JobOptions:
     """Merge command-line overrides (not None) over the configuration's ``[output]`` table."""
     o = settings.output
     default_out = Path("out") / (settings.get("body", "kind", "fish"))
@@ -145,6 +147,7 @@ def job_options(settings: Settings, *, out=None, frames=None, formats=None, over
         overwrite=bool(overwrite if overwrite is not None else o.get("overwrite", False)),
         plots=bool(plots if plots is not None else o.get("plots", False)),
         repair=bool(repair),
+        momentum_free=bool(momentum_free),
     )
 
 
@@ -202,6 +205,10 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
 
     body = body if body is not None else build_body(settings, repair=options.repair)
     deformation = deformation if deformation is not None else build_deformation(body, settings)
+    if options.momentum_free:
+        from undulate.deform.reference_frame import momentum_free_deformation
+
+        deformation = momentum_free_deformation(deformation, body)
     landmarks = settings.get("body", "landmarks")
     inputs = [body.source, settings.source, landmarks if isinstance(landmarks, str) else None]
     prepare_folder(options.out, overwrite=options.overwrite, inputs=inputs)
@@ -257,7 +264,8 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
 
 def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:
     extra = {"kind": body.kind, "source": str(body.source) if body.source else "built-in",
-             "formats": list(options.formats), "notes": list(body.notes)}
+             "formats": list(options.formats), "notes": list(body.notes),
+             "reference_frame": "momentum-free" if options.momentum_free else "paper"}
     report = getattr(deformation, "report", None)
     if callable(report):
         extra.update(json.loads(json.dumps(report(), default=float)))

@@ -189,3 +189,30 @@ def test_write_refuses_protected_input_and_is_atomic(tmp_path, sphere):
         write_stl(tmp_path / "no" / "x.stl", V, F)
     with pytest.raises(OutputError, match="header"):
         write_stl(tmp_path / "h.stl", V, F, header=b"x" * 81)
+
+
+@pytest.mark.parametrize("index_dtype", [np.int32, np.int64])
+def test_binary_writer_bytes_equal_the_record_layout(tmp_path, index_dtype):
+    from undulate.mesh.stl import RECORD_DTYPE, stl_normals, write_stl
+
+    rng = np.random.default_rng(5)
+    V = rng.normal(size=(300, 3)) * 1e-1 + 7.0
+    F = rng.integers(0, 300, size=(1001, 3)).astype(index_dtype)  # odd count: odd offsets
+    F[:5] = F[:5, :1]  # zero-area faces: zero normals
+    V[F[7, 1]] = V[F[7, 0]]
+    path = write_stl(tmp_path / "a.stl", V, F, header=b"hdr")
+    V32 = V.astype(np.float32)
+    rec = np.zeros(len(F), dtype=RECORD_DTYPE)
+    rec["normal"] = stl_normals(V32, F)
+    rec["vertices"] = V32[F]
+    head = b"hdr".ljust(80, b"\0") + np.uint32(len(F)).astype("<u4").tobytes()
+    assert path.read_bytes() == head + rec.tobytes()
+    assert not np.any(rec["normal"][:5])
+    bad = F.copy()
+    bad[500, 2] = 300
+    with pytest.raises(ValueError, match="outside"):
+        write_stl(tmp_path / "b.stl", V, bad)
+    bad[500, 2] = -1
+    with pytest.raises(ValueError, match="outside"):
+        write_stl(tmp_path / "b.stl", V, bad)
+    assert not (tmp_path / "b.stl").exists()

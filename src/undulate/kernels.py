@@ -623,3 +623,44 @@ class MeasureKernel:
             stretch_min=float(smin), stretch_max=float(smax),
             fold_faces=fold_faces, intersecting_faces=np.zeros(0, np.int64),
         )
+
+
+# ------------------------------------------------------------------ STL records
+@nb.njit(cache=True, nogil=True)
+def stl_records(V32, F, words):  # pragma: no cover - compiled
+    """Fill binary STL records (25 native 16-bit words each) of faces ``F`` of ``V32``.
+
+    Per face: the unit normal (float64 cross product of the float32 corners over its
+    norm, rounded to float32; zero for a zero-area face), the corners, attribute 0,
+    exactly as :func:`undulate.mesh.stl.stl_normals` and the record layout.  Returns
+    the number of faces with a vertex index outside ``0..n-1`` (left unwritten).
+    """
+    n = V32.shape[0]
+    rec = np.empty(12, dtype=np.float32)
+    half = rec.view(np.uint16)
+    bad = 0
+    for f in range(F.shape[0]):
+        i, j, k = F[f, 0], F[f, 1], F[f, 2]
+        if i < 0 or j < 0 or k < 0 or i >= n or j >= n or k >= n:
+            bad += 1
+            continue
+        for c in range(3):
+            rec[3 + c] = V32[i, c]
+            rec[6 + c] = V32[j, c]
+            rec[9 + c] = V32[k, c]
+        ax, ay, az = np.float64(rec[3]), np.float64(rec[4]), np.float64(rec[5])
+        ux, uy, uz = np.float64(rec[6]) - ax, np.float64(rec[7]) - ay, np.float64(rec[8]) - az
+        vx, vy, vz = np.float64(rec[9]) - ax, np.float64(rec[10]) - ay, np.float64(rec[11]) - az
+        nx = uy * vz - uz * vy
+        ny = uz * vx - ux * vz
+        nz = ux * vy - uy * vx
+        L = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if L > 0:
+            rec[0], rec[1], rec[2] = np.float32(nx / L), np.float32(ny / L), np.float32(nz / L)
+        else:
+            rec[0] = rec[1] = rec[2] = np.float32(0.0)
+        o = 25 * f
+        for q in range(24):
+            words[o + q] = half[q]
+        words[o + 24] = 0
+    return bad

@@ -13,6 +13,7 @@ then per triangle a 50-byte record of normal (3 × float32), three vertices
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -355,7 +356,7 @@ def write_stl(
         raise ValueError(f"V must have shape (n, 3), got {V.shape}")
     if F.ndim != 2 or F.shape[1] != 3 or not np.issubdtype(F.dtype, np.integer):
         raise ValueError(f"F must be an integer array of shape (m, 3), got {F.dtype} {F.shape}")
-    if F.size and (F.min() < 0 or F.max() >= len(V)):
+    if not binary and F.size and (F.min() < 0 or F.max() >= len(V)):
         raise ValueError(f"F indexes vertices outside 0..{len(V) - 1}")
     for q in protect or ():
         if _same_file(dest, Path(q)):
@@ -363,25 +364,63 @@ def write_stl(
                 f"{dest}: refusing to overwrite the input mesh {q}; choose another output path"
             )
     head = header.encode("ascii", "replace") if isinstance(header, str) else bytes(header)
-    V32 = V.astype(np.float32)
-    normals = stl_normals(V32, F)
+    V32 = np.ascontiguousarray(V, dtype=np.float32)
     if binary:
         if len(head) > HEADER_BYTES:
             raise OutputError(
                 f"{dest}: STL header is {len(head)} bytes, at most {HEADER_BYTES} fit; shorten it"
             )
-        m = F.shape[0]
-        buf = bytearray(HEADER_BYTES + COUNT_BYTES + RECORD_DTYPE.itemsize * m)
-        buf[: len(head)] = head
-        buf[HEADER_BYTES : HEADER_BYTES + COUNT_BYTES] = np.uint32(m).astype("<u4").tobytes()
-        rec = np.frombuffer(buf, dtype=RECORD_DTYPE, count=m, offset=HEADER_BYTES + COUNT_BYTES)
-        rec["normal"] = normals
-        rec["vertices"] = V32[F]
-        payload = bytes(buf)
+        payload = binary_payload(V32, F, head)
     else:
-        payload = _ascii_payload(V32, F, normals, head)
+        payload = _ascii_payload(V32, F, stl_normals(V32, F), head)
     _atomic_write(dest, payload)
     return dest
+
+
+def binary_payload(V32: np.ndarray, F: np.ndarray, header: bytes = b"") -> bytearray:
+    """The bytes of a binary STL file of the float32 vertices ``V32`` (n, 3) and faces ``F``.
+
+    Parameters
+    ----------
+    V32 : ndarray of float32, shape (n, 3)
+        Vertices as stored.
+    F : ndarray of int, shape (m, 3)
+        Faces, in the order written.
+    header : bytes
+        Header text (at most 80 bytes, zero padded).
+
+    Returns
+    -------
+    bytearray
+        80-byte header, triangle count, ``m`` 50-byte records built in one compiled
+        pass: normal as :func:`stl_normals` (float64 cross product of the float32
+        corners, divided by its norm, rounded to float32), the three corners, a zero
+        attribute.
+
+    Raises
+    ------
+    ValueError
+        When a face indexes a vertex outside ``0..n-1``.
+    """
+    m = F.shape[0]
+    buf = bytearray(HEADER_BYTES + COUNT_BYTES + RECORD_DTYPE.itemsize * m)
+    buf[: len(header)] = header
+    buf[HEADER_BYTES : HEADER_BYTES + COUNT_BYTES] = np.uint32(m).astype("<u4").tobytes()
+    V32 = np.ascontiguousarray(V32, dtype=np.float32)
+    if sys.byteorder != "little":  # the compiled pass writes native words
+        if F.size and (F.min() < 0 or F.max() >= len(V32)):
+            raise ValueError(f"F indexes vertices outside 0..{len(V32) - 1}")
+        rec = np.frombuffer(buf, dtype=RECORD_DTYPE, count=m, offset=HEADER_BYTES + COUNT_BYTES)
+        rec["normal"] = stl_normals(V32, F)
+        rec["vertices"] = V32[F]
+        return buf
+    from undulate.kernels import stl_records
+
+    # every record starts at an even offset: fill the records as 16-bit words
+    words = np.frombuffer(buf, dtype=np.uint16, offset=HEADER_BYTES + COUNT_BYTES)
+    if stl_records(V32, np.ascontiguousarray(F), words):
+        raise ValueError(f"F indexes vertices outside 0..{len(V32) - 1}")
+    return buf
 
 
 def _ascii_payload(V32: np.ndarray, F: np.ndarray, normals: np.ndarray, name: bytes) -> bytes:

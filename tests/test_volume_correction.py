@@ -106,3 +106,20 @@ def test_bad_settings(body):
         volume_corrected_deformation(body, mode="wave", N=1.0)
     with pytest.raises(ConfigError, match="k2"):
         volume_corrected_deformation(body, k2={"elbow": 1.0})
+
+
+def test_compiled_volume_correction_equals_numpy_path():
+    from undulate.body.refine import refined_body
+    from undulate.body.swimmer import swimmer_body
+    from undulate.deform.volume import volume_corrected_deformation
+
+    base = swimmer_body()
+    body = refined_body(base, 2 * base.n_faces, seed=1)  # shuffled vertices
+    d = volume_corrected_deformation(body)
+    assert 0 < len(d.moved) < body.n_vertices
+    for t in (0.0, 0.3, 0.85):
+        a, b = d.pose_reference(t), d.pose(t)
+        assert np.abs(a.V - b.V).max() < 1e-13
+        assert np.array_equal(a.bend_angle, b.bend_angle)
+        outside = np.setdiff1d(np.arange(body.n_vertices), d.moved)
+        assert np.array_equal(b.V[outside], d.skin.pose(t).V[outside])

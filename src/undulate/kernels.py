@@ -664,3 +664,54 @@ def stl_records(V32, F, words):  # pragma: no cover - compiled
             words[o + q] = half[q]
         words[o + 24] = 0
     return bad
+
+
+# ------------------------------------------------------------------ volume cubic (M10)
+@nb.njit(cache=True, nogil=True)
+def _tri(ax, ay, az, bx, by, bz, cx, cy, cz):  # pragma: no cover - compiled
+    return ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)
+
+
+@nb.njit(cache=True, nogil=True)
+def volume_cubic_terms(V, F, faces, slot, D):  # pragma: no cover - compiled
+    """``6 (c0, c1, c2, c3)`` of ``volume(V + N D)`` as :func:`undulate.deform.volume.volume_cubic`.
+
+    ``c0`` sums every face of ``F``; ``c1..c3`` the faces ``faces`` only, with the
+    displacement of vertex ``i`` ``D[slot[i]]`` (zero where ``slot[i] < 0``).  Positions
+    are taken about the mean vertex.
+    """
+    n = V.shape[0]
+    ox = oy = oz = 0.0
+    for i in range(n):
+        ox += V[i, 0]
+        oy += V[i, 1]
+        oz += V[i, 2]
+    ox, oy, oz = ox / n, oy / n, oz / n
+    c0 = 0.0
+    for f in range(F.shape[0]):
+        i, j, k = F[f, 0], F[f, 1], F[f, 2]
+        c0 += _tri(V[i, 0] - ox, V[i, 1] - oy, V[i, 2] - oz, V[j, 0] - ox, V[j, 1] - oy,
+                   V[j, 2] - oz, V[k, 0] - ox, V[k, 1] - oy, V[k, 2] - oz)
+    c1 = c2 = c3 = 0.0
+    d = np.zeros((3, 3))
+    p = np.empty((3, 3))
+    for q in range(faces.shape[0]):
+        f = faces[q]
+        for r in range(3):
+            i = F[f, r]
+            p[r, 0], p[r, 1], p[r, 2] = V[i, 0] - ox, V[i, 1] - oy, V[i, 2] - oz
+            s = slot[i]
+            if s >= 0:
+                d[r, 0], d[r, 1], d[r, 2] = D[s, 0], D[s, 1], D[s, 2]
+            else:
+                d[r, 0] = d[r, 1] = d[r, 2] = 0.0
+        a, b, c = p[0], p[1], p[2]
+        da, db, dc = d[0], d[1], d[2]
+        c1 += (_tri(da[0], da[1], da[2], b[0], b[1], b[2], c[0], c[1], c[2])
+               + _tri(a[0], a[1], a[2], db[0], db[1], db[2], c[0], c[1], c[2])
+               + _tri(a[0], a[1], a[2], b[0], b[1], b[2], dc[0], dc[1], dc[2]))
+        c2 += (_tri(a[0], a[1], a[2], db[0], db[1], db[2], dc[0], dc[1], dc[2])
+               + _tri(da[0], da[1], da[2], db[0], db[1], db[2], c[0], c[1], c[2])
+               + _tri(da[0], da[1], da[2], b[0], b[1], b[2], dc[0], dc[1], dc[2]))
+        c3 += _tri(da[0], da[1], da[2], db[0], db[1], db[2], dc[0], dc[1], dc[2])
+    return c0, c1, c2, c3

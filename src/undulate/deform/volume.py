@@ -288,10 +288,29 @@ class VolumeCorrectedDeformation:
         """Prone volume."""
         return volume(self.body.V, self.body.F)
 
+    @cached_property
+    def moved(self) -> np.ndarray:
+        """Vertices with a non-zero correction vector (the only ones (M10) moves)."""
+        return np.flatnonzero(np.any(self.D0 != 0, axis=1))
+
+    @cached_property
+    def _slot(self) -> np.ndarray:
+        slot = np.full(self.body.n_vertices, -1, dtype=np.int64)
+        slot[self.moved] = np.arange(len(self.moved))
+        return slot
+
     def _frame(self, t: float, *, cubic: bool = True) -> tuple[Pose, np.ndarray, np.ndarray]:
+        """(M9) pose, ``R(a) D_0`` of the :attr:`moved` vertices and the volume cubic."""
+        from undulate.kernels import volume_cubic_terms
+
         p = self.skin.pose(t)
-        Dt = rotate_in_plane(self.D0, p.bend_angle, W)
-        return p, Dt, (volume_cubic(p.V, Dt, self.body.F, self.faces) if cubic else None)
+        m = self.moved
+        Dt = rotate_in_plane(self.D0[m], p.bend_angle[m], W)
+        if not cubic:
+            return p, Dt, None
+        F = self.body.F
+        c = volume_cubic_terms(p.V, np.ascontiguousarray(F), self.faces, self._slot, Dt)
+        return p, Dt, np.array(c) / 6.0
 
     def exact_N(self, t: float) -> float:
         """``N`` that restores the prone volume at ``t`` (smallest ``|N|`` root)."""
@@ -310,6 +329,16 @@ class VolumeCorrectedDeformation:
     def pose(self, t: float) -> Pose:
         """Return the body at cycle time ``t``: (M9) plus ``N(t) R(a) D_0`` (M10)."""
         p, Dt, c = self._frame(t, cubic=self.mode == "exact")
+        N = self.N(t, c)
+        V = p.V  # a fresh array of this frame
+        V[self.moved] += N * Dt
+        return Pose(t=p.t, V=V, skeleton=p.skeleton, bend_angle=p.bend_angle)
+
+    def pose_reference(self, t: float) -> Pose:
+        """:meth:`pose` by :func:`volume_cubic` on the full correction field in numpy."""
+        p = self.skin.pose_reference(t)
+        Dt = rotate_in_plane(self.D0, p.bend_angle, W)
+        c = volume_cubic(p.V, Dt, self.body.F, self.faces) if self.mode == "exact" else None
         N = self.N(t, c)
         return Pose(t=p.t, V=p.V + N * Dt, skeleton=p.skeleton, bend_angle=p.bend_angle)
 

@@ -9,16 +9,13 @@ it writes must equal ``P0 + d(P0, t)``.  Skipped when OpenFOAM is not installed
 
 from __future__ import annotations
 
-import os
-import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
 
+from foam_case import requires_openfoam, run_foam, self_intersecting, snappy_case
 from undulate.outputs import foam
 
 LENGTH = 0.4  # body length, m
@@ -26,32 +23,7 @@ AMPLITUDE = 0.002  # lateral wave amplitude, m
 DT = 0.1  # sample and mesh-motion time step, s
 N_STEPS = 3
 
-pytestmark = pytest.mark.skipif(
-    shutil.which("moveMesh") is None or shutil.which("snappyHexMesh") is None,
-    reason="OpenFOAM (moveMesh, snappyHexMesh) not on PATH; install it with .ci/openfoam.sh",
-)
-
-
-def _foam_env(case: Path) -> dict[str, str]:
-    """Environment for the OpenFOAM binaries: the Debian package needs WM_PROJECT_DIR."""
-    env = dict(os.environ)
-    env["PWD"] = str(case)  # OpenFOAM warns when PWD is not the working directory
-    if "WM_PROJECT_DIR" not in env and Path("/usr/share/openfoam/etc/controlDict").is_file():
-        env["WM_PROJECT_DIR"] = "/usr/share/openfoam"
-    env.setdefault("FOAM_SIGFPE", "true")
-    return env
-
-
-def _run(args: list[str], case: Path) -> str:
-    proc = subprocess.run(
-        args, cwd=case, env=_foam_env(case), capture_output=True, text=True, timeout=120
-    )
-    if proc.returncode != 0 or "FOAM FATAL" in proc.stdout + proc.stderr:
-        raise AssertionError(
-            f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n"
-            f"{proc.stderr[-3000:]}"
-        )
-    return proc.stdout
+pytestmark = requires_openfoam
 
 
 def _wave(P: np.ndarray, t: float) -> np.ndarray:
@@ -67,72 +39,11 @@ def _ellipsoid() -> trimesh.Trimesh:
     return mesh
 
 
-HEADER = """FoamFile
-{{
-    version 2.0;
-    format ascii;
-    class dictionary;
-    object {obj};
-}}
-"""
-
-BLOCK_MESH = """
-scale 1;
-vertices
-(
-    (-0.4 -0.12 -0.12) (0.4 -0.12 -0.12) (0.4 0.12 -0.12) (-0.4 0.12 -0.12)
-    (-0.4 -0.12 0.12) (0.4 -0.12 0.12) (0.4 0.12 0.12) (-0.4 0.12 0.12)
-);
-blocks ( hex (0 1 2 3 4 5 6 7) (32 10 10) simpleGrading (1 1 1) );
-boundary
-(
-    outer
-    {
-        type patch;
-        faces ( (0 3 2 1) (4 5 6 7) (0 1 5 4) (2 3 7 6) (0 4 7 3) (1 2 6 5) );
-    }
-);
-"""
-
-SNAPPY = """
-#includeEtc "caseDicts/mesh/generation/snappyHexMeshDict.cfg"
-castellatedMesh true;
-snap true;
-addLayers false;
-geometry
-{
-    body.stl { type triSurfaceMesh; name body; }
-}
-castellatedMeshControls
-{
-    refinementSurfaces { body { level (2 2); patchInfo { type wall; } } }
-    refinementRegions { }
-    locationInMesh (0.31 0.101 0.093);
-}
-snapControls { }
-addLayersControls { layers { } }
-meshQualityControls { }
-"""
-
-MESH_QUALITY = """
-#includeEtc "caseDicts/mesh/generation/meshQualityDict.cfg"
-"""
-
-
 def _build_case(case: Path) -> None:
-    (case / "system").mkdir(parents=True)
-    (case / "constant" / "triSurface").mkdir(parents=True)
-    _ellipsoid().export(case / "constant" / "triSurface" / "body.stl", file_type="stl_ascii")
-    times = [k * DT for k in range(N_STEPS + 1)]
-    foam.write_case_template(case, "body", times=times)
-    for name, text in (
-        ("blockMeshDict", BLOCK_MESH),
-        ("snappyHexMeshDict", SNAPPY),
-        ("meshQualityDict", MESH_QUALITY),
-    ):
-        (case / "system" / name).write_text(HEADER.format(obj=name) + text)
-    _run(["blockMesh"], case)
-    _run(["snappyHexMesh", "-overwrite"], case)
+    snappy_case(case, "body", lambda p: _ellipsoid().export(p, file_type="stl_ascii"),
+                times=[k * DT for k in range(N_STEPS + 1)],
+                box=((-0.4, -0.12, -0.12), (0.4, 0.12, 0.12)), cells=(32, 10, 10),
+                inside=(0.31, 0.101, 0.093))
 
 
 @pytest.fixture(scope="module")
@@ -143,7 +54,7 @@ def moved_case(tmp_path_factory: pytest.TempPathFactory) -> Path:
     foam.write_boundary_points(case, "body", P0)
     for k in range(N_STEPS + 1):
         foam.write_point_displacement(case, "body", k * DT, _wave(P0, k * DT))
-    _run(["moveMesh"], case)
+    run_foam(["moveMesh"], case)
     return case
 
 
@@ -181,14 +92,6 @@ def test_surface_check_reports_self_intersection(tmp_path: Path) -> None:
     for name, mesh in (("clean", clean), ("crossing", crossing)):
         path = tmp_path / f"{name}.stl"
         mesh.export(path)
-        out = _run(["surfaceCheck", "-checkSelfIntersection", path.name], tmp_path)
-        verdicts[name] = _self_intersecting(out)
+        out = run_foam(["surfaceCheck", "-checkSelfIntersection", path.name], tmp_path)
+        verdicts[name] = self_intersecting(out)
     assert verdicts == {"clean": False, "crossing": True}
-
-
-def _self_intersecting(report: str) -> bool:
-    if re.search(r"Surface is not self-intersecting", report):
-        return False
-    if re.search(r"Surface is self-intersecting", report):
-        return True
-    raise AssertionError(f"surfaceCheck printed no self-intersection verdict:\n{report[-2000:]}")

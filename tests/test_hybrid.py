@@ -263,3 +263,18 @@ def test_arms_follow_the_rigid_arm(body, hybrid):
     rigid = rigid_deformation(body, hybrid.kick)
     t = 0.7
     assert np.max(np.abs(hybrid.pose(t).V[arms] - rigid.pose(t).V[arms])) < 1e-12
+
+
+def test_compiled_hybrid_equals_numpy_path():
+    from undulate.body.refine import refined_body
+    from undulate.body.swimmer import swimmer_body
+    from undulate.deform.hybrid import hybrid_deformation
+
+    base = swimmer_body()
+    body = refined_body(base, 2 * base.n_faces, seed=2)  # shuffled vertices
+    d = hybrid_deformation(body)
+    for t in (0.0, 0.4, 0.9):
+        a, b = d.pose_reference(t), d.pose(t)
+        assert np.abs(a.V - b.V).max() < 1e-13
+        assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-15
+        assert np.array_equal(a.skeleton, b.skeleton)

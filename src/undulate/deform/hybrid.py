@@ -736,13 +736,35 @@ class HybridDeformation:
         P[0], P[-1] = Pt[SHOULDER], Pt[HIP]
         return s, P
 
-    def _place(self, pp: PreparedPoints, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    @cached_property
+    def plan(self):
+        """Compiled one-pass chain layout of the vertices (:class:`undulate.kernels.ChainPlan`)."""
+        from undulate.kernels import ChainPlan
+
+        return ChainPlan.build(self.points.weights)
+
+    @cached_property
+    def moved(self) -> np.ndarray:
+        """Vertices with a non-zero correction vector (the only ones (M10) moves)."""
+        return np.flatnonzero(np.any(self.points.D0 != 0, axis=1))
+
+    @cached_property
+    def _slot(self) -> np.ndarray:
+        slot = np.full(self.body.n_vertices, -1, dtype=np.int64)
+        slot[self.moved] = np.arange(len(self.moved))
+        return slot
+
+    def _place(self, pp: PreparedPoints, t: float, *, compiled: bool = True
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (M9 with the flexible torso), local rotation angles and pivots at ``t``."""
         st = self.state(t)
         Pt = self.pivots(t)
         theta = self.kick.joint_angles(t)
         a1 = float(self.kick.absolute_angles(t)[0])
-        V, angle = chain_positions(pp.rel, pp.weights, Pt, theta)
+        if compiled and pp is self.points:
+            V, angle = self.plan.positions(pp.rel, Pt, theta)
+        else:
+            V, angle = chain_positions(pp.rel, pp.weights, Pt, theta)
         f = pp.flex
         if f.size:
             D = st.correction(pp.s)
@@ -757,9 +779,16 @@ class HybridDeformation:
         return V, angle, Pt
 
     def _frame(self, t: float, *, cubic: bool = True):
+        """Placed vertices, angles, pivots, ``R(a) D_0`` of the :attr:`moved` vertices, cubic."""
+        from undulate.kernels import volume_cubic_terms
+
         V, angle, Pt = self._place(self.points, t)
-        Dt = rotate_in_plane(self.points.D0, angle, W)
-        c = volume_cubic(V, Dt, self.body.F, self.faces) if cubic else None
+        m = self.moved
+        Dt = rotate_in_plane(self.points.D0[m], angle[m], W)
+        c = None
+        if cubic:
+            c = np.array(volume_cubic_terms(V, np.ascontiguousarray(self.body.F), self.faces,
+                                            self._slot, Dt)) / 6.0
         return V, angle, Pt, Dt, c
 
     def N(self, t: float, coeffs: np.ndarray | None = None) -> float:
@@ -779,6 +808,15 @@ class HybridDeformation:
     def pose(self, t: float) -> Pose:
         """Return the body at cycle time ``t`` (METHODS §4 with (M9), (M10))."""
         V, angle, _, Dt, c = self._frame(t, cubic=self.mode == "exact")
+        N = self.N(t, c)
+        V[self.moved] += N * Dt  # V is this frame's own array
+        return Pose(t=float(t), V=V, skeleton=self.skeleton(t), bend_angle=angle)
+
+    def pose_reference(self, t: float) -> Pose:
+        """:meth:`pose` by the numpy chain and the full correction field (no compiled pass)."""
+        V, angle, _ = self._place(self.points, t, compiled=False)
+        Dt = rotate_in_plane(self.points.D0, angle, W)
+        c = volume_cubic(V, Dt, self.body.F, self.faces) if self.mode == "exact" else None
         N = self.N(t, c)
         return Pose(t=float(t), V=V + N * Dt, skeleton=self.skeleton(t), bend_angle=angle)
 

@@ -4,6 +4,7 @@ import json
 
 import matplotlib.image as mpimg
 import numpy as np
+import pytest
 
 from undulate.cli import main
 
@@ -54,3 +55,24 @@ def test_plots_option_writes_figures(tmp_path):
     img = mpimg.imread(out / "plots" / "defects.png")
     red = (img[..., 0] > 0.8) & (img[..., 1] < 0.3) & (img[..., 2] < 0.3)
     assert red.sum() > 20
+
+
+METHODS = [("fish", m) for m in ("shift", "simple", "length-corrected")] + [
+    ("human", m) for m in ("rigid", "skin-stretched", "volume-corrected", "hybrid")]
+
+
+@pytest.mark.parametrize("kind,method", METHODS)
+def test_run_figures_for_every_method(tmp_path, kind, method):
+    """Headless figures of each method; error curves 1260×340 px (3 panels, 4.2×3.4 in, 100 dpi)."""
+    out = tmp_path / method
+    cfg = tmp_path / "body.toml"
+    cfg.write_text(f'[body]\nkind = "{kind}"\n' + ("triangles = 4000\n" if kind == "fish" else ""))
+    code = main(["run", str(cfg), "--method", method, "--frames", "3", "--out", str(out),
+                 "--plots", "--self-intersections", "none"])
+    assert code in (0, 10)
+    errors = mpimg.imread(out / "plots" / "errors.png")
+    assert errors.shape[:2] == (340, 1260)
+    assert errors[..., :3].std() > 0.05  # not a blank canvas
+    sheet = mpimg.imread(out / "plots" / "motion_sheet.png")
+    assert sheet.shape[1] > 800 and sheet[..., :3].std() > 0.05
+    assert (out / "plots" / "cycle.gif").stat().st_size > 10_000

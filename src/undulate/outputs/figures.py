@@ -22,7 +22,7 @@ ANIMATION_VIEW = {"fish": "dorsal", "human": "lateral"}
 def time_steps(deformation, body: Body) -> dict:
     """Times I–IV of the cycle (paper Figs 4 and 7), from the tail or toe tip."""
     tip = body.landmarks["tail"] if body.kind == "fish" else body.landmarks["toe"]
-    return plots.characteristic_times(deformation, body, tip=np.asarray(tip, float), samples=200)
+    return plots.characteristic_times(deformation, body, tip=np.asarray(tip, float), samples=120)
 
 
 def write_run_figures(folder: Path, body: Body, deformation, result: CycleResult,

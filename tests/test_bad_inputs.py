@@ -313,6 +313,17 @@ def _landmark_outside(w):
     return w.run(cfg), lm
 
 
+def _joint_outside_surface(w):
+    def edit(lm):
+        for p in lm["knees"]:
+            # 18 cm out to the side (the legs end at |x| = 0.136 m at the knees, the box at
+            # 0.191 m): inside the bounding box, outside the body
+            p[0] = 0.18 if p[0] > 0 else -0.18
+
+    cfg, lm = w.swimmer(edit)
+    return w.run(cfg), lm
+
+
 def _pivots_out_of_order(w):
     def edit(lm):
         for p in lm["knees"]:
@@ -418,6 +429,8 @@ CASES = [
          "outside the body"),
     Case("landmark-outside", "human landmark outside the body", _landmark_outside, 6,
          "outside the mesh"),
+    Case("joint-outside", "human knee centre inside the box but outside the surface",
+         _joint_outside_surface, 6, "outside the body surface"),
     Case("pivot-order", "human knee above the hip", _pivots_out_of_order, 6,
          "hip (x = "),
     Case("landmark-missing", "human landmark missing", _landmark_missing, 6,

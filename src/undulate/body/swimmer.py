@@ -198,8 +198,18 @@ def body_landmarks(points: dict, frame: BodyFrame, *, where: str = "body.landmar
     return out
 
 
-def check_landmarks(lm: dict, V: np.ndarray, *, where: str = "body.landmarks") -> None:
-    """Check pivot order along ``+x`` and that every landmark lies in the mesh's bounding box.
+#: Landmarks that are joint centres, hence inside the closed surface (the tips,
+#: fingertips and toes, lie on it, and the mid-plane points between the legs outside).
+INTERIOR_LANDMARKS = ("shoulders", "elbows", "wrists", "hips", "knees", "ankles", "T7", "L3")
+
+
+def check_landmarks(lm: dict, V: np.ndarray, *, where: str = "body.landmarks",
+                    F: np.ndarray | None = None) -> None:
+    """Check pivot order along ``+x`` and that the landmarks lie in the body.
+
+    Every landmark must lie in the mesh's bounding box; with the faces ``F`` given,
+    every joint centre of :data:`INTERIOR_LANDMARKS` must also lie inside the
+    closed surface (generalised winding number above 1/2, libigl).
 
     Raises
     ------
@@ -225,6 +235,25 @@ def check_landmarks(lm: dict, V: np.ndarray, *, where: str = "body.landmarks") -
                 f"{np.round(hi, 4).tolist()}; check mesh.unit, mesh.axial/dorsal and the "
                 "landmark coordinates (they are in the mesh file's own units and axes)"
             )
+    if F is None:
+        return
+    import igl
+
+    names = [n for n in INTERIOR_LANDMARKS if n in lm]
+    if not names:
+        return
+    P = np.vstack([np.atleast_2d(lm[n]) for n in names])
+    owner = np.concatenate([[n] * len(np.atleast_2d(lm[n])) for n in names])
+    wn = igl.winding_number(np.ascontiguousarray(V, np.float64),
+                            np.ascontiguousarray(F, np.int64), np.ascontiguousarray(P))
+    outside = np.flatnonzero(np.asarray(wn) < 0.5)
+    if outside.size:
+        k = int(outside[0])
+        raise LandmarkError(
+            f"{where}: landmark {owner[k]!r} at {np.round(P[k], 4).tolist()} m (body frame) is "
+            "a joint centre but lies outside the body surface; move it inside the body, or "
+            "check the left/right pairs and the landmark coordinates"
+        )
 
 
 def bone_segments(lm: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -465,7 +494,7 @@ def swimmer_body(
     V_in, F = _read_mesh(path, repair, notes)
     V = frame.to_body(V_in)
     lm = body_landmarks(points, frame, where=meta["where"])
-    check_landmarks(lm, V, where=meta["where"])
+    check_landmarks(lm, V, where=meta["where"], F=F)
     if parts is None:
         vparts = nearest_bone_parts(V, lm)
     else:

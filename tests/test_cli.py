@@ -150,3 +150,18 @@ def test_momentum_free_run_writes_its_series(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["reference_frame"] == "momentum-free"
     assert (out / "cycle.pvd").exists() and (out / "frames" / "frame_0001.vtp").exists()
+
+
+def test_swimmer_example_is_the_default_motion(tmp_path):
+    """examples/swimmer.toml spells out the defaults: same excursions as the built-in run."""
+    shutil.copy(ROOT / "examples" / "swimmer.toml", tmp_path / "swimmer.toml")
+    out = tmp_path / "ex"
+    assert main(["run", str(tmp_path / "swimmer.toml"), "--frames", "2", "--out", str(out),
+                 "--self-intersections", "none"]) == 0
+    ex = json.loads((out / "summary.json").read_text())
+    assert ex["method"] == "hybrid" and (out / "frames" / "frame_0001.vtp").exists()
+    assert main(["human", "--method", "hybrid", "--frames", "2", "--out", str(tmp_path / "d"),
+                 "--self-intersections", "none"]) == 0
+    default = json.loads((tmp_path / "d" / "summary.json").read_text())
+    for key in ("excursion_toe_m", "excursion_knee_m", "volume_error_max_pct"):
+        assert ex[key] == pytest.approx(default[key], rel=1e-12, abs=1e-15)

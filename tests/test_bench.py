@@ -202,3 +202,15 @@ def test_bench_smoke(tmp_path):
     command.add_args(p)
     args = p.parse_args(["--faces", "0", "--json", str(tmp_path / "b.json")])
     assert args.faces == 0 and args.memory
+
+
+def test_lean_edge_table_equals_integrity(trout, swimmer):
+    from undulate.errors import MeshDefectError
+    from undulate.kernels import edge_face_table
+
+    for body in (trout, swimmer):
+        e1, f1 = edge_faces(body.F)
+        e2, f2 = edge_face_table(body.F)
+        assert np.array_equal(e1, e2) and np.array_equal(f1, f2)
+    with pytest.raises(MeshDefectError):
+        edge_face_table(_octahedron()[1][:-1])  # open surface: the integrity error

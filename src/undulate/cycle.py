@@ -76,8 +76,10 @@ class ProneReference:
     @classmethod
     def of(cls, body: Body, prone_skeleton: np.ndarray) -> ProneReference:
         """Compute the reference of ``body`` with the method's prone skeleton line (k, 3)."""
+        from undulate.kernels import edge_face_table
+
         V, F = body.V, body.F
-        edges, edge_faces = integrity.edge_faces(F)
+        edges, edge_faces = edge_face_table(F)  # integrity.edge_faces with less memory
         N0 = integrity.face_normals(V, F)
         dihedral = integrity.dihedral_angles(N0, edge_faces)
         return cls(

@@ -553,6 +553,14 @@ def _polyline(P):  # pragma: no cover - compiled
     return s
 
 
+@nb.njit(cache=True, nogil=True)
+def _gather_rows(V, a, order, V_out, a_out):  # pragma: no cover - compiled
+    for k in range(order.shape[0]):
+        i = order[k]
+        V_out[k, 0], V_out[k, 1], V_out[k, 2] = V[i, 0], V[i, 1], V[i, 2]
+        a_out[k] = a[i]
+
+
 @dataclass(frozen=True)
 class MeasureKernel:
     """:func:`undulate.cycle.measure_pose` (without self-intersections) in two compiled passes.
@@ -573,22 +581,50 @@ class MeasureKernel:
     face_order: np.ndarray
     normals: np.ndarray
     edge_faces: np.ndarray
+    vertex_order: np.ndarray | None = None
+    edges: np.ndarray | None = None
+    edge_order: np.ndarray | None = None
+    creased: np.ndarray | None = None
+    edge_length0: np.ndarray | None = None
 
     @classmethod
-    def build(cls, ref: ProneReference, body: Body) -> MeasureKernel:
+    def build(cls, ref: ProneReference, body: Body, *, axial: bool = True) -> MeasureKernel:
         """Prepare the kernel for a body and its prone reference.
 
-        Faces are visited in the order of their smallest vertex (sums and counts do
-        not depend on the order), so that a body whose vertices run along the axis
-        (:func:`reorder_body`) is read nearly sequentially.
+        With ``axial`` the work runs on the vertices in their order along the body
+        axis (:func:`axial_order`): each frame's vertices are gathered once into
+        that order, faces and edges refer to it, and faces are visited in the
+        order of their smallest vertex, so the passes read memory nearly
+        sequentially whatever the body's own vertex order (sums and counts do not
+        depend on the order).  Indices are int32 when they fit.
         """
         F = np.asarray(body.F, dtype=np.int64)
-        order = np.argsort(F.min(axis=1), kind="stable")
-        rank = np.empty_like(order)
-        rank[order] = np.arange(len(order))
-        return cls(ref=ref, F=np.ascontiguousarray(F[order]), w=int(body.bend_axis),
+        n = len(body.V)
+        it = np.int32 if max(n, len(F)) < 2**31 - 1 else np.int64
+        vorder = edges = None
+        if axial:
+            vorder = axial_order(body.V).astype(it)
+            vrank = np.empty(n, dtype=it)
+            vrank[vorder] = np.arange(n, dtype=it)
+            F = vrank[F]
+            edges = np.ascontiguousarray(vrank[ref.edges])
+            del vrank
+        order = np.argsort(F.min(axis=1), kind="stable").astype(it)
+        rank = np.empty(len(order), dtype=it)
+        rank[order] = np.arange(len(order), dtype=it)
+        edge_order = creased = length0 = None
+        if axial:  # edges too in the order of their smaller (axially ranked) vertex
+            edge_order = np.argsort(edges.min(axis=1), kind="stable").astype(it)
+            edges = np.ascontiguousarray(edges[edge_order])
+            edge_faces = np.ascontiguousarray(rank[ref.edge_faces[edge_order]])
+            creased = np.ascontiguousarray(ref.creased[edge_order])
+            length0 = np.ascontiguousarray(ref.edge_length0[edge_order])
+        else:
+            edge_faces = np.ascontiguousarray(rank[ref.edge_faces])
+        return cls(ref=ref, F=np.ascontiguousarray(F[order], dtype=it), w=int(body.bend_axis),
                    face_order=order, normals=np.ascontiguousarray(ref.normals[order]),
-                   edge_faces=np.ascontiguousarray(rank[ref.edge_faces]))
+                   edge_faces=edge_faces, vertex_order=vorder, edges=edges,
+                   edge_order=edge_order, creased=creased, edge_length0=length0)
 
     def measure(self, pose: Pose, *, frame: int = 0) -> FrameMetrics:
         """Measures of one frame, equal to ``measure_pose(..., intersections=False)``.
@@ -601,17 +637,29 @@ class MeasureKernel:
         """
         ref = self.ref
         V = np.ascontiguousarray(pose.V, dtype=np.float64)
+        ang = np.ascontiguousarray(pose.bend_angle, dtype=np.float64)
+        o = V.mean(axis=0)
+        edges, creased, length0 = ref.edges, ref.creased, ref.edge_length0
+        if self.vertex_order is not None:
+            Vr, ar = np.empty_like(V), np.empty_like(ang)
+            _gather_rows(V, ang, self.vertex_order, Vr, ar)
+            V, ang = Vr, ar
+            edges, creased, length0 = self.edges, self.creased, self.edge_length0
         m = len(self.F)
         N = np.empty((m, 3))
         flipped = np.empty(m, dtype=np.bool_)
-        vol, A, nflip = _measure_faces(V, self.F, self.normals, np.ascontiguousarray(
-            pose.bend_angle, dtype=np.float64), self.w, V.mean(axis=0), N, flipped)
-        new = np.empty(len(ref.edges), dtype=np.bool_)
-        smin, smax, nnew = _measure_edges(V, N, ref.edges, self.edge_faces, ref.creased,
-                                          ref.edge_length0, new)
+        vol, A, nflip = _measure_faces(V, self.F, self.normals, ang, self.w, o, N, flipped)
+        new = np.empty(len(edges), dtype=np.bool_)
+        smin, smax, nnew = _measure_edges(V, N, edges, self.edge_faces, creased, length0, new)
+        del N, V
+        if nnew and self.edge_order is not None:
+            new_edges = self.edge_order[new]
+        else:
+            new_edges = new
         L = _polyline(np.ascontiguousarray(pose.skeleton, dtype=np.float64))
         if nflip or nnew:
-            fold_faces = np.union1d(self.face_order[flipped], ref.edge_faces[new].ravel())
+            fold_faces = np.union1d(self.face_order[flipped].astype(np.int64),
+                                    ref.edge_faces[new_edges].ravel())
         else:
             fold_faces = np.zeros(0, np.int64)
         return FrameMetrics(
@@ -715,3 +763,44 @@ def volume_cubic_terms(V, F, faces, slot, D):  # pragma: no cover - compiled
                + _tri(da[0], da[1], da[2], b[0], b[1], b[2], dc[0], dc[1], dc[2]))
         c3 += _tri(da[0], da[1], da[2], db[0], db[1], db[2], dc[0], dc[1], dc[2])
     return c0, c1, c2, c3
+
+
+# ------------------------------------------------------------------ edge table
+def edge_face_table(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`undulate.mesh.integrity.edge_faces` with one int64 key per half-edge.
+
+    Parameters
+    ----------
+    F : ndarray of int, shape (m, 3)
+        Faces of a closed manifold surface.
+
+    Returns
+    -------
+    edges : ndarray of int64, shape (e, 2)
+        Distinct edges, smaller vertex first, in lexicographic order.
+    faces : ndarray of int64, shape (e, 2)
+        The two faces of each edge, in face order.
+
+    Notes
+    -----
+    The key ``lo · n + hi`` orders edges lexicographically; a stable sort of the
+    keys keeps the two half-edges of an edge in face order.  Any other use count
+    than two falls back to the integrity module, which raises its error.
+    """
+    from undulate.mesh.integrity import edge_faces
+
+    F = np.asarray(F, dtype=np.int64)
+    m = len(F)
+    n = int(F.max()) + 1 if m else 0
+    a = F.ravel()
+    b = F[:, [1, 2, 0]].ravel()
+    key = np.minimum(a, b) * n + np.maximum(a, b)
+    del a, b
+    order = np.argsort(key, kind="stable")
+    key = key[order]
+    k0, k1 = key[0::2], key[1::2]
+    if len(key) % 2 or not (np.array_equal(k0, k1) and np.all(k0[1:] > k1[:-1])):
+        return edge_faces(F)
+    edges = np.column_stack([k0 // n, k0 % n]) if n else np.zeros((0, 2), np.int64)
+    faces = np.column_stack([order[0::2] // 3, order[1::2] // 3])
+    return edges, faces

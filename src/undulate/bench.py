@@ -197,9 +197,26 @@ def memory_child(faces: int, frames: int, folder: str) -> dict:
     t0 = time.perf_counter()
     run_cycle(trout, fish_deformation(trout), frames=frames, intersections="none", sink=sink,
               progress=False)
-    return {"peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+    return {"peak_rss_bytes": own_peak_rss(),
             "mesh_bytes": int(trout.V.nbytes + trout.F.nbytes), "frames": frames,
             "seconds": time.perf_counter() - t0}
+
+
+def own_peak_rss() -> int:
+    """Peak resident set (bytes) of this process's own address space.
+
+    ``VmHWM`` of ``/proc/self/status`` where there is one.  ``ru_maxrss`` is the
+    fallback only: Linux carries it across ``execve``, so a child started by a
+    large parent (``vfork`` + exec) reports the parent's peak.
+    """
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
 def start_peak_memory(faces: int, frames: int, folder: Path) -> subprocess.Popen:

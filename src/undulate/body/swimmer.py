@@ -250,7 +250,7 @@ def check_landmarks(lm: dict, V: np.ndarray, *, where: str = "body.landmarks",
     if outside.size:
         k = int(outside[0])
         raise LandmarkError(
-            f"{where}: landmark {owner[k]!r} at {np.round(P[k], 4).tolist()} m (body frame) is "
+            f"{where}: landmark {str(owner[k])!r} at {np.round(P[k], 4).tolist()} m (body frame) is "
             "a joint centre but lies outside the body surface; move it inside the body, or "
             "check the left/right pairs and the landmark coordinates"
         )

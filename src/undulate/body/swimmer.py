@@ -249,8 +249,9 @@ def check_landmarks(lm: dict, V: np.ndarray, *, where: str = "body.landmarks",
     outside = np.flatnonzero(np.asarray(wn) < 0.5)
     if outside.size:
         k = int(outside[0])
+        name = str(owner[k])
         raise LandmarkError(
-            f"{where}: landmark {str(owner[k])!r} at {np.round(P[k], 4).tolist()} m (body frame) is "
+            f"{where}: landmark {name!r} at {np.round(P[k], 4).tolist()} m (body frame) is "
             "a joint centre but lies outside the body surface; move it inside the body, or "
             "check the left/right pairs and the landmark coordinates"
         )

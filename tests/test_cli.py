@@ -165,3 +165,13 @@ def test_swimmer_example_is_the_default_motion(tmp_path):
     default = json.loads((tmp_path / "d" / "summary.json").read_text())
     for key in ("excursion_toe_m", "excursion_knee_m", "volume_error_max_pct"):
         assert ex[key] == pytest.approx(default[key], rel=1e-12, abs=1e-15)
+
+
+def test_rigid_defects_are_located_at_the_joints(tmp_path):
+    out = tmp_path / "rigid"
+    assert main(["human", "--method", "rigid", "--frames", "4", "--out", str(out)]) == 10
+    defects = json.loads((out / "summary.json").read_text())["defects"]
+    assert len(defects) == 4  # the rigid chain tears in every frame
+    where = " ".join(d["folds_where"] + d.get("self_intersections_where", "") for d in defects)
+    assert "near knee" in where
+    assert "shoulder" not in where  # the arms move with the torso at the default motion

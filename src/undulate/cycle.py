@@ -242,20 +242,29 @@ class CycleResult:
 _PART_NAMES = ("torso", "arms", "thighs", "shanks", "feet")
 
 
+_JOINT_NAMES = ("shoulder", "hip", "knee", "ankle")
+
+
 def defect_location(body: Body, faces: np.ndarray) -> str:
     """Say where on the body the faces ``faces`` lie, for reports.
 
     A fish gets the range of the faces' axial position as a fraction of the body
-    length from the nose; a human gets the body parts with their face counts.
+    length from the nose; a human gets the face count near each joint (the pivot
+    nearest along the body axis) and per body part.
     """
     faces = np.asarray(faces, dtype=np.int64)
     if faces.size == 0:
         return ""
-    if body.kind == "human" and body.vertex_parts is not None:
-        labels = body.vertex_parts[body.F[faces, 0]]
-        counts = np.bincount(labels, minlength=len(_PART_NAMES))
-        return ", ".join(f"{_PART_NAMES[i]} {c}" for i, c in enumerate(counts) if c)
     x = body.V[body.F[faces], 0].mean(axis=1)
+    if body.kind == "human" and all(j in body.landmarks for j in _JOINT_NAMES):
+        pivots = np.array([body.landmarks[j][0] for j in _JOINT_NAMES])
+        near = np.bincount(np.abs(x[:, None] - pivots).argmin(axis=1), minlength=len(pivots))
+        text = ", ".join(f"{_JOINT_NAMES[i]} {c}" for i, c in enumerate(near) if c)
+        if body.vertex_parts is not None:
+            counts = np.bincount(body.vertex_parts[body.F[faces, 0]], minlength=len(_PART_NAMES))
+            text += " (" + ", ".join(f"{_PART_NAMES[i]} {c}" for i, c in enumerate(counts)
+                                     if c) + ")"
+        return "near " + text
     lo, hi = body.V[:, 0].min(), body.V[:, 0].max()
     a, b = (x.min() - lo) / (hi - lo), (x.max() - lo) / (hi - lo)
     return f"x/L {a:.2f}-{b:.2f} from the nose"

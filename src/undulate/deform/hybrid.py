@@ -81,7 +81,6 @@ from undulate.deform.pose import Pose, rotate_in_plane
 from undulate.deform.skin import (
     DEFAULT_K,
     JOINTS,
-    _k_vector,
     blend_half_widths,
     blend_zones,
     joint_radii,
@@ -90,13 +89,12 @@ from undulate.deform.skin import (
 )
 from undulate.deform.volume import (
     CALIBRATION_FRAMES,
-    DEFAULT_K2,
     MODES,
-    _finite,
-    calibrate_wave,
     correction_vectors,
+    k2_vector,
     smallest_root,
     volume_cubic,
+    volume_wave,
 )
 from undulate.errors import ConfigError, LandmarkError, OutputError, SolverError
 from undulate.mesh.measures import volume
@@ -917,12 +915,7 @@ def hybrid_deformation(body: Body, kick: DolphinKick | None = None, *, spine=Non
         raise LandmarkError(f"body {body.name!r}: the hybrid method needs the landmark(s) "
                             f"{', '.join(missing)} in body.landmarks")
     kick = kick or DolphinKick()
-    if k2 is None:
-        k2v = np.array([DEFAULT_K2[j] for j in JOINTS])
-    elif isinstance(k2, Mapping):
-        k2v = _k_vector({**DEFAULT_K2, **k2}, "k2")
-    else:
-        k2v = _k_vector(k2, "k2")
+    k2v = k2_vector(k2)
     prone = prone_pivots(body)
     radii = joint_radii(body)
     h = blend_half_widths(prone, radii, k)
@@ -938,26 +931,7 @@ def hybrid_deformation(body: Body, kick: DolphinKick | None = None, *, spine=Non
     dev = np.array([dev7, dev3])
     dfm = HybridDeformation(body=body, kick=kick, spine=spine_motion(spine, dev),
                             half_widths=h, radii=radii, k2=k2v, mode=mode)
-    wave = None
-    if mode == "static" and N is not None:
-        wave = (0.0, 0.0, _finite(N, "N"))
-    elif mode == "wave" and N is not None:
-        try:
-            A, phi, N0 = (float(x) for x in N)
-        except (TypeError, ValueError):
-            raise ConfigError(f"method.N = {N!r}: mode 'wave' needs [amplitude, phase in "
-                              "degrees, offset]") from None
-        wave = (_finite(A, "N amplitude"), np.radians(_finite(phi, "N phase")),
-                _finite(N0, "N offset"))
-    elif mode in ("static", "wave"):
-        if calibration_frames < 4:
-            raise ConfigError(f"calibration_frames = {calibration_frames}: need at least 4")
-        t = np.arange(calibration_frames) / calibration_frames
-        coeffs = np.array([dfm._frame(float(tk))[4] for tk in t])
-        Nk = np.array([smallest_root(c, dfm.V0) for c in coeffs])
-        wave = calibrate_wave(t, Nk, coeffs, dfm.V0)
-        if mode == "static":
-            wave = (0.0, 0.0, wave[2])
+    wave = volume_wave(mode, N, lambda t: dfm._frame(t)[4], dfm.V0, calibration_frames)
     if wave is not None:
         dfm = HybridDeformation(body=body, kick=kick, spine=dfm.spine, half_widths=h,
                                 radii=radii, k2=k2v, mode=mode, wave=wave)

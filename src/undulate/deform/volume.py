@@ -33,6 +33,7 @@ displace arm skin against the unmoved torso skin beside it; with the default
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -400,38 +401,83 @@ def volume_corrected_deformation(
     """
     if mode not in MODES:
         raise ConfigError(f"method.volume_mode = {mode!r}: choose one of {', '.join(MODES)}")
-    if k2 is None:
-        k2v = np.array([DEFAULT_K2[j] for j in JOINTS])
-    elif isinstance(k2, dict):
-        k2v = _k_vector({**DEFAULT_K2, **k2}, "k2")
-    else:
-        k2v = _k_vector(k2, "k2")
+    k2v = k2_vector(k2)
     skin = skin_stretched_deformation(body, kick, k=k)
     dfm = VolumeCorrectedDeformation(skin=skin, mode=mode, k2=k2v)
-    wave = None
+    wave = volume_wave(mode, N, lambda t: dfm._frame(t)[2], dfm.V0, calibration_frames)
+    if wave is not None:
+        dfm = VolumeCorrectedDeformation(skin=skin, mode=mode, k2=k2v, wave=wave)
+    return dfm
+
+
+def k2_vector(k2) -> np.ndarray:
+    """The four volume-correction factors (shoulder, hip, knee, ankle) from ``method.k2``.
+
+    Parameters
+    ----------
+    k2 : None, float, sequence of 4 or mapping joint → float
+        ``None``: :data:`DEFAULT_K2`; a mapping fills the joints it does not name
+        from the default.
+
+    Returns
+    -------
+    ndarray, shape (4,)
+    """
+    if k2 is None:
+        return np.array([DEFAULT_K2[j] for j in JOINTS])
+    if isinstance(k2, Mapping):
+        return _k_vector({**DEFAULT_K2, **k2}, "k2")
+    return _k_vector(k2, "k2")
+
+
+def volume_wave(mode: str, N, frame_coeffs: Callable[[float], np.ndarray], V0: float,
+                calibration_frames: int = CALIBRATION_FRAMES) -> tuple | None:
+    """``(A_N, φ_N, N_0)`` of the modes ``static`` / ``wave``, given or calibrated (M10).
+
+    Parameters
+    ----------
+    mode : {"exact", "static", "wave"}
+        Volume-correction mode.
+    N : float, tuple of 3 floats or None
+        ``static``: the constant; ``wave``: ``(A_N, φ_N in degrees, N_0)``; ``None``:
+        calibrate on one cycle.
+    frame_coeffs : callable
+        ``t -> (c0, c1, c2, c3)``, the cubic ``V(N)`` of the frame at cycle time ``t``.
+    V0 : float
+        Prone volume (m³).
+    calibration_frames : int
+        Frames of the calibration cycle.
+
+    Returns
+    -------
+    tuple of 3 floats or None
+        ``None`` in mode ``exact``; ``(0, 0, N_0)`` in mode ``static``.
+
+    Notes
+    -----
+    Calibration: the exact ``N(t_k)`` (smallest root of the cubic) on
+    ``calibration_frames`` equally spaced times, fitted by :func:`calibrate_wave`.
+    """
     if mode == "static" and N is not None:
-        wave = (0.0, 0.0, _finite(N, "N"))
-    elif mode == "wave" and N is not None:
+        return (0.0, 0.0, _finite(N, "N"))
+    if mode == "wave" and N is not None:
         try:
             A, phi, N0 = (float(v) for v in N)
         except (TypeError, ValueError):
             raise ConfigError(
                 f"method.N = {N!r}: mode 'wave' needs [amplitude, phase in degrees, offset]"
             ) from None
-        wave = (_finite(A, "N amplitude"), np.radians(_finite(phi, "N phase")),
+        return (_finite(A, "N amplitude"), np.radians(_finite(phi, "N phase")),
                 _finite(N0, "N offset"))
-    elif mode in ("static", "wave"):
-        if calibration_frames < 4:
-            raise ConfigError(f"calibration_frames = {calibration_frames}: need at least 4")
-        t = np.arange(calibration_frames) / calibration_frames
-        coeffs = np.array([dfm._frame(float(tk))[2] for tk in t])
-        Nk = np.array([smallest_root(c, dfm.V0) for c in coeffs])
-        wave = calibrate_wave(t, Nk, coeffs, dfm.V0)
-        if mode == "static":
-            wave = (0.0, 0.0, wave[2])
-    if wave is not None:
-        dfm = VolumeCorrectedDeformation(skin=skin, mode=mode, k2=k2v, wave=wave)
-    return dfm
+    if mode not in ("static", "wave"):
+        return None
+    if calibration_frames < 4:
+        raise ConfigError(f"calibration_frames = {calibration_frames}: need at least 4")
+    t = np.arange(calibration_frames) / calibration_frames
+    coeffs = np.array([frame_coeffs(float(tk)) for tk in t])
+    Nk = np.array([smallest_root(c, V0) for c in coeffs])
+    wave = calibrate_wave(t, Nk, coeffs, V0)
+    return (0.0, 0.0, wave[2]) if mode == "static" else wave
 
 
 def _finite(v, what: str) -> float:

@@ -30,6 +30,7 @@ import numpy as np
 from undulate.body.body import Body
 from undulate.cycle import CREASE_ANGLE, FrameMetrics, ProneReference
 from undulate.deform.backbone import GL_NODES, excess_density
+from undulate.deform.chain import SHOULDER
 from undulate.deform.pose import Pose
 from undulate.errors import ConfigError
 
@@ -804,3 +805,242 @@ def edge_face_table(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     edges = np.column_stack([k0 // n, k0 % n]) if n else np.zeros((0, 2), np.int64)
     faces = np.column_stack([order[0::2] // 3, order[1::2] // 3])
     return edges, faces
+
+
+# ------------------------------------------------------------------ hybrid (§4, M9, M10)
+@nb.njit(cache=True, nogil=True, parallel=True)
+def _hybrid_place(rel, slot, cos_a, sin_a, ang, piv, Pt, fslot, dslot, fdat, D0, grid, knots,
+                  values, consts, V, angle, Dt):  # pragma: no cover - compiled
+    # Vertices in plan order.  fslot: row of fdat (s, y, n0, psi0) of a torso-map vertex,
+    # dslot: row of D0 of a volume-corrected vertex (-1: none).  grid rows (s, D, dD) of
+    # the arc-length map.
+    s_lo, h, L, D_end = consts[0], consts[1], consts[2], consts[3]
+    cb, sb, ca1, sa1 = consts[4], consts[5], consts[6], consts[7]
+    S0, S1, S2 = consts[8], consts[9], consts[10]
+    last = grid.shape[0] - 2
+    ox = oy = oz = 0.0
+    for k in nb.prange(rel.shape[0]):
+        q = slot[k]
+        c, s = cos_a[q], sin_a[q]
+        p = piv[q]
+        rx, ry, rz = rel[k, 0], rel[k, 1], rel[k, 2]
+        a = ang[q]
+        jf = fslot[k]
+        if jf >= 0:
+            sv, yv, n0, psi0 = fdat[jf, 0], fdat[jf, 1], fdat[jf, 2], fdat[jf, 3]
+            # D(s): ArcLengthMap.correction (cubic Hermite) inside, constant beyond.
+            if sv <= 0.0:
+                D = 0.0
+            elif sv >= L:
+                D = D_end
+            else:
+                i = int(math.floor((sv - s_lo) / h))
+                i = 0 if i < 0 else (last if i > last else i)
+                u = (sv - grid[i, 0]) / h
+                u2 = u * u
+                u3 = u2 * u
+                D = ((2 * u3 - 3 * u2 + 1) * grid[i, 1] + (-2 * u3 + 3 * u2) * grid[i + 1, 1]
+                     + h * ((u3 - 2 * u2 + u) * grid[i, 2] + (u3 - u2) * grid[i + 1, 2]))
+            ut = sv + D
+            # SpineCurve.value / slope at ut (M12)
+            i = 0
+            for r in range(1, 3):
+                if ut >= knots[r]:
+                    i = r
+            a0 = knots[i]
+            hk = knots[i + 1] - a0
+            tau = (ut - a0) / hk
+            tau = 0.0 if tau < 0.0 else (1.0 if tau > 1.0 else tau)
+            dy = values[i + 1] - values[i]
+            f = values[i] + dy * (tau * tau * (3.0 - 2.0 * tau))
+            fx = dy * 6.0 * tau * (1.0 - tau) / hk
+            g = math.sqrt(1.0 + fx * fx)
+            gm1 = fx * fx / (1.0 + g)
+            # bend_points in the torso frame, then the torso rotation about S(t)
+            Qx = sv + D - n0 * fx / g
+            Qw = n0 + f - n0 * gm1 / g
+            tx = cb * Qx - sb * Qw + S0
+            ty = yv + S1
+            tz = sb * Qx + cb * Qw + S2
+            X = tx + ((c * rx - s * rz) - (ca1 * rx - sa1 * rz))
+            Y = ty + (ry - ry)
+            Z = tz + ((s * rx + c * rz) - (sa1 * rx + ca1 * rz))
+            a = a + (math.atan(fx) - psi0)
+        else:
+            X = c * rx - s * rz + Pt[p, 0]
+            Y = ry + Pt[p, 1]
+            Z = s * rx + c * rz + Pt[p, 2]
+        V[k, 0], V[k, 1], V[k, 2] = X, Y, Z
+        angle[k] = a
+        ox += X
+        oy += Y
+        oz += Z
+        jm = dslot[k]
+        if jm >= 0:
+            cm, sm = math.cos(a), math.sin(a)
+            dx, dz = D0[jm, 0], D0[jm, 2]
+            Dt[jm, 0] = cm * dx - sm * dz
+            Dt[jm, 1] = D0[jm, 1]
+            Dt[jm, 2] = sm * dx + cm * dz
+    n = rel.shape[0]
+    return ox / n, oy / n, oz / n
+
+
+@nb.njit(cache=True, nogil=True, parallel=True)
+def _hybrid_cubic(V, F, touched, dslot, Dt, ox, oy, oz):  # pragma: no cover - compiled
+    # 6 (c0..c3) of volume(V + N D): c0 over all faces, c1..c3 where a corner moves.
+    c0 = c1 = c2 = c3 = 0.0
+    for f in nb.prange(F.shape[0]):
+        i, j, k = F[f, 0], F[f, 1], F[f, 2]
+        ax, ay, az = V[i, 0] - ox, V[i, 1] - oy, V[i, 2] - oz
+        bx, by, bz = V[j, 0] - ox, V[j, 1] - oy, V[j, 2] - oz
+        cx, cy, cz = V[k, 0] - ox, V[k, 1] - oy, V[k, 2] - oz
+        c0 += _tri(ax, ay, az, bx, by, bz, cx, cy, cz)
+        if touched[f]:
+            da = db = dc = (0.0, 0.0, 0.0)
+            q = dslot[i]
+            if q >= 0:
+                da = (Dt[q, 0], Dt[q, 1], Dt[q, 2])
+            q = dslot[j]
+            if q >= 0:
+                db = (Dt[q, 0], Dt[q, 1], Dt[q, 2])
+            q = dslot[k]
+            if q >= 0:
+                dc = (Dt[q, 0], Dt[q, 1], Dt[q, 2])
+            c1 += (_tri(da[0], da[1], da[2], bx, by, bz, cx, cy, cz)
+                   + _tri(ax, ay, az, db[0], db[1], db[2], cx, cy, cz)
+                   + _tri(ax, ay, az, bx, by, bz, dc[0], dc[1], dc[2]))
+            c2 += (_tri(ax, ay, az, db[0], db[1], db[2], dc[0], dc[1], dc[2])
+                   + _tri(da[0], da[1], da[2], db[0], db[1], db[2], cx, cy, cz)
+                   + _tri(da[0], da[1], da[2], bx, by, bz, dc[0], dc[1], dc[2]))
+            c3 += _tri(da[0], da[1], da[2], db[0], db[1], db[2], dc[0], dc[1], dc[2])
+    return c0, c1, c2, c3
+
+
+@nb.njit(cache=True, nogil=True)
+def _hybrid_scatter(Vax, aax, order, dslot, Dt, N, V, angle):  # pragma: no cover - compiled
+    for k in range(order.shape[0]):
+        i = order[k]
+        x, y, z = Vax[k, 0], Vax[k, 1], Vax[k, 2]
+        jm = dslot[k]
+        if jm >= 0:
+            x += N * Dt[jm, 0]
+            y += N * Dt[jm, 1]
+            z += N * Dt[jm, 2]
+        V[i, 0], V[i, 1], V[i, 2] = x, y, z
+        angle[i] = aax[k]
+
+
+@dataclass(frozen=True)
+class HybridPlan:
+    """The hybrid method's vertices in axial order, for one pass per frame (METHODS §4).
+
+    Every per-vertex input (chain slot, ``p_0 − P_j,0``, torso coordinates
+    ``(s, y, n_0, ψ_0)``, correction vectors ``D_0``) is stored with the vertices
+    grouped by kind (chain or torso map, corrected or not) and each group in order
+    along the body axis, faces by their smallest ranked vertex, so
+    the frame pass and the volume cubic read memory nearly sequentially whatever
+    the body's own vertex order; one scatter writes the body's order at the end.
+
+    Attributes
+    ----------
+    order : ndarray of int64, shape (n,)
+        Axial position ``k`` holds body vertex ``order[k]``.
+    slot, rel : ndarray
+        Chain slot (:class:`ChainPlan`) and ``p_0 − P_j,0`` per axial vertex.
+    fslot : ndarray, shape (n,)
+        Row in ``torso`` of each vertex carried by the torso map, −1 for the others.
+    torso : ndarray, shape (f, 4)
+        ``s, y, n_0, ψ_0`` of the torso vertices in axial order.
+    D0 : ndarray, shape (c, 3)
+        Correction vectors of the corrected vertices in axial order.
+    F : ndarray, shape (m, 3)
+        Faces on axial indices, ordered by smallest vertex.
+    touched : ndarray of bool, shape (m,)
+        Faces with a corrected corner.
+    dslot : ndarray, shape (n,)
+        Row in ``D0`` of each vertex, −1 if not corrected.
+    """
+
+    order: np.ndarray
+    slot: np.ndarray
+    rel: np.ndarray
+    fslot: np.ndarray
+    torso: np.ndarray
+    D0: np.ndarray
+    F: np.ndarray
+    touched: np.ndarray
+    dslot: np.ndarray
+
+    @classmethod
+    def build(cls, deformation) -> HybridPlan:
+        """Lay out a :class:`~undulate.deform.hybrid.HybridDeformation`'s vertices."""
+        pts = deformation.points
+        V = deformation.body.V
+        n = len(V)
+        it = np.int32 if max(n, deformation.body.n_faces) < 2**31 - 1 else np.int64
+        flex = np.zeros(n, dtype=bool)
+        flex[pts.flex] = True
+        moved = np.any(pts.D0 != 0, axis=1)
+        # by kind (chain / torso map, corrected or not), each kind along the axis: the
+        # pass's branches are taken in long runs
+        order = np.lexsort((V[:, 0], flex.astype(np.int8) | (moved.astype(np.int8) << 1)))
+        rank = np.empty(n, dtype=np.int64)
+        rank[order] = np.arange(n)
+        fpos = np.full(n, -1, dtype=np.int64)
+        fpos[pts.flex] = np.arange(len(pts.flex))
+        fsel = fpos[order]
+        fsel = fsel[fsel >= 0]
+        fslot = np.full(n, -1, dtype=it)
+        fslot[np.flatnonzero(flex[order])] = np.arange(len(fsel), dtype=it)
+        torso = np.ascontiguousarray(np.column_stack([pts.s, pts.y, pts.n0, pts.psi0])[fsel])
+        mo = order[moved[order]]
+        dslot = np.full(n, -1, dtype=it)
+        dslot[np.flatnonzero(moved[order])] = np.arange(len(mo), dtype=it)
+        F = rank[deformation.body.F]
+        fo = np.argsort(F.min(axis=1), kind="stable")
+        F = np.ascontiguousarray(F[fo], dtype=it)
+        touched = np.ascontiguousarray(moved[order][F].any(axis=1))
+        return cls(order=order, slot=np.ascontiguousarray(deformation.plan.slot[order]),
+                   rel=np.ascontiguousarray(pts.rel[order]), fslot=fslot, torso=torso,
+                   D0=np.ascontiguousarray(pts.D0[mo]), F=F, touched=touched, dslot=dslot)
+
+    def frame(self, deformation, t: float):
+        """Axial positions, angles, rotated ``D_0`` and the cubic ``(c0..c3)`` at ``t``.
+
+        Notes
+        -----
+        The torso map of :meth:`HybridDeformation._place` per vertex: ``D(s)`` by
+        the arc-length map's cubic Hermite, ``δ_t``, ``δ_t'`` of (M12) at
+        ``u = s + D``, (P6) in the torso frame, the torso rotation, the (M9) blend
+        term; then ``R(a) D_0`` (M10) and the cubic of :func:`volume_cubic_terms`.
+        """
+        d = deformation
+        st = d.state(t)
+        Pt = np.ascontiguousarray(d.pivots(t), dtype=np.float64)
+        theta = d.kick.joint_angles(t)
+        a1 = float(d.kick.absolute_angles(t)[0])
+        plan = d.plan
+        ang = plan.coeff @ np.asarray(theta, dtype=np.float64)
+        am = st.arc_map
+        grid = np.ascontiguousarray(np.column_stack([am.s, am.D, am.dD]))
+        beta = a1 + d.line_angle
+        L = st.length
+        consts = np.array([am.s[0], am.s[1] - am.s[0], L, st.u_hip - L, np.cos(beta),
+                           np.sin(beta), np.cos(a1), np.sin(a1), *Pt[SHOULDER]])
+        n = len(self.order)
+        Vax = np.empty((n, 3))
+        aax = np.empty(n)
+        Dt = np.empty_like(self.D0)
+        o = _hybrid_place(self.rel, self.slot, np.cos(ang), np.sin(ang), ang, plan.pivot, Pt,
+                          self.fslot, self.dslot, self.torso, self.D0, grid, st.curve.knots,
+                          st.curve.values, consts, Vax, aax, Dt)
+        c = np.array(_hybrid_cubic(Vax, self.F, self.touched, self.dslot, Dt, *o)) / 6.0
+        return Vax, aax, Dt, c
+
+    def scatter(self, Vax, aax, Dt, N: float) -> tuple[np.ndarray, np.ndarray]:
+        """Body-order vertices ``V + N R(a) D_0`` and angles from the axial arrays."""
+        V = np.empty_like(Vax)
+        angle = np.empty_like(aax)
+        _hybrid_scatter(Vax, aax, self.order, self.dslot, Dt, float(N), V, angle)
+        return V, angle

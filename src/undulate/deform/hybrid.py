@@ -792,7 +792,7 @@ class HybridDeformation:
     def N(self, t: float, coeffs: np.ndarray | None = None) -> float:
         """``N(t)`` of the volume correction (M10) in the deformation's mode."""
         if self.mode == "exact":
-            return smallest_root(coeffs if coeffs is not None else self._frame(t)[4], self.V0)
+            return smallest_root(coeffs if coeffs is not None else self.coefficients(t), self.V0)
         A, phi, N0 = self.wave
         if self.mode == "static":
             return float(N0)
@@ -803,11 +803,31 @@ class HybridDeformation:
         Pt = self.pivots(t)
         return np.vstack([Pt[FINGERTIPS][None], self.backbone(t)[1], Pt[[KNEE, ANKLE, TOE]]])
 
+    @cached_property
+    def axial_plan(self):
+        """Vertices in axial order for the compiled pass (:class:`undulate.kernels.HybridPlan`)."""
+        from undulate.kernels import HybridPlan
+
+        return HybridPlan.build(self)
+
+    def coefficients(self, t: float) -> np.ndarray:
+        """``(c0, c1, c2, c3)`` of the frame's volume ``V(N)`` (M10), by the compiled pass."""
+        return self.axial_plan.frame(self, t)[3]
+
     def pose(self, t: float) -> Pose:
-        """Return the body at cycle time ``t`` (METHODS §4 with (M9), (M10))."""
-        V, angle, _, Dt, c = self._frame(t, cubic=self.mode == "exact")
+        """Return the body at cycle time ``t`` (METHODS §4 with (M9), (M10)).
+
+        Notes
+        -----
+        One compiled pass over the vertices in axial order places them and turns
+        their correction vectors, a second over the faces sums the cubic ``V(N)``,
+        and a scatter adds ``N R(a) D_0`` into the body's vertex order
+        (:class:`undulate.kernels.HybridPlan`); :meth:`pose_reference` is the numpy path.
+        """
+        plan = self.axial_plan
+        Vax, aax, Dt, c = plan.frame(self, t)
         N = self.N(t, c)
-        V[self.moved] += N * Dt  # V is this frame's own array
+        V, angle = plan.scatter(Vax, aax, Dt, N)
         return Pose(t=float(t), V=V, skeleton=self.skeleton(t), bend_angle=angle)
 
     def pose_reference(self, t: float) -> Pose:
@@ -931,7 +951,7 @@ def hybrid_deformation(body: Body, kick: DolphinKick | None = None, *, spine=Non
     dev = np.array([dev7, dev3])
     dfm = HybridDeformation(body=body, kick=kick, spine=spine_motion(spine, dev),
                             half_widths=h, radii=radii, k2=k2v, mode=mode)
-    wave = volume_wave(mode, N, lambda t: dfm._frame(t)[4], dfm.V0, calibration_frames)
+    wave = volume_wave(mode, N, dfm.coefficients, dfm.V0, calibration_frames)
     if wave is not None:
         dfm = HybridDeformation(body=body, kick=kick, spine=dfm.spine, half_widths=h,
                                 radii=radii, k2=k2v, mode=mode, wave=wave)

@@ -917,9 +917,9 @@ def _hybrid_cubic(V, F, touched, dslot, Dt, ox, oy, oz):  # pragma: no cover - c
     return c0, c1, c2, c3
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, parallel=True)
 def _hybrid_scatter(Vax, aax, order, dslot, Dt, N, V, angle):  # pragma: no cover - compiled
-    for k in range(order.shape[0]):
+    for k in nb.prange(order.shape[0]):
         i = order[k]
         x, y, z = Vax[k, 0], Vax[k, 1], Vax[k, 2]
         jm = dslot[k]

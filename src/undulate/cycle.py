@@ -20,7 +20,7 @@ import numpy as np
 from undulate.body.body import Body
 from undulate.deform.pose import Deformation, Pose
 from undulate.mesh import integrity
-from undulate.mesh.measures import area, polyline_length, volume
+from undulate.mesh.measures import area, blocks, polyline_length, volume
 
 #: Columns of ``metrics.csv``, in order.
 METRIC_COLUMNS = (
@@ -35,16 +35,27 @@ CREASE_ANGLE = integrity.CREASE_ANGLE
 class ProneReference:
     """What every frame is measured against: the prone body's measures and topology.
 
+    The arrays are stored once, in the layout the compiled measure pass reads
+    (:class:`undulate.kernels.MeasureKernel`, which keeps no copies of them):
+    vertices numbered by their rank along the body axis, faces in the order of
+    their smallest such rank, edges likewise.  Indices are int32 where they fit.
+
     Attributes
     ----------
     V0, A0, L0 : float
         Prone volume (m³), area (m²) and skeleton length (m).
+    vertex_order : ndarray of int, shape (n,)
+        Layout vertex ``k`` is body vertex ``vertex_order[k]``.
+    face_order : ndarray of int, shape (m,)
+        Layout face ``k`` is body face ``face_order[k]``.
+    faces : ndarray of int, shape (m, 3)
+        ``F[face_order]`` on layout vertex numbers.
     normals : ndarray, shape (m, 3)
-        Prone unit face normals.
-    edges : ndarray, shape (e, 2)
-        Unique edges.
-    edge_faces : ndarray, shape (e, 2)
-        The two faces of each edge.
+        Prone unit normals of the layout faces.
+    edges : ndarray of int, shape (e, 2)
+        Unique edges on layout vertex numbers (body vertices ``vertex_order[edges]``).
+    edge_faces : ndarray of int, shape (e, 2)
+        The two layout faces of each edge (body faces ``face_order[edge_faces]``).
     creased : ndarray of bool, shape (e,)
         Edges whose prone dihedral angle already exceeds 150°.
     edge_length0 : ndarray, shape (e,)
@@ -54,6 +65,9 @@ class ProneReference:
     V0: float
     A0: float
     L0: float
+    vertex_order: np.ndarray
+    face_order: np.ndarray
+    faces: np.ndarray
     normals: np.ndarray
     edges: np.ndarray
     edge_faces: np.ndarray
@@ -76,16 +90,39 @@ class ProneReference:
     @classmethod
     def of(cls, body: Body, prone_skeleton: np.ndarray) -> ProneReference:
         """Compute the reference of ``body`` with the method's prone skeleton line (k, 3)."""
-        from undulate.kernels import edge_face_table
+        from undulate.kernels import axial_order, edge_face_table
 
-        V, F = body.V, body.F
-        edges, edge_faces = edge_face_table(F)  # integrity.edge_faces with less memory
-        N0 = integrity.face_normals(V, F)
-        dihedral = integrity.dihedral_angles(N0, edge_faces)
+        V, F = body.V, np.asarray(body.F)
+        n, m = len(V), len(F)
+        it = np.int32 if max(n, m) < 2**31 - 1 else np.int64
+        vorder = axial_order(V).astype(it)
+        vrank = np.empty(n, dtype=it)
+        vrank[vorder] = np.arange(n, dtype=it)
+        faces = vrank[F]
+        forder = np.argsort(faces.min(axis=1), kind="stable").astype(it)
+        faces = np.ascontiguousarray(faces[forder])
+        frank = np.empty(m, dtype=it)
+        frank[forder] = np.arange(m, dtype=it)
+        # integrity.edge_faces with less memory, then the layout numbers, edges in the
+        # order of their smaller vertex
+        edges, ef = edge_face_table(F, compact=True)
+        edges = vrank[edges]
+        del vrank
+        eorder = np.argsort(edges.min(axis=1), kind="stable")
+        edges = np.ascontiguousarray(edges[eorder])
+        ef = np.ascontiguousarray(frank[ef[eorder]])
+        del eorder, frank
+        # per face and per edge: the same values as on the body's own numbering
+        N0 = integrity.face_normals(V, F[forder])
+        creased = integrity.dihedral_angles(N0, ef) > CREASE_ANGLE
+        length0 = np.empty(len(edges))
+        for s in blocks(len(edges)):  # no (e, 3) temporaries
+            e = vorder[edges[s]]
+            length0[s] = np.linalg.norm(V[e[:, 1]] - V[e[:, 0]], axis=1)
         return cls(
             V0=volume(V, F), A0=area(V, F), L0=polyline_length(prone_skeleton),
-            normals=N0, edges=edges, edge_faces=edge_faces, creased=dihedral > CREASE_ANGLE,
-            edge_length0=np.linalg.norm(V[edges[:, 1]] - V[edges[:, 0]], axis=1),
+            vertex_order=vorder, face_order=forder, faces=faces, normals=N0, edges=edges,
+            edge_faces=ef, creased=creased, edge_length0=length0,
         )
 
 
@@ -157,17 +194,22 @@ def measure_pose_reference(
     V, F = pose.V, body.F
     L, vol, A = polyline_length(pose.skeleton), volume(V, F), area(V, F)
     N = integrity.face_normals(V, F)
-    expected = integrity.expected_normals(ref.normals, F, pose.bend_angle, body.bend_axis)
+    N0 = np.empty_like(ref.normals)
+    N0[ref.face_order] = ref.normals  # the body's face order
+    expected = integrity.expected_normals(N0, F, pose.bend_angle, body.bend_axis)
+    del N0
     flipped = integrity.fold_faces(N, expected)
-    dihedral = integrity.dihedral_angles(N, ref.edge_faces)
+    edge_faces = ref.face_order[ref.edge_faces].astype(np.int64)  # body faces
+    dihedral = integrity.dihedral_angles(N, edge_faces)
     new_creases = (dihedral > CREASE_ANGLE) & ~ref.creased
-    fold_faces = np.union1d(np.flatnonzero(flipped), ref.edge_faces[new_creases].ravel())
+    fold_faces = np.union1d(np.flatnonzero(flipped), edge_faces[new_creases].ravel())
     if intersections:
         n_si, pairs = integrity.self_intersections(V, F)
         si_faces = np.unique(np.asarray(pairs, dtype=np.int64).ravel())
     else:
         n_si, si_faces = -1, np.zeros(0, np.int64)
-    lengths = np.linalg.norm(V[ref.edges[:, 1]] - V[ref.edges[:, 0]], axis=1) / ref.edge_length0
+    edges = ref.vertex_order[ref.edges]  # body vertices
+    lengths = np.linalg.norm(V[edges[:, 1]] - V[edges[:, 0]], axis=1) / ref.edge_length0
     return FrameMetrics(
         frame=frame, t=float(pose.t), length=L, volume=vol, area=A,
         length_error_pct=100.0 * (L - ref.L0) / ref.L0,

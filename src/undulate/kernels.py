@@ -569,11 +569,18 @@ class MeasureKernel:
     Attributes
     ----------
     ref : ProneReference
-        Prone measures and topology.
-    F : ndarray of int64, shape (m, 3)
-        Faces.
+        Prone measures and topology, in the layout the passes read.
+    F : ndarray of int, shape (m, 3)
+        Faces in the layout order.
     w : int
         Bend axis.
+    face_order : ndarray of int, shape (m,)
+        Body face of each layout face.
+    normals, edge_faces, edges, creased, edge_length0 : ndarray
+        The reference's arrays (shared, not copied).
+    vertex_order : ndarray of int, shape (n,) or None
+        Body vertex of each layout vertex, or None when ``F`` and ``edges`` are on the
+        body's own vertex numbers.
     """
 
     ref: ProneReference
@@ -584,7 +591,6 @@ class MeasureKernel:
     edge_faces: np.ndarray
     vertex_order: np.ndarray | None = None
     edges: np.ndarray | None = None
-    edge_order: np.ndarray | None = None
     creased: np.ndarray | None = None
     edge_length0: np.ndarray | None = None
 
@@ -593,39 +599,25 @@ class MeasureKernel:
         """Prepare the kernel for a body and its prone reference.
 
         With ``axial`` the work runs on the vertices in their order along the body
-        axis (:func:`axial_order`): each frame's vertices are gathered once into
-        that order, faces and edges refer to it, and faces are visited in the
-        order of their smallest vertex, so the passes read memory nearly
+        axis (:func:`axial_order`, the reference's layout): each frame's vertices are
+        gathered once into that order, faces and edges refer to it, and faces are
+        visited in the order of their smallest vertex, so the passes read memory nearly
         sequentially whatever the body's own vertex order (sums and counts do not
-        depend on the order).  Indices are int32 when they fit.
+        depend on the order).  Without it faces and edges are renumbered to the body's
+        vertices.  The reference's arrays are used as they are, not copied.
         """
-        F = np.asarray(body.F, dtype=np.int64)
-        n = len(body.V)
-        it = np.int32 if max(n, len(F)) < 2**31 - 1 else np.int64
-        vorder = edges = None
-        if axial:
-            vorder = axial_order(body.V).astype(it)
-            vrank = np.empty(n, dtype=it)
-            vrank[vorder] = np.arange(n, dtype=it)
-            F = vrank[F]
-            edges = np.ascontiguousarray(vrank[ref.edges])
-            del vrank
-        order = np.argsort(F.min(axis=1), kind="stable").astype(it)
-        rank = np.empty(len(order), dtype=it)
-        rank[order] = np.arange(len(order), dtype=it)
-        edge_order = creased = length0 = None
-        if axial:  # edges too in the order of their smaller (axially ranked) vertex
-            edge_order = np.argsort(edges.min(axis=1), kind="stable").astype(it)
-            edges = np.ascontiguousarray(edges[edge_order])
-            edge_faces = np.ascontiguousarray(rank[ref.edge_faces[edge_order]])
-            creased = np.ascontiguousarray(ref.creased[edge_order])
-            length0 = np.ascontiguousarray(ref.edge_length0[edge_order])
-        else:
-            edge_faces = np.ascontiguousarray(rank[ref.edge_faces])
-        return cls(ref=ref, F=np.ascontiguousarray(F[order], dtype=it), w=int(body.bend_axis),
-                   face_order=order, normals=np.ascontiguousarray(ref.normals[order]),
-                   edge_faces=edge_faces, vertex_order=vorder, edges=edges,
-                   edge_order=edge_order, creased=creased, edge_length0=length0)
+        if len(ref.vertex_order) != len(body.V) or len(ref.face_order) != len(body.F):
+            raise ConfigError(
+                f"MeasureKernel: the reference has {len(ref.vertex_order)} vertices and "
+                f"{len(ref.face_order)} faces, the body {len(body.V)} and {len(body.F)}; "
+                "build the reference on this body (ProneReference.of)")
+        F, edges, vorder = ref.faces, ref.edges, ref.vertex_order
+        if not axial:
+            F, edges = np.ascontiguousarray(vorder[F]), np.ascontiguousarray(vorder[edges])
+            vorder = None
+        return cls(ref=ref, F=F, w=int(body.bend_axis), face_order=ref.face_order,
+                   normals=ref.normals, edge_faces=ref.edge_faces, vertex_order=vorder,
+                   edges=edges, creased=ref.creased, edge_length0=ref.edge_length0)
 
     def measure(self, pose: Pose, *, frame: int = 0) -> FrameMetrics:
         """Measures of one frame, equal to ``measure_pose(..., intersections=False)``.
@@ -640,12 +632,11 @@ class MeasureKernel:
         V = np.ascontiguousarray(pose.V, dtype=np.float64)
         ang = np.ascontiguousarray(pose.bend_angle, dtype=np.float64)
         o = V.mean(axis=0)
-        edges, creased, length0 = ref.edges, ref.creased, ref.edge_length0
+        edges, creased, length0 = self.edges, self.creased, self.edge_length0
         if self.vertex_order is not None:
             Vr, ar = np.empty_like(V), np.empty_like(ang)
             _gather_rows(V, ang, self.vertex_order, Vr, ar)
             V, ang = Vr, ar
-            edges, creased, length0 = self.edges, self.creased, self.edge_length0
         m = len(self.F)
         N = np.empty((m, 3))
         flipped = np.empty(m, dtype=np.bool_)
@@ -653,14 +644,10 @@ class MeasureKernel:
         new = np.empty(len(edges), dtype=np.bool_)
         smin, smax, nnew = _measure_edges(V, N, edges, self.edge_faces, creased, length0, new)
         del N, V
-        if nnew and self.edge_order is not None:
-            new_edges = self.edge_order[new]
-        else:
-            new_edges = new
         L = _polyline(np.ascontiguousarray(pose.skeleton, dtype=np.float64))
-        if nflip or nnew:
+        if nflip or nnew:  # body face numbers
             fold_faces = np.union1d(self.face_order[flipped].astype(np.int64),
-                                    ref.edge_faces[new_edges].ravel())
+                                    self.face_order[self.edge_faces[new]].astype(np.int64))
         else:
             fold_faces = np.zeros(0, np.int64)
         return FrameMetrics(
@@ -767,19 +754,21 @@ def volume_cubic_terms(V, F, faces, slot, D):  # pragma: no cover - compiled
 
 
 # ------------------------------------------------------------------ edge table
-def edge_face_table(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def edge_face_table(F: np.ndarray, *, compact: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """:func:`undulate.mesh.integrity.edge_faces` with one int64 key per half-edge.
 
     Parameters
     ----------
     F : ndarray of int, shape (m, 3)
         Faces of a closed manifold surface.
+    compact : bool
+        Return int32 indices when the vertex and face counts fit (half the memory).
 
     Returns
     -------
-    edges : ndarray of int64, shape (e, 2)
+    edges : ndarray of int64 (int32 with ``compact``), shape (e, 2)
         Distinct edges, smaller vertex first, in lexicographic order.
-    faces : ndarray of int64, shape (e, 2)
+    faces : ndarray of int64 (int32 with ``compact``), shape (e, 2)
         The two faces of each edge, in face order.
 
     Notes
@@ -790,20 +779,31 @@ def edge_face_table(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     from undulate.mesh.integrity import edge_faces
 
-    F = np.asarray(F, dtype=np.int64)
+    F = np.asarray(F)
     m = len(F)
     n = int(F.max()) + 1 if m else 0
+    it = np.int32 if compact and max(n, m) < 2**31 - 1 else np.int64
     a = F.ravel()
-    b = F[:, [1, 2, 0]].ravel()
-    key = np.minimum(a, b) * n + np.maximum(a, b)
+    b = np.roll(F, -1, axis=1).ravel()  # (F[f,1], F[f,2], F[f,0])
+    key = np.minimum(a, b).astype(np.int64)
+    key *= n
+    key += np.maximum(a, b)
     del a, b
     order = np.argsort(key, kind="stable")
     key = key[order]
     k0, k1 = key[0::2], key[1::2]
     if len(key) % 2 or not (np.array_equal(k0, k1) and np.all(k0[1:] > k1[:-1])):
-        return edge_faces(F)
-    edges = np.column_stack([k0 // n, k0 % n]) if n else np.zeros((0, 2), np.int64)
-    faces = np.column_stack([order[0::2] // 3, order[1::2] // 3])
+        del key, order, k0, k1
+        edges, faces = edge_faces(np.asarray(F, dtype=np.int64))
+        return edges.astype(it, copy=False), faces.astype(it, copy=False)
+    edges = np.empty((len(k0), 2), dtype=it)
+    if n:
+        np.floor_divide(k0, n, out=edges[:, 0], casting="unsafe")
+        np.remainder(k0, n, out=edges[:, 1], casting="unsafe")
+    del key, k0, k1
+    faces = np.empty((len(edges), 2), dtype=it)
+    np.floor_divide(order[0::2], 3, out=faces[:, 0], casting="unsafe")
+    np.floor_divide(order[1::2], 3, out=faces[:, 1], casting="unsafe")
     return edges, faces
 
 

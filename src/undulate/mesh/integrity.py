@@ -18,6 +18,7 @@ import numpy as np
 
 from undulate.deform.pose import rotate_in_plane
 from undulate.errors import MeshDefectError
+from undulate.mesh.measures import blocks, face_cross
 
 # Tolerances of METHODS §1, in one place.
 FOLD_ANGLE = np.pi / 2  # a face normal turned by more than this (against expected) is folded
@@ -141,10 +142,15 @@ def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     ndarray of float64, shape (m, 3)
         ``n = (b − a) × (c − a) / |(b − a) × (c − a)|``.
     """
-    a = V[F[:, 0]]
-    n = np.cross(V[F[:, 1]] - a, V[F[:, 2]] - a)
-    norm = np.linalg.norm(n, axis=1, keepdims=True)
-    return np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
+    F = np.asarray(F)
+    out = None
+    for s in blocks(max(len(F), 1)):  # per face: no (m, 3) temporary besides the result
+        n = face_cross(V, F[s])
+        norm = np.linalg.norm(n, axis=1, keepdims=True)
+        if out is None:
+            out = np.zeros((len(F), 3), dtype=n.dtype)
+        np.divide(n, norm, out=out[s], where=norm > 0)
+    return out
 
 
 def _normals_and_table(V, F, table, normals, what):
@@ -191,8 +197,12 @@ def dihedral_angles(
     ``atan2(|n1 × n2|, n1 · n2)`` is accurate near 0 and π, where ``arccos`` is not.
     """
     N, EF = _normals_and_table(V, F, edge_faces, normals, "dihedral_angles")
-    n1, n2 = N[EF[:, 0]], N[EF[:, 1]]
-    return np.arctan2(np.linalg.norm(np.cross(n1, n2), axis=1), np.einsum("ij,ij->i", n1, n2))
+    out = np.empty(len(EF))
+    for s in blocks(len(EF)):  # per edge: no (e, 3) temporaries
+        n1, n2 = N[EF[s, 0]], N[EF[s, 1]]
+        np.arctan2(np.linalg.norm(np.cross(n1, n2), axis=1), np.einsum("ij,ij->i", n1, n2),
+                   out=out[s])
+    return out
 
 
 def crease_edges(
@@ -302,8 +312,12 @@ def fold_faces(
     E = np.asarray(E, dtype=np.float64)
     if E.shape != N.shape:
         raise ValueError(f"expected_normals must have shape {N.shape}, got {E.shape}")
-    turn = np.arctan2(np.linalg.norm(np.cross(N, E), axis=1), np.einsum("ij,ij->i", N, E))
-    return turn > FOLD_ANGLE
+    out = np.empty(len(N), dtype=bool)
+    for s in blocks(len(N)):  # per face: no (m, 3) temporaries
+        n, e = N[s], E[s]
+        out[s] = np.arctan2(np.linalg.norm(np.cross(n, e), axis=1),
+                            np.einsum("ij,ij->i", n, e)) > FOLD_ANGLE
+    return out
 
 
 def count_folds(

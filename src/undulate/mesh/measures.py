@@ -8,11 +8,29 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Faces per block of the per-face arithmetic: the (block, 3) temporaries stay in cache and
+#: a large mesh needs no (m, 3) temporary besides the result.  Every operation in a block is
+#: per face, so the results do not depend on the block size.
+BLOCK = 1 << 16
+
+
+def blocks(m: int, size: int = BLOCK):
+    """Slices ``[k, k + size)`` covering ``range(m)``."""
+    return (slice(k, min(k + size, m)) for k in range(0, m, size))
+
 
 def face_cross(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     """Return ``(v2 − v1) × (v3 − v1)`` per face, shape (m, 3): twice the area-weighted normal."""
-    a = V[F[:, 0]]
-    return np.cross(V[F[:, 1]] - a, V[F[:, 2]] - a)
+    F = np.asarray(F)
+    out = None
+    for s in blocks(max(len(F), 1)):
+        a = V[F[s, 0]]
+        c = np.cross(V[F[s, 1]] - a, V[F[s, 2]] - a)
+        if out is None:
+            out = c if len(c) == len(F) else np.empty((len(F), 3), dtype=c.dtype)
+        if out is not c:
+            out[s] = c
+    return out
 
 
 def volume(V: np.ndarray, F: np.ndarray) -> float:
@@ -30,11 +48,16 @@ def volume(V: np.ndarray, F: np.ndarray) -> float:
     float
         ``Σ_f v1 · (v2 × v3) / 6`` (METHODS §1), in the cube of V's unit.
     """
-    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     # Shift to the centroid: the sum is translation invariant for a closed mesh and
     # this keeps round-off relative to the body size, not to its distance from the origin.
     o = V.mean(axis=0)
-    return float(np.einsum("ij,ij->", a - o, np.cross(b - o, c - o)) / 6.0)
+    F = np.asarray(F)
+    a = V[F[:, 0]]
+    a -= o
+    bc = np.empty_like(a)  # (v2 − o) × (v3 − o), filled by blocks
+    for s in blocks(len(F)):
+        bc[s] = np.cross(V[F[s, 1]] - o, V[F[s, 2]] - o)
+    return float(np.einsum("ij,ij->", a, bc) / 6.0)
 
 
 def volume_centroid(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -53,7 +76,11 @@ def volume_centroid(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 def area(V: np.ndarray, F: np.ndarray) -> float:
     """Surface area ``Σ_f |(v2 − v1) × (v3 − v1)| / 2`` (METHODS §1)."""
-    return float(np.linalg.norm(face_cross(V, F), axis=1).sum() / 2.0)
+    F = np.asarray(F)
+    twice = np.empty(len(F))  # per-face |(v2 − v1) × (v3 − v1)|, filled by blocks
+    for s in blocks(len(F)):
+        twice[s] = np.linalg.norm(face_cross(V, F[s]), axis=1)
+    return float(twice.sum() / 2.0)
 
 
 def polyline_length(P: np.ndarray) -> float:

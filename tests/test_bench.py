@@ -17,7 +17,7 @@ from undulate.cycle import ProneReference, measure_pose, measure_pose_reference,
 from undulate.deform.fish import fish_deformation
 from undulate.deform.skin import skin_stretched_deformation
 from undulate.errors import ConfigError
-from undulate.mesh.integrity import edge_faces, edge_table, self_intersections
+from undulate.mesh.integrity import edge_faces, edge_table, face_normals, self_intersections
 from undulate.mesh.measures import area, volume
 
 
@@ -214,3 +214,30 @@ def test_lean_edge_table_equals_integrity(trout, swimmer):
         assert np.array_equal(e1, e2) and np.array_equal(f1, f2)
     with pytest.raises(MeshDefectError):
         edge_face_table(_octahedron()[1][:-1])  # open surface: the integrity error
+
+
+def test_measure_kernel_shares_the_reference_arrays(swimmer):
+    from undulate.deform.chain import rigid_deformation
+    from undulate.kernels import MeasureKernel, edge_face_table
+
+    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=5)  # shuffled vertices
+    d = rigid_deformation(body)
+    ref = ProneReference.of(body, prone_skeleton(d, body))
+    k = ref.kernel(body)
+    for name in ("normals", "edge_faces", "edges", "creased", "edge_length0"):
+        assert getattr(k, name) is getattr(ref, name), name  # one copy only
+    assert ref.edges.dtype == np.int32 and ref.faces.dtype == np.int32
+    # the layout is a renumbering of the body's own tables
+    e, ef = edge_face_table(body.F)
+    assert edge_face_table(body.F, compact=True)[0].dtype == np.int32
+    got = np.sort(ref.vertex_order[ref.edges], axis=1)
+    assert np.array_equal(got[np.lexsort(got.T[::-1])], e)
+    assert np.array_equal(body.F[ref.face_order], ref.vertex_order[ref.faces])
+    assert np.array_equal(ref.normals, face_normals(body.V, body.F)[ref.face_order])
+    flat = MeasureKernel.build(ref, body, axial=False)  # the body's own vertex numbers
+    for t in (0.2, 0.7):
+        pose = d.pose(t)
+        a, b = k.measure(pose), flat.measure(pose)
+        assert a.folds == b.folds and np.array_equal(a.fold_faces, b.fold_faces)
+        for name in ("volume", "area", "stretch_min", "stretch_max"):
+            assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)

@@ -52,16 +52,23 @@ def median_time(fn: Callable[[], object], repeats: int) -> float:
     return float(np.median(ts))
 
 
-def bench_bodies(faces: int, *, seed: int = 0):
-    """The trout and the refined swimmer at ``faces`` triangles, vertices shuffled."""
+def shuffled_trout(faces: int, *, seed: int = 0):
+    """The built-in trout at ``faces`` triangles with its vertices in a random order."""
     from undulate.body.body import Body
-    from undulate.body.refine import permute_vertices, refined_body
-    from undulate.body.swimmer import swimmer_body
+    from undulate.body.refine import permute_vertices
     from undulate.body.trout import trout_body
 
     tr = trout_body(triangles=int(faces))
     V, F, _ = permute_vertices(tr.V, tr.F, seed=seed)
-    trout = Body(kind="fish", V=V, F=F, frame=tr.frame, landmarks=tr.landmarks, name="trout")
+    return Body(kind="fish", V=V, F=F, frame=tr.frame, landmarks=tr.landmarks, name="trout")
+
+
+def bench_bodies(faces: int, *, seed: int = 0):
+    """The trout and the refined swimmer at ``faces`` triangles, vertices shuffled."""
+    from undulate.body.refine import refined_body
+    from undulate.body.swimmer import swimmer_body
+
+    trout = shuffled_trout(faces, seed=seed)
     base = swimmer_body()
     swimmer = refined_body(base, max(int(faces), base.n_faces), seed=seed)
     return trout, swimmer
@@ -177,16 +184,11 @@ def memory_child(faces: int, frames: int, folder: str) -> dict:
     Called in a fresh interpreter by :func:`peak_memory` so the parent's arrays do
     not count.
     """
-    from undulate.body.body import Body
-    from undulate.body.refine import permute_vertices
-    from undulate.body.trout import trout_body
     from undulate.cycle import run_cycle
     from undulate.deform.fish import fish_deformation
     from undulate.mesh.stl import write_stl
 
-    tr = trout_body(triangles=int(faces))
-    V, F, _ = permute_vertices(tr.V, tr.F)
-    trout = Body(kind="fish", V=V, F=F, frame=tr.frame, landmarks=tr.landmarks, name="trout")
+    trout = shuffled_trout(faces)  # one copy of the mesh, as a real run holds
     out = Path(folder)
 
     def sink(k, pose, metrics):

@@ -166,16 +166,29 @@ def lbs_setup(deformation):
     return M, transforms
 
 
-def stl_figures(V: np.ndarray, F: np.ndarray, folder: Path, repeats: int) -> tuple[float, float]:
-    """Median seconds of ``write_stl`` of a frame and of ``ndarray.tofile`` of the same bytes."""
+def stl_figures(V: np.ndarray, F: np.ndarray, folder: Path, repeats: int) -> dict:
+    """Median seconds of ``write_stl`` of a frame and of ``ndarray.tofile`` of the same bytes.
+
+    Measured twice: over the same file name each time (``stl_write``, ``stl_tofile``),
+    and onto a new file name each time, as a frame series is written
+    (``stl_write_new_file``, ``stl_tofile_new_file``): on a journaling file system a
+    new file costs block allocation that rewriting one in place does not.
+    """
     from undulate.mesh.stl import write_stl
 
     out = folder / "frame.stl"
-    t_write = median_time(lambda: write_stl(out, V, F), repeats)
+    fig = {"stl_write": median_time(lambda: write_stl(out, V, F), repeats)}
     payload = np.fromfile(out, dtype=np.uint8)
     raw = folder / "raw.bin"
-    t_tofile = median_time(lambda: payload.tofile(raw), repeats)
-    return t_write, t_tofile
+    fig["stl_tofile"] = median_time(lambda: payload.tofile(raw), repeats)
+    k = iter(range(10**9))
+    fig["stl_write_new_file"] = median_time(
+        lambda: write_stl(folder / f"w_{next(k)}.bin", V, F), repeats)
+    fig["stl_tofile_new_file"] = median_time(
+        lambda: payload.tofile(folder / f"t_{next(k)}.bin"), repeats)
+    for p in folder.glob("[wt]_*.bin"):
+        p.unlink()
+    return fig
 
 
 def memory_child(faces: int, frames: int, folder: str) -> dict:
@@ -325,7 +338,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     fig["igl_lbs"] = median_time(lambda: M @ transforms(t), repeats)
     fig["igl_lbs_vs_skin_max_m"] = float(np.abs(M @ T - pose.V).max())
     log("  naive and libigl done")
-    fig["stl_write"], fig["stl_tofile"] = stl_figures(pose.V, swimmer.F, folder, repeats)
+    fig.update(stl_figures(pose.V, swimmer.F, folder, repeats))
     fig["mesh_bytes_swimmer"] = int(swimmer.V.nbytes + swimmer.F.nbytes)
     return fig
 
@@ -413,6 +426,8 @@ def _ratios(fig: dict, mem: dict | None) -> dict:
         "skin_over_igl_lbs": _ratio(fig["skin_stretched"], fig.get("igl_lbs")),
         "skin_kernel_over_igl_lbs": _ratio(fig["skin_stretched_kernel"], fig.get("igl_lbs")),
         "stl_write_over_tofile": _ratio(fig.get("stl_write"), fig.get("stl_tofile")),
+        "stl_write_over_tofile_new_file": _ratio(fig.get("stl_write_new_file"),
+                                                 fig.get("stl_tofile_new_file")),
     }
     if mem:
         r["peak_rss_over_mesh_bytes"] = mem["peak_rss_bytes"] / mem["mesh_bytes"]

@@ -271,8 +271,3 @@ def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:
         extra.update(json.loads(json.dumps(report(), default=float)))
     return extra
 
-
-def require(condition: bool, message: str) -> None:
-    """Raise :class:`ConfigError` with ``message`` unless ``condition``."""
-    if not condition:
-        raise ConfigError(message)

@@ -88,7 +88,3 @@ def polyline_length(P: np.ndarray) -> float:
     P = np.asarray(P, dtype=np.float64)
     return float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
 
-
-def relative_error(value, reference):
-    """Return ``(value − reference) / reference`` (METHODS §0), elementwise."""
-    return (np.asarray(value, dtype=np.float64) - reference) / reference

@@ -13,9 +13,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.errors import MeshDefectError, MeshReadError, OutputError
 from undulate.outputs import foam
-from undulate.outputs.atomic import atomic_path, atomic_write_bytes
 
 # --------------------------------------------------------------------------- helpers
 

@@ -9,9 +9,9 @@ import pytest
 
 import undulate.outputs.frames as frames_module
 import undulate.pipeline as pipeline
+from undulate.atomic import atomic_path
 from undulate.cli import EXIT_INTERRUPTED, main
 from undulate.mesh.stl import RECORD_DTYPE, read_stl
-from undulate.outputs.atomic import atomic_path
 
 FRAMES = 6
 STOP = 3  # the interrupt arrives while frame 3 is made

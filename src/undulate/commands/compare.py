@@ -11,7 +11,7 @@ import argparse
 import json
 from pathlib import Path
 
-from undulate.outputs.atomic import atomic_write_bytes
+from undulate.atomic import atomic_write_bytes
 from undulate.outputs.report import summary_table
 
 #: The paper's tables (mean, max of |error| in %; length, volume, surface), for comparison.

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from undulate.outputs.atomic import atomic_write_bytes
+from undulate.atomic import atomic_write_bytes
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:

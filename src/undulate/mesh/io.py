@@ -18,7 +18,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 from undulate.errors import MeshDefectError, MeshReadError
 from undulate.mesh.integrity import edge_table, half_edges, unique_rows
 from undulate.mesh.measures import face_cross, volume
-from undulate.mesh.stl import deduplicate, read_stl
+from undulate.mesh.stl import deduplicate, mesh_arrays, read_stl
 
 SUPPORTED_SUFFIXES = (".stl", ".obj", ".ply")
 
@@ -75,18 +75,6 @@ def load_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     if faces.ndim != 2 or faces.shape[0] == 0 or faces.shape[1] != 3:
         raise MeshReadError(f"{p}: no triangle faces found; export the surface as triangles")
     return deduplicate(verts[faces])
-
-
-def _as_mesh(V, F) -> tuple[np.ndarray, np.ndarray]:
-    V = np.asarray(V, dtype=np.float64)
-    F = np.asarray(F)
-    if V.ndim != 2 or V.shape[1] != 3:
-        raise ValueError(f"V must have shape (n, 3), got {V.shape}")
-    if F.ndim != 2 or F.shape[1] != 3 or not np.issubdtype(F.dtype, np.integer):
-        raise ValueError(f"F must be an integer array of shape (m, 3), got {F.dtype} {F.shape}")
-    if F.size and (F.min() < 0 or F.max() >= len(V)):
-        raise ValueError(f"F indexes vertices outside 0..{len(V) - 1}")
-    return V, F.astype(np.int64, copy=False)
 
 
 def degenerate_faces(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -152,7 +140,7 @@ def surface_defects(V: np.ndarray, F: np.ndarray) -> list[str]:
     Volume figures (METHODS §1) need a closed, manifold, consistently outward surface; the
     orientation sign is only judged when the surface is closed and consistent.
     """
-    V, F = _as_mesh(V, F)
+    V, F = mesh_arrays(V, F)
     out = []
     if F.shape[0] == 0:
         return ["the mesh has no faces"]
@@ -332,7 +320,7 @@ def repair_surface(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray
     Holes, non-manifold fans, collinear faces and self-intersections have no safe
     automatic fix and are left for :func:`check_surface` to report.
     """
-    V, F = _as_mesh(V, F)
+    V, F = mesh_arrays(V, F)
     notes = []
     rep = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 2] == F[:, 0])
     if rep.any():

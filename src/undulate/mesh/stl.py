@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import os
 import sys
-import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from undulate.atomic import atomic_write_bytes
 from undulate.errors import MeshReadError, OutputError
 
 HEADER_BYTES = 80
@@ -305,6 +305,40 @@ def stl_normals(V32: np.ndarray, F: np.ndarray) -> np.ndarray:
     return n.astype(np.float32)
 
 
+def mesh_arrays(V, F, *, check_indices: bool = True, cast: bool = True
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Check the shapes of a mesh at a public boundary: ``V`` (n, 3) float, ``F`` (m, 3) int.
+
+    Parameters
+    ----------
+    V, F : array_like
+        Vertices and faces.
+    check_indices : bool
+        Also check that every index of ``F`` names a vertex.
+    cast : bool
+        Return ``F`` as int64 (otherwise in its own integer type).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        ``V`` as float64 and ``F``.
+
+    Raises
+    ------
+    ValueError
+        Naming what was received.
+    """
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F)
+    if V.ndim != 2 or V.shape[1] != 3:
+        raise ValueError(f"V must have shape (n, 3), got {V.shape}")
+    if F.ndim != 2 or F.shape[1] != 3 or not np.issubdtype(F.dtype, np.integer):
+        raise ValueError(f"F must be an integer array of shape (m, 3), got {F.dtype} {F.shape}")
+    if check_indices and F.size and (F.min() < 0 or F.max() >= len(V)):
+        raise ValueError(f"F indexes vertices outside 0..{len(V) - 1}")
+    return V, (F.astype(np.int64, copy=False) if cast else F)
+
+
 def write_stl(
     path: str | os.PathLike,
     V: np.ndarray,
@@ -350,14 +384,8 @@ def write_stl(
     same float32 triangles.
     """
     dest = Path(path)
-    V = np.asarray(V, dtype=np.float64)
-    F = np.asarray(F)
-    if V.ndim != 2 or V.shape[1] != 3:
-        raise ValueError(f"V must have shape (n, 3), got {V.shape}")
-    if F.ndim != 2 or F.shape[1] != 3 or not np.issubdtype(F.dtype, np.integer):
-        raise ValueError(f"F must be an integer array of shape (m, 3), got {F.dtype} {F.shape}")
-    if not binary and F.size and (F.min() < 0 or F.max() >= len(V)):
-        raise ValueError(f"F indexes vertices outside 0..{len(V) - 1}")
+    # the binary record pass checks the indices itself, in the same sweep
+    V, F = mesh_arrays(V, F, check_indices=not binary, cast=False)
     for q in protect or ():
         if _same_file(dest, Path(q)):
             raise OutputError(
@@ -373,7 +401,7 @@ def write_stl(
         payload = binary_payload(V32, F, head)
     else:
         payload = _ascii_payload(V32, F, stl_normals(V32, F), head)
-    _atomic_write(dest, payload)
+    atomic_write_bytes(dest, payload)
     return dest
 
 
@@ -447,21 +475,3 @@ def _same_file(a: Path, b: Path) -> bool:
     return os.path.realpath(a) == os.path.realpath(b)
 
 
-def _atomic_write(dest: Path, payload: bytes) -> None:
-    folder = dest.parent if str(dest.parent) else Path(".")
-    if not folder.is_dir():
-        raise OutputError(f"{dest}: the folder {folder} does not exist; create it first")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".part", dir=folder)
-    except OSError as exc:
-        raise OutputError(f"{dest}: cannot write in {folder} ({exc.strerror})") from exc
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(payload)
-        os.replace(tmp, dest)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise OutputError(f"{dest}: cannot be written ({exc.strerror})") from exc
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise

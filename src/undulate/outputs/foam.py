@@ -32,8 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+from undulate.atomic import atomic_write_bytes
 from undulate.errors import MeshDefectError, MeshReadError, OutputError
-from undulate.outputs.atomic import atomic_write_bytes
 
 __all__ = [
     "FIELD_NAME",

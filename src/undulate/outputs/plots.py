@@ -3,7 +3,7 @@
 Each function takes arrays or results and a file name, draws on its own
 :class:`~matplotlib.figure.Figure` with the Agg canvas (no pyplot, no global
 state, no display needed), writes the file atomically (under a temporary name
-in the same folder, then renamed, :mod:`undulate.outputs.atomic`) and returns
+in the same folder, then renamed, :mod:`undulate.atomic`) and returns
 the path.  The pixel size of a PNG is ``figsize × dpi`` exactly (no tight
 bounding box).
 
@@ -25,9 +25,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from undulate.atomic import atomic_path
 from undulate.body.body import BEND_AXIS
 from undulate.errors import ConfigError, MotionError, OutputError
-from undulate.outputs.atomic import atomic_path
 from undulate.outputs.render import (
     AXIS_LABELS,
     HIGHLIGHT,

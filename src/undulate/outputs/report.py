@@ -7,8 +7,8 @@ import json
 from collections.abc import Iterable
 from pathlib import Path
 
+from undulate.atomic import atomic_write_bytes
 from undulate.cycle import METRIC_COLUMNS, CycleResult
-from undulate.outputs.atomic import atomic_write_bytes
 
 #: Rows of the cycle table: (label, summary key prefix).
 TABLE_ROWS = (

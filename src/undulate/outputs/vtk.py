@@ -19,8 +19,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.errors import MeshDefectError, OutputError
-from undulate.outputs.atomic import atomic_path, atomic_write_bytes
 
 __all__ = ["write_pvd", "write_vtp"]
 

@@ -45,16 +45,14 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     target = Path(path)
     parent = target.parent
     if not parent.is_dir():
-        raise OutputError(
-            f"cannot write {str(target)!r}: folder {str(parent)!r} does not exist; create it first"
-        )
+        raise OutputError(f"{target}: the folder {parent} does not exist; create it first")
     tmp = _create_sibling(target)
     try:
         yield tmp
         os.replace(tmp, target)
     except OSError as exc:
         _remove_quietly(tmp)
-        raise OutputError(f"cannot write {str(target)!r}: {exc}") from exc
+        raise OutputError(f"{target}: cannot be written ({exc.strerror or exc})") from exc
     except BaseException:
         _remove_quietly(tmp)
         raise
@@ -86,7 +84,7 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
             with open(tmp, "wb") as fh:
                 fh.write(data)
         except OSError as exc:
-            raise OutputError(f"cannot write {str(target)!r}: {exc}") from exc
+            raise OutputError(f"{target}: cannot be written ({exc.strerror or exc})") from exc
     return target
 
 
@@ -106,7 +104,8 @@ def _create_sibling(target: Path) -> Path:
             continue
         except OSError as exc:
             raise OutputError(
-                f"cannot create a temporary file in {str(target.parent)!r}: {exc}"
+                f"{target}: cannot create a temporary file in {target.parent} "
+                f"({exc.strerror or exc})"
             ) from exc
         os.close(fd)
         return tmp

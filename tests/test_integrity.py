@@ -171,10 +171,10 @@ def test_edge_faces_table():
 def test_dihedral_angles_of_a_cube():
     V, F = box()
     _, ef = ig.edge_faces(F)
-    d = ig.dihedral_angles(V, F, ef)
+    d = ig.dihedral_angles(ig.face_normals(V, F), ef)
     # 12 cube edges at right angles, 6 face diagonals flat
     assert np.sum(np.isclose(d, np.pi / 2)) == 12 and np.sum(np.isclose(d, 0, atol=1e-12)) == 6
-    assert np.array_equal(d, ig.dihedral_angles(ig.face_normals(V, F), ef))
+    assert np.array_equal(d > ig.CREASE_ANGLE, ig.crease_edges(V, F, ef))
 
 
 def test_face_normals_unit_outward_and_zero_for_degenerate():
@@ -204,9 +204,9 @@ def test_rigid_rotation_has_no_folds_and_one_flipped_face_is_found(w):
     assert count == 0 and faces.size == 0
     F_flip = F.copy()
     F_flip[17] = F[17, [0, 2, 1]]
-    assert np.array_equal(np.flatnonzero(ig.fold_faces(V, F_flip, E)), [17])
+    assert np.array_equal(np.flatnonzero(ig.fold_faces(ig.face_normals(V, F_flip), E)), [17])
     # without the expected rotation the rigid motion itself looks like folds
-    assert ig.fold_faces(V, F, N0).sum() > 0
+    assert ig.fold_faces(ig.face_normals(V, F), N0).sum() > 0
 
 
 def test_expected_normals_use_circular_mean():
@@ -224,7 +224,7 @@ def test_vertex_pushed_through_the_centre_folds_its_ring():
     V = V0.copy()
     V[k] *= -0.5  # pushed through the centre: the faces around it turn over
     ring = np.flatnonzero((F == k).any(axis=1))
-    assert np.array_equal(np.flatnonzero(ig.fold_faces(V, F, N0)), ring)
+    assert np.array_equal(np.flatnonzero(ig.fold_faces(ig.face_normals(V, F), N0)), ring)
 
 
 def test_flattened_tetrahedron_creases_its_base_edges():
@@ -245,7 +245,7 @@ def test_flattened_tetrahedron_creases_its_base_edges():
     new = ig.crease_pairs(V, F, ef, prone)
     base_edges = {(0, 1), (1, 2), (0, 2)}
     assert {tuple(e) for e in edges[new]} == base_edges
-    assert not ig.fold_faces(V, F, N0).any()  # side normals turn by ~70° only
+    assert not ig.fold_faces(ig.face_normals(V, F), N0).any()  # side normals turn by ~70° only
     count, faces = ig.count_folds(V, F, N0, ef, prone)
     assert count == 3 and np.array_equal(faces, [0, 1, 2, 3])
     # creases that already exist in the prone mesh are not new

@@ -153,38 +153,15 @@ def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return out
 
 
-def _normals_and_table(V, F, table, normals, what):
-    """Resolve the two call forms ``f(V, F, table)`` and ``f(normals, table)``."""
-    if table is None:  # f(normals, table)
-        if normals is not None:
-            raise TypeError(f"{what}: give normals either positionally or as normals=")
-        return np.asarray(V, dtype=np.float64), np.asarray(F)
-    N = face_normals(np.asarray(V, dtype=np.float64), np.asarray(F)) if normals is None else normals
-    return np.asarray(N, dtype=np.float64), np.asarray(table)
-
-
-def dihedral_angles(
-    V: np.ndarray,
-    F: np.ndarray,
-    edge_faces: np.ndarray | None = None,
-    *,
-    normals: np.ndarray | None = None,
-) -> np.ndarray:
+def dihedral_angles(normals: np.ndarray, edge_faces: np.ndarray) -> np.ndarray:
     """Angle between the normals of the two faces of each edge, radians in ``[0, π]``.
-
-    Two call forms: ``dihedral_angles(V, F, edge_faces)``, or
-    ``dihedral_angles(normals, edge_faces)`` with unit face normals computed once.
 
     Parameters
     ----------
-    V : ndarray, shape (n, 3)
-        Vertices (or the unit face normals (m, 3) in the two-argument form).
-    F : ndarray of int, shape (m, 3)
-        Faces (or ``edge_faces`` in the two-argument form).
-    edge_faces : ndarray of int, shape (e, 2), optional
+    normals : ndarray, shape (m, 3)
+        Unit face normals (:func:`face_normals`), computed once per frame.
+    edge_faces : ndarray of int, shape (e, 2)
         The two faces of each edge, from :func:`edge_faces`.
-    normals : ndarray, shape (m, 3), optional
-        Unit face normals of ``(V, F)``, if already computed.
 
     Returns
     -------
@@ -196,7 +173,7 @@ def dihedral_angles(
     -----
     ``atan2(|n1 × n2|, n1 · n2)`` is accurate near 0 and π, where ``arccos`` is not.
     """
-    N, EF = _normals_and_table(V, F, edge_faces, normals, "dihedral_angles")
+    N, EF = np.asarray(normals, dtype=np.float64), np.asarray(edge_faces)
     out = np.empty(len(EF))
     for s in blocks(len(EF)):  # per edge: no (e, 3) temporaries
         n1, n2 = N[EF[s, 0]], N[EF[s, 1]]
@@ -214,7 +191,8 @@ def crease_edges(
     threshold: float = CREASE_ANGLE,
 ) -> np.ndarray:
     """Mask (e,) of edges whose dihedral angle exceeds ``threshold`` (default 150°)."""
-    return dihedral_angles(V, F, edge_faces, normals=normals) > threshold
+    N = face_normals(V, F) if normals is None else normals
+    return dihedral_angles(N, edge_faces) > threshold
 
 
 def crease_pairs(
@@ -279,28 +257,15 @@ def expected_normals(N0: np.ndarray, F: np.ndarray, bend_angle: np.ndarray, w: i
     return rotate_in_plane(N0, theta, w)
 
 
-def fold_faces(
-    V: np.ndarray,
-    F: np.ndarray,
-    expected_normals: np.ndarray | None = None,
-    *,
-    normals: np.ndarray | None = None,
-) -> np.ndarray:
+def fold_faces(normals: np.ndarray, expected_normals: np.ndarray) -> np.ndarray:
     """Mask (m,) of faces whose normal turned by more than 90° against the expected one.
-
-    Two call forms: ``fold_faces(V, F, expected_normals)``, or
-    ``fold_faces(normals, expected_normals)`` with unit face normals computed once.
 
     Parameters
     ----------
-    V : ndarray, shape (n, 3)
-        Deformed vertices (or their unit face normals (m, 3) in the two-argument form).
-    F : ndarray of int, shape (m, 3)
-        Faces (or ``expected_normals`` in the two-argument form).
-    expected_normals : ndarray, shape (m, 3), optional
+    normals : ndarray, shape (m, 3)
+        Unit normals of the deformed faces (:func:`face_normals`).
+    expected_normals : ndarray, shape (m, 3)
         Normals the faces would have after a rigid motion (:func:`expected_normals`).
-    normals : ndarray, shape (m, 3), optional
-        Unit face normals of ``(V, F)``, if already computed.
 
     Returns
     -------
@@ -308,7 +273,7 @@ def fold_faces(
         Angle between ``n_f`` and ``ê_f`` above 90° (METHODS §1, folds, first part).
         A face collapsed to zero area has no normal and is not counted here.
     """
-    N, E = _normals_and_table(V, F, expected_normals, normals, "fold_faces")
+    N, E = np.asarray(normals, dtype=np.float64), expected_normals
     E = np.asarray(E, dtype=np.float64)
     if E.shape != N.shape:
         raise ValueError(f"expected_normals must have shape {N.shape}, got {E.shape}")

@@ -45,7 +45,6 @@ local rotation; modes ``exact`` (cubic ``V(N)`` per frame), ``wave``, ``static``
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -54,6 +53,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
+from undulate.atomic import atomic_write_bytes
 from undulate.body.body import Body
 from undulate.body.swimmer import ARMS
 from undulate.deform.backbone import (
@@ -96,7 +96,7 @@ from undulate.deform.volume import (
     volume_cubic,
     volume_wave,
 )
-from undulate.errors import ConfigError, LandmarkError, OutputError, SolverError
+from undulate.errors import ConfigError, LandmarkError, SolverError
 from undulate.mesh.measures import volume
 
 __all__ = [
@@ -1009,20 +1009,12 @@ def write_backbone_table(path, curves: Mapping) -> Path:
     Path
         ``path``.
     """
-    path = Path(path)
-    try:
-        with path.open("w", newline="") as fh:
-            wr = csv.writer(fh)
-            wr.writerow(["model", "t", "s", "x", "z"])
-            for model, by_t in curves.items():
-                for t, P in by_t.items():
-                    P = np.asarray(P, dtype=np.float64)
-                    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0),
-                                                                        axis=1))])
-                    for si, p in zip(s, P, strict=True):
-                        wr.writerow([model, f"{float(t):.6g}", f"{si:.9g}", f"{p[0]:.9g}",
-                                     f"{p[W]:.9g}"])
-    except OSError as exc:
-        raise OutputError(f"{path}: cannot write the backbone table ({exc})") from None
-    return path
+    lines = ["model,t,s,x,z"]
+    for model, by_t in curves.items():
+        for t, P in by_t.items():
+            P = np.asarray(P, dtype=np.float64)
+            s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
+            rows = np.column_stack([s, P[:, 0], P[:, W]])
+            lines += [f"{model},{float(t):.6g},{a:.9g},{b:.9g},{c:.9g}" for a, b, c in rows]
+    return atomic_write_bytes(path, ("\n".join(lines) + "\n").encode())
 

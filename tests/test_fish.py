@@ -127,6 +127,21 @@ def test_fold_check_reports_where_the_surface_folds():
     assert r.X_range[0] > 0.0  # only behind the fix point does the body curve that much
 
 
+@pytest.mark.parametrize("method", ["simple", "length-corrected"])
+def test_fold_check_equals_the_per_vertex_curvature(method):
+    """κ on the backbone grid, interpolated, finds the vertices a per-vertex κ w0 finds."""
+    from undulate.deform.backbone import excess_density
+
+    fat = fish_deformation(ellipsoid_fish(3, half_width=0.12), method=method)
+    for tt in TIMES[::4]:
+        X = fat._X0 if method == "simple" else fat.backbone_map(tt)(fat._X0)
+        g, _ = excess_density(fat.wave.derivative(1)(X, tt))
+        kw = fat.wave.derivative(2)(X, tt) / g**3 * fat.V0[:, 1]
+        r = fat.fold_check(tt)
+        assert r.n_vertices == int((kw >= 1.0).sum())
+        assert r.max_kw == pytest.approx(kw.max(), rel=1e-6)
+
+
 def test_bad_choices_raise(body):
     with pytest.raises(ConfigError, match="shift, simple, length-corrected"):
         fish_deformation(body, method="bent")

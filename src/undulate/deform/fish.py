@@ -34,6 +34,10 @@ SOLVERS = ("quadrature", "taylor")
 #: ~1e-7 relative, 200 001 points ~1e-11, which lets the length measure resolve
 #: the solver's 1e-12 tolerance.
 SKELETON_POINTS = 200_001
+#: Backbone points on which the curvature of :meth:`FishDeformation.fold_check` is
+#: evaluated before it is interpolated to the vertices.
+FOLD_GRID = 16385
+
 #: Step in cycle time of the 4th-order central difference for velocities of
 #: the length-corrected map.  The map carries time harmonics up to about the
 #: third, so the truncation is ``≈ (2π·3·h)⁴/30``: 5e-9 relative at this step
@@ -228,19 +232,26 @@ class FishDeformation:
         Notes
         -----
         ``κ = f_XX / g³`` at ``X_t`` (length-corrected) or ``X0`` (simple); the
-        area Jacobian of ``B + w0 N`` is ``1 − κ w0``.  The lateral shift is a
-        shear with Jacobian 1 and never folds by this criterion.
+        area Jacobian of ``B + w0 N`` is ``1 − κ w0``.  ``κ`` is computed on
+        :data:`FOLD_GRID` backbone points and interpolated linearly to the vertices
+        (relative error about ``h² |κ''| / (8 |κ|)``: 8e-8 at most on the Blub
+        example, with the same vertices and ranges found as by per-vertex
+        evaluation).  The lateral shift is a shear with Jacobian 1 and never folds
+        by this criterion.
         """
         t = float(t)
         w0 = self.V0[:, self.w]
         if self.name == "shift":
             kw = np.zeros_like(w0)
         else:
-            X = self._X0
-            if self.name == "length-corrected":
-                X = self.backbone_map(t)(X)
-            g, _ = excess_density(self.wave.derivative(1)(X, t))
-            kw = self.wave.derivative(2)(X, t) / g**3 * w0
+            # κ depends on the backbone coordinate only: evaluate it on a dense backbone
+            # grid (one (M3) solve) and interpolate to the vertices, instead of evaluating
+            # the motion's derivatives at every vertex.
+            Xs = np.linspace(self.X_lo, self.X_hi, FOLD_GRID)
+            Xt = self.backbone_map(t)(Xs) if self.name == "length-corrected" else Xs
+            g, _ = excess_density(self.wave.derivative(1)(Xt, t))
+            kappa = self.wave.derivative(2)(Xt, t) / g**3
+            kw = np.interp(self._X0, Xs, kappa) * w0
         bad = kw >= 1.0
         n = int(bad.sum())
         rng = (float(self._X0[bad].min()), float(self._X0[bad].max())) if n else None

@@ -31,6 +31,7 @@ solves):
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -103,9 +104,18 @@ class ArcLengthTable:
         return np.asarray(X, dtype=np.float64) + self.excess(X)
 
 
+@functools.lru_cache(maxsize=8)
+def legendre_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss–Legendre nodes and weights on ``[-1, 1]`` (read-only, computed once per size)."""
+    x, w = np.polynomial.legendre.leggauss(int(nodes))
+    x.flags.writeable = False
+    w.flags.writeable = False
+    return x, w
+
+
 def _gauss_legendre(fx: SlopeFunction, t: float, a, b, nodes: int) -> np.ndarray:
     """``∫_a^b (g − 1) dξ`` by one Gauss–Legendre panel per pair (vectorised over pairs)."""
-    x, wts = np.polynomial.legendre.leggauss(nodes)
+    x, wts = legendre_rule(nodes)
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     half = 0.5 * (b - a)

@@ -191,9 +191,15 @@ def test_write_refuses_protected_input_and_is_atomic(tmp_path, sphere):
         write_stl(tmp_path / "h.stl", V, F, header=b"x" * 81)
 
 
-@pytest.mark.parametrize("index_dtype", [np.int32, np.int64])
-def test_binary_writer_bytes_equal_the_record_layout(tmp_path, index_dtype):
+@pytest.mark.parametrize("index_dtype,block", [(np.int32, None), (np.int64, None),
+                                               (np.int32, 64)])
+def test_binary_writer_bytes_equal_the_record_layout(tmp_path, monkeypatch, index_dtype, block):
+    """The streamed records are the numpy record layout byte for byte, in one block or many."""
+    from undulate.mesh import stl
     from undulate.mesh.stl import RECORD_DTYPE, stl_normals, write_stl
+
+    if block is not None:  # 1001 faces: 15 full blocks and an odd tail of 41
+        monkeypatch.setattr(stl, "RECORD_BLOCK", block)
 
     rng = np.random.default_rng(5)
     V = rng.normal(size=(300, 3)) * 1e-1 + 7.0
@@ -216,3 +222,4 @@ def test_binary_writer_bytes_equal_the_record_layout(tmp_path, index_dtype):
     with pytest.raises(ValueError, match="outside"):
         write_stl(tmp_path / "b.stl", V, bad)
     assert not (tmp_path / "b.stl").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.stl"]  # no temporary left

@@ -20,7 +20,6 @@ them) with the work arranged for speed:
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
@@ -29,7 +28,7 @@ import numpy as np
 
 from undulate.body.body import Body
 from undulate.cycle import CREASE_ANGLE, FrameMetrics, ProneReference
-from undulate.deform.backbone import GL_NODES, excess_density
+from undulate.deform.backbone import GL_NODES, excess_density, legendre_rule
 from undulate.deform.chain import SHOULDER
 from undulate.deform.pose import Pose
 from undulate.errors import ConfigError
@@ -50,14 +49,6 @@ def _hermite_coefficients(q0, q1, m0, m1, h):
     """Coefficients ``c0..c3`` in ``u ∈ [0, 1]`` of the cubic with values ``q`` and slopes ``m``."""
     return np.stack([q0, h * m0, 3.0 * (q1 - q0) - h * (2.0 * m0 + m1),
                      2.0 * (q0 - q1) + h * (m0 + m1)], axis=-1)
-
-
-@functools.lru_cache(maxsize=4)
-def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
-    x, w = np.polynomial.legendre.leggauss(n)
-    x.flags.writeable = False
-    w.flags.writeable = False
-    return x, w
 
 
 @dataclass(frozen=True)
@@ -126,7 +117,7 @@ def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
     n_neg = max(int(math.ceil(-lo / h - 1e-9)), 1)
     n_pos = max(int(math.ceil(hi / h - 1e-9)), 1)
     X = h * np.arange(-n_neg, n_pos + 1, dtype=np.float64)
-    x, wts = _gauss_legendre(GL_NODES)
+    x, wts = legendre_rule(GL_NODES)
     mid = 0.5 * (X[:-1] + X[1:])
     _, q = excess_density(fx(mid[:, None] + 0.5 * h * x, t))
     panel = 0.5 * h * (q @ wts)
@@ -662,43 +653,52 @@ class MeasureKernel:
 
 
 # ------------------------------------------------------------------ STL records
-@nb.njit(cache=True, nogil=True)
-def stl_records(V32, F, words):  # pragma: no cover - compiled
-    """Fill binary STL records (25 native 16-bit words each) of faces ``F`` of ``V32``.
+#: Binary STL record (50 bytes, no padding) as twelve float32 scalars and the attribute:
+#: the byte layout of :data:`undulate.mesh.stl.RECORD_DTYPE`, in a form the compiled
+#: pass can store into field by field.
+STL_RECORD_FLAT = np.dtype({
+    "names": [f"v{i}" for i in range(12)] + ["attr"],
+    "formats": ["<f4"] * 12 + ["<u2"],
+    "offsets": [4 * i for i in range(12)] + [48],
+    "itemsize": 50,
+})
 
-    Per face: the unit normal (float64 cross product of the float32 corners over its
-    norm, rounded to float32; zero for a zero-area face), the corners, attribute 0,
-    exactly as :func:`undulate.mesh.stl.stl_normals` and the record layout.  Returns
-    the number of faces with a vertex index outside ``0..n-1`` (left unwritten).
+
+@nb.njit(cache=True, nogil=True, parallel=True)
+def stl_records(V, F, out):  # pragma: no cover - compiled
+    """Fill binary STL records ``out`` (:data:`STL_RECORD_FLAT`) of faces ``F`` of ``V``.
+
+    Per face: the corners rounded to float32, the unit normal (float64 cross product
+    of those float32 corners over its norm, rounded to float32; zero for a zero-area
+    face) and attribute 0, exactly as :func:`undulate.mesh.stl.stl_normals`.  Faces
+    are independent, so the pass runs in parallel.  Returns the number of faces with
+    a vertex index outside ``0..n-1`` (left unwritten).
     """
-    n = V32.shape[0]
-    rec = np.empty(12, dtype=np.float32)
-    half = rec.view(np.uint16)
+    n = V.shape[0]
     bad = 0
-    for f in range(F.shape[0]):
+    for f in nb.prange(F.shape[0]):
         i, j, k = F[f, 0], F[f, 1], F[f, 2]
         if i < 0 or j < 0 or k < 0 or i >= n or j >= n or k >= n:
             bad += 1
             continue
-        for c in range(3):
-            rec[3 + c] = V32[i, c]
-            rec[6 + c] = V32[j, c]
-            rec[9 + c] = V32[k, c]
-        ax, ay, az = np.float64(rec[3]), np.float64(rec[4]), np.float64(rec[5])
-        ux, uy, uz = np.float64(rec[6]) - ax, np.float64(rec[7]) - ay, np.float64(rec[8]) - az
-        vx, vy, vz = np.float64(rec[9]) - ax, np.float64(rec[10]) - ay, np.float64(rec[11]) - az
+        ax, ay, az = np.float32(V[i, 0]), np.float32(V[i, 1]), np.float32(V[i, 2])
+        bx, by, bz = np.float32(V[j, 0]), np.float32(V[j, 1]), np.float32(V[j, 2])
+        cx, cy, cz = np.float32(V[k, 0]), np.float32(V[k, 1]), np.float32(V[k, 2])
+        ux, uy, uz = np.float64(bx) - ax, np.float64(by) - ay, np.float64(bz) - az
+        vx, vy, vz = np.float64(cx) - ax, np.float64(cy) - ay, np.float64(cz) - az
         nx = uy * vz - uz * vy
         ny = uz * vx - ux * vz
         nz = ux * vy - uy * vx
         L = math.sqrt(nx * nx + ny * ny + nz * nz)
+        r = out[f]
         if L > 0:
-            rec[0], rec[1], rec[2] = np.float32(nx / L), np.float32(ny / L), np.float32(nz / L)
+            r.v0, r.v1, r.v2 = nx / L, ny / L, nz / L
         else:
-            rec[0] = rec[1] = rec[2] = np.float32(0.0)
-        o = 25 * f
-        for q in range(24):
-            words[o + q] = half[q]
-        words[o + 24] = 0
+            r.v0, r.v1, r.v2 = 0.0, 0.0, 0.0
+        r.v3, r.v4, r.v5 = ax, ay, az
+        r.v6, r.v7, r.v8 = bx, by, bz
+        r.v9, r.v10, r.v11 = cx, cy, cz
+        r.attr = 0
     return bad
 
 

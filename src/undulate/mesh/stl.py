@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from undulate.atomic import atomic_write_bytes
+from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.errors import MeshReadError, OutputError
 
 HEADER_BYTES = 80
@@ -392,26 +392,88 @@ def write_stl(
                 f"{dest}: refusing to overwrite the input mesh {q}; choose another output path"
             )
     head = header.encode("ascii", "replace") if isinstance(header, str) else bytes(header)
-    V32 = np.ascontiguousarray(V, dtype=np.float32)
-    if binary:
-        if len(head) > HEADER_BYTES:
-            raise OutputError(
-                f"{dest}: STL header is {len(head)} bytes, at most {HEADER_BYTES} fit; shorten it"
-            )
-        payload = binary_payload(V32, F, head)
-    else:
-        payload = _ascii_payload(V32, F, stl_normals(V32, F), head)
-    atomic_write_bytes(dest, payload)
+    if not binary:
+        V32 = np.ascontiguousarray(V, dtype=np.float32)
+        atomic_write_bytes(dest, _ascii_payload(V32, F, stl_normals(V32, F), head))
+        return dest
+    if len(head) > HEADER_BYTES:
+        raise OutputError(
+            f"{dest}: STL header is {len(head)} bytes, at most {HEADER_BYTES} fit; shorten it"
+        )
+    m = F.shape[0]
+    # records stream through one cache-sized block; a bad index raises ValueError and
+    # the temporary file goes
+    with atomic_path(dest) as tmp, open(tmp, "wb") as fh:
+        fh.write(head.ljust(HEADER_BYTES, b"\0") + np.uint32(m).astype("<u4").tobytes())
+        for records in binary_records(V, F):
+            fh.write(records)
     return dest
 
 
-def binary_payload(V32: np.ndarray, F: np.ndarray, header: bytes = b"") -> bytearray:
-    """The bytes of a binary STL file of the float32 vertices ``V32`` (n, 3) and faces ``F``.
+#: Faces per block of :func:`binary_records`: 3.3 MB of records, a cache-sized buffer
+#: reused for the whole file instead of the file's size in memory.
+RECORD_BLOCK = 65536
+
+
+def binary_records(V: np.ndarray, F: np.ndarray, *, block: int | None = None):
+    """Yield the binary STL records of faces ``F`` of vertices ``V``, a block at a time.
 
     Parameters
     ----------
-    V32 : ndarray of float32, shape (n, 3)
-        Vertices as stored.
+    V : ndarray, shape (n, 3)
+        Vertices (m); rounded to float32 as stored.
+    F : ndarray of int, shape (m, 3)
+        Faces, in the order written.
+    block : int, optional
+        Faces per yielded block (default :data:`RECORD_BLOCK`).
+
+    Yields
+    ------
+    memoryview
+        ``50 · b`` bytes per block of ``b`` faces: normal (as :func:`stl_normals`, from
+        the float32 corners), the three corners, a zero attribute.  The same buffer is
+        reused: consume each block before asking for the next.
+
+    Raises
+    ------
+    ValueError
+        When a face indexes a vertex outside ``0..n-1``.
+    """
+    F = np.ascontiguousarray(F)
+    m = F.shape[0]
+    block = max(int(block or RECORD_BLOCK), 1)
+    if sys.byteorder != "little":  # the compiled pass stores native floats
+        V32 = np.ascontiguousarray(V, dtype=np.float32)
+        for a in range(0, m, block):
+            Fb = F[a:a + block]
+            if Fb.size and (Fb.min() < 0 or Fb.max() >= len(V32)):
+                raise ValueError(f"F indexes vertices outside 0..{len(V32) - 1}")
+            rec = np.zeros(len(Fb), dtype=RECORD_DTYPE)
+            rec["normal"] = stl_normals(V32, Fb)
+            rec["vertices"] = V32[Fb]
+            yield memoryview(rec.view(np.uint8))
+        return
+    from undulate.kernels import STL_RECORD_FLAT, stl_records
+
+    # the float32 corners as stored, in half the bytes: on a mesh whose triangle order
+    # jumps about the body they stay in cache far more often than float64 ones
+    V = np.ascontiguousarray(V, dtype=np.float32)
+    buf = np.empty(min(block, m), dtype=STL_RECORD_FLAT)
+    raw = buf.view(np.uint8)
+    for a in range(0, m, block):
+        Fb = F[a:a + block]
+        if stl_records(V, Fb, buf[:len(Fb)]):
+            raise ValueError(f"F indexes vertices outside 0..{len(V) - 1}")
+        yield memoryview(raw[:RECORD_DTYPE.itemsize * len(Fb)])
+
+
+def binary_payload(V32: np.ndarray, F: np.ndarray, header: bytes = b"") -> bytearray:
+    """The bytes of a binary STL file of the vertices ``V32`` (n, 3) and faces ``F``.
+
+    Parameters
+    ----------
+    V32 : ndarray, shape (n, 3)
+        Vertices (rounded to float32 as stored).
     F : ndarray of int, shape (m, 3)
         Faces, in the order written.
     header : bytes
@@ -420,10 +482,7 @@ def binary_payload(V32: np.ndarray, F: np.ndarray, header: bytes = b"") -> bytea
     Returns
     -------
     bytearray
-        80-byte header, triangle count, ``m`` 50-byte records built in one compiled
-        pass: normal as :func:`stl_normals` (float64 cross product of the float32
-        corners, divided by its norm, rounded to float32), the three corners, a zero
-        attribute.
+        80-byte header, triangle count and the records of :func:`binary_records`.
 
     Raises
     ------
@@ -431,24 +490,11 @@ def binary_payload(V32: np.ndarray, F: np.ndarray, header: bytes = b"") -> bytea
         When a face indexes a vertex outside ``0..n-1``.
     """
     m = F.shape[0]
-    buf = bytearray(HEADER_BYTES + COUNT_BYTES + RECORD_DTYPE.itemsize * m)
-    buf[: len(header)] = header
-    buf[HEADER_BYTES : HEADER_BYTES + COUNT_BYTES] = np.uint32(m).astype("<u4").tobytes()
-    V32 = np.ascontiguousarray(V32, dtype=np.float32)
-    if sys.byteorder != "little":  # the compiled pass writes native words
-        if F.size and (F.min() < 0 or F.max() >= len(V32)):
-            raise ValueError(f"F indexes vertices outside 0..{len(V32) - 1}")
-        rec = np.frombuffer(buf, dtype=RECORD_DTYPE, count=m, offset=HEADER_BYTES + COUNT_BYTES)
-        rec["normal"] = stl_normals(V32, F)
-        rec["vertices"] = V32[F]
-        return buf
-    from undulate.kernels import stl_records
-
-    # every record starts at an even offset: fill the records as 16-bit words
-    words = np.frombuffer(buf, dtype=np.uint16, offset=HEADER_BYTES + COUNT_BYTES)
-    if stl_records(V32, np.ascontiguousarray(F), words):
-        raise ValueError(f"F indexes vertices outside 0..{len(V32) - 1}")
-    return buf
+    out = bytearray(header[:HEADER_BYTES].ljust(HEADER_BYTES, b"\0"))
+    out += np.uint32(m).astype("<u4").tobytes()
+    for records in binary_records(V32, F):
+        out += records
+    return out
 
 
 def _ascii_payload(V32: np.ndarray, F: np.ndarray, normals: np.ndarray, name: bytes) -> bytes:

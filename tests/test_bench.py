@@ -106,20 +106,22 @@ def test_fish_kernel_equals_fish_deformation(trout, t):
 
 
 def test_fish_kernel_independent_of_vertex_order(trout):
-    from undulate.kernels import axial_order, fish_pose, reorder_body
+    from undulate.body.layout import renumbered
+    from undulate.kernels import axial_order, fish_pose
 
     order = axial_order(trout.V)
     a = fish_pose(fish_deformation(trout), 0.4)
-    b = fish_pose(fish_deformation(reorder_body(trout, order)), 0.4)
+    b = fish_pose(fish_deformation(renumbered(trout, order)), 0.4)
     assert np.array_equal(a.V[order], b.V)
 
 
 def test_chain_kernel_equals_skin_deformation(swimmer):
-    from undulate.kernels import ChainKernel, part_order, reorder_body
+    from undulate.body.layout import renumbered
+    from undulate.kernels import ChainKernel, part_order
 
     d = skin_stretched_deformation(swimmer)
     order = part_order(d.weights, swimmer.V[:, 0])
-    d2 = skin_stretched_deformation(reorder_body(swimmer, order))
+    d2 = skin_stretched_deformation(renumbered(swimmer, order))
     k = ChainKernel.build(d2)
     assert len(k.starts) - 1 >= 4 and k.blend_start < swimmer.n_vertices
     for t in (0.0, 0.35, 0.8):
@@ -128,7 +130,7 @@ def test_chain_kernel_equals_skin_deformation(swimmer):
         assert np.abs(a.bend_angle[order] - b.bend_angle).max() < 1e-12
     with pytest.raises(ConfigError, match="not ordered"):
         ChainKernel.build(skin_stretched_deformation(
-            reorder_body(swimmer, np.random.default_rng(0).permutation(swimmer.n_vertices))))
+            renumbered(swimmer, np.random.default_rng(0).permutation(swimmer.n_vertices))))
 
 
 @pytest.mark.parametrize("method", ["rigid", "skin-stretched"])

@@ -251,6 +251,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
                  heavy: bool = True, folder: Path | None = None) -> dict:
     """All per-frame figures at one mesh size (see the module docstring)."""
     from undulate import kernels
+    from undulate.body.layout import renumbered
     from undulate.cycle import ProneReference, measure_pose, prone_skeleton
     from undulate.deform.chain import rigid_deformation
     from undulate.deform.fish import fish_deformation
@@ -271,7 +272,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
         d = fish_deformation(trout, method=name)
         fig[f"fish_{name}"] = median_time(lambda d=d: d.pose(t), repeats)
     fig["fish_length_corrected"] = median_time(lambda: fd.pose(t), repeats)
-    trout_k = kernels.reorder_body(trout, kernels.axial_order(trout.V))
+    trout_k = renumbered(trout, kernels.axial_order(trout.V))
     fdk = fish_deformation(trout_k)
     fig["fish_length_corrected_kernel"] = median_time(lambda: kernels.fish_pose(fdk, t), repeats)
     log("  fish done")
@@ -283,7 +284,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     sd.pose(0.0)
     fig["skin_stretched"] = median_time(lambda: sd.pose(t), repeats)
     order = kernels.part_order(sd.weights, swimmer.V[:, 0])
-    swimmer_k = kernels.reorder_body(swimmer, order)
+    swimmer_k = renumbered(swimmer, order)
     sdk = skin_stretched_deformation(swimmer_k)
     ck = kernels.ChainKernel.build(sdk)
     fig["skin_stretched_kernel"] = median_time(lambda: ck.pose(t), repeats)

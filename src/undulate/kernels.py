@@ -10,7 +10,7 @@ them) with the work arranged for speed:
   vertex is one table look-up, independent of the vertex order.
 - :class:`ChainKernel` — the rigid and skin-stretched chain motions (M8), (M9) of
   :mod:`undulate.deform.chain` / :mod:`undulate.deform.skin`.  Vertices are
-  ordered once by body part (:func:`part_order`, :func:`reorder_body`), so each
+  ordered once by body part (:func:`part_order`, :func:`undulate.body.layout.renumbered`), so each
   rigid part is a contiguous slice moved by one rotation; only blend-zone
   vertices need their own angle.
 - :class:`MeasureKernel` — :func:`undulate.cycle.measure_pose` without the
@@ -256,7 +256,7 @@ def fish_pose(deformation, t: float, *, cells: int = TABLE_CELLS) -> Pose:
 
 # ------------------------------------------------------------ chain (M8), (M9)
 def axial_order(V: np.ndarray) -> np.ndarray:
-    """Vertex order along the body axis ``x`` (for :func:`reorder_body` of a fish at load)."""
+    """Vertex order along the body axis ``x`` (for :func:`undulate.body.layout.renumbered`)."""
     return np.argsort(np.asarray(V)[:, 0], kind="stable").astype(np.int64)
 
 
@@ -275,7 +275,7 @@ def part_order(weights, x: np.ndarray, *, min_group: int = 64) -> np.ndarray:
     Returns
     -------
     ndarray of int64, shape (n,)
-        New vertex ``i`` is old vertex ``order[i]`` (use with :func:`reorder_body`);
+        New vertex ``i`` is old vertex ``order[i]`` (:func:`undulate.body.layout.renumbered`);
         within a part vertices run along ``x``, so that faces touch nearby memory.
     """
     gid, _ = _groups(weights, min_group)
@@ -289,17 +289,6 @@ def _groups(weights, min_group):
     rigid = cnt[inv] >= min_group
     gid = np.where(rigid, inv, len(cnt))  # blended vertices share the last id
     return gid, len(cnt)
-
-
-def reorder_body(body: Body, order: np.ndarray) -> Body:
-    """The same body with vertex ``i`` the old vertex ``order[i]``; faces keep their order."""
-    order = np.asarray(order, dtype=np.int64)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    parts = None if body.vertex_parts is None else np.asarray(body.vertex_parts)[order]
-    return Body(kind=body.kind, V=np.ascontiguousarray(body.V[order]), F=rank[body.F],
-                frame=body.frame, landmarks=body.landmarks, name=body.name, source=body.source,
-                vertex_parts=parts)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -357,7 +346,7 @@ class ChainKernel:
         if np.any(np.diff(gid) < 0):
             raise ConfigError(
                 "ChainKernel: the body's vertices are not ordered by part; build the method on "
-                "reorder_body(body, part_order(weights)) first"
+                "renumbered(body, part_order(weights)) (undulate.body.layout) first"
             )
         blend_start = int(np.searchsorted(gid, blend_id))
         change = np.flatnonzero(np.diff(gid[:blend_start])) + 1

@@ -20,7 +20,12 @@ DEFAULT_METHOD = {"fish": "length-corrected", "human": "volume-corrected"}
 
 
 def build_body(settings: Settings, *, repair: bool = False) -> Body:
-    """Prepare the body of a configuration: a mesh file, or the built-in trout or swimmer.
+    """Prepare the body of a configuration, laid out in memory for the per-frame passes.
+
+    The body of :func:`read_body` with its vertices renumbered once along the axis
+    (:func:`undulate.body.layout.laid_out`): the same surface and triangle order, with
+    every per-frame pass reading nearly sequential memory whatever the input's vertex
+    numbering.  ``Body.input_vertices`` maps back.
 
     Parameters
     ----------
@@ -32,6 +37,26 @@ def build_body(settings: Settings, *, repair: bool = False) -> Body:
     Returns
     -------
     Body
+    """
+    from undulate.body.layout import laid_out
+
+    return laid_out(read_body(settings, repair=repair))
+
+
+def read_body(settings: Settings, *, repair: bool = False) -> Body:
+    """The body of a configuration as read: a mesh file, or the built-in trout or swimmer.
+
+    Parameters
+    ----------
+    settings : Settings
+        Validated configuration.
+    repair : bool
+        Repair the mesh file's safely fixable defects on loading (``--repair``).
+
+    Returns
+    -------
+    Body
+        In the input's own vertex and face numbering.
     """
     kind = settings.get("body", "kind", "fish")
     path = settings.get("mesh", "path")

@@ -44,6 +44,11 @@ class Body:
         Body-part label per vertex (human), see :mod:`undulate.body.swimmer`.
     notes : tuple of str
         What was changed on loading (``--repair``), for the run's report.
+    input_vertices : ndarray of int, shape (n,), optional
+        When the vertices were renumbered after reading
+        (:func:`undulate.body.layout.laid_out`): vertex ``i`` is the input's
+        (deduplicated) vertex ``input_vertices[i]``; None when the numbering is the
+        input's.
     """
 
     kind: str
@@ -55,6 +60,7 @@ class Body:
     source: Path | None = None
     vertex_parts: np.ndarray | None = None
     notes: tuple = ()
+    input_vertices: np.ndarray | None = None
 
     @property
     def bend_axis(self) -> int:

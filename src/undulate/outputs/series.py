@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from undulate.body.body import Body
+from undulate.body.layout import input_faces, input_numbering
 from undulate.deform.velocity import velocity
 from undulate.errors import ConfigError, OutputError
 from undulate.outputs import foam
@@ -92,7 +93,9 @@ class VtpSeries:
     -----
     Point arrays (METHODS §5): ``displacement`` ``P(t) − P0`` in input units and
     axes, ``velocity`` ``∂P/∂τ`` in m/s in input axes, ``part`` (int32) the
-    body-part label of each vertex (zeros for a fish).
+    body-part label of each vertex (zeros for a fish).  Points are in the input's
+    vertex numbering even when the body was laid out in memory at load
+    (:mod:`undulate.body.layout`).
     """
 
     def __init__(self, folder: str | os.PathLike[str], body: Body, deformation, *, f_hz: float,
@@ -108,8 +111,9 @@ class VtpSeries:
         self.entries: list[tuple[float, str]] = []
         self._V0_input = body.frame.to_input(body.V)
         parts = body.vertex_parts
-        self._parts = (np.zeros(body.n_vertices, np.int32) if parts is None
-                       else np.asarray(parts).astype(np.int32))
+        self._parts = input_numbering(body, np.zeros(body.n_vertices, np.int32) if parts is None
+                                      else np.asarray(parts).astype(np.int32))
+        self._F = input_faces(body)
         (self.folder / "frames").mkdir(parents=True, exist_ok=True)
 
     def __call__(self, k: int, pose, metrics=None) -> Path:
@@ -117,9 +121,10 @@ class VtpSeries:
         V_in = self.body.frame.to_input(pose.V)
         U = velocity(self.deformation, pose.t, f_hz=self.f_hz, order=self.order)
         name = f"frames/{frame_name(k, self.frames, 'vtp')}"
-        path = write_vtp(self.folder / name, V_in, self.body.F, {
-            "displacement": V_in - self._V0_input,
-            "velocity": velocity_to_input(self.body, U),
+        b = self.body
+        path = write_vtp(self.folder / name, input_numbering(b, V_in), self._F, {
+            "displacement": input_numbering(b, V_in - self._V0_input),
+            "velocity": input_numbering(b, velocity_to_input(b, U)),
             "part": self._parts,
         })
         self.entries.append((float(pose.t) / self.f_hz, name))
@@ -182,8 +187,8 @@ class FoamSeries:
         self.times: list[float] = []
         self._first = None
         self.case.mkdir(parents=True, exist_ok=True)
-        if points is None:
-            self._P_input = body.frame.to_input(body.V)
+        if points is None:  # the vertices, in the input's numbering
+            self._P_input = input_numbering(body, body.frame.to_input(body.V))
             self._P0 = None
         else:
             self._P_input = np.asarray(points, dtype=np.float64)
@@ -197,7 +202,7 @@ class FoamSeries:
         """
         if self._P0 is None:
             V = self.deformation.pose(float(t)).V if V is None else V
-            return self.body.frame.vector_to_input(V - self.body.V)
+            return input_numbering(self.body, self.body.frame.vector_to_input(V - self.body.V))
         return self.body.frame.vector_to_input(self.deformation.map_points(self._P0, float(t))
                                                - self._P0)
 

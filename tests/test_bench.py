@@ -193,7 +193,7 @@ def test_bench_smoke(tmp_path):
         assert v is not None and np.isfinite(v) and v > 0, k
     for k in ("reference_pass", "fish_length_corrected", "skin_stretched", "measures",
               "self_intersections", "naive_fish", "igl_lbs", "stl_write", "stl_tofile",
-              "stl_write_new_file", "stl_tofile_new_file"):
+              "stl_write_same_name", "stl_tofile_same_name", "layout_swimmer", "hybrid_spine"):
         assert result["figures"][k] > 0, k
     assert result["figures"]["igl_lbs_vs_skin_max_m"] < 0.05  # same bones, other blend
     assert set(result["targets"]) >= set(keys)

@@ -7,8 +7,11 @@ median over repeats, in seconds per frame unless its name says otherwise.
 
 Bodies: the built-in trout at ``faces`` triangles and the built-in swimmer
 refined to ``faces`` triangles (:mod:`undulate.body.refine`), both with their
-vertices shuffled, as scans come.  The compiled kernels of :mod:`undulate.kernels`
-are measured on the same bodies reordered once at load (along the axis, by part).
+vertices shuffled, as scans come, then laid out in memory as a run does at load
+(:mod:`undulate.body.layout`; that one-time cost is reported as ``layout_*``).
+The ``*_kernel`` figures are compiled kernels on bodies ordered for them alone
+(along the axis, by part).  A method that keeps state per cycle time (the hybrid
+spine) is timed at a new time on every call, as in a cycle.
 """
 
 from __future__ import annotations
@@ -50,6 +53,13 @@ def median_time(fn: Callable[[], object], repeats: int) -> float:
         fn()
         ts.append(time.perf_counter() - t0)
     return float(np.median(ts))
+
+
+def frame_time(pose: Callable[[float], object], repeats: int, *, t0: float = 0.3) -> float:
+    """Median wall time (s) of ``pose(t)`` at a new time ``t`` on every call (after a warm-up)."""
+    ts = iter(t0 + 1e-3 * np.arange(2, 10**6))
+    pose(t0)
+    return median_time(lambda: pose(float(next(ts))), repeats)
 
 
 def shuffled_trout(faces: int, *, seed: int = 0):
@@ -169,25 +179,34 @@ def lbs_setup(deformation):
 def stl_figures(V: np.ndarray, F: np.ndarray, folder: Path, repeats: int) -> dict:
     """Median seconds of ``write_stl`` of a frame and of ``ndarray.tofile`` of the same bytes.
 
-    Measured twice: over the same file name each time (``stl_write``, ``stl_tofile``),
-    and onto a new file name each time, as a frame series is written
-    (``stl_write_new_file``, ``stl_tofile_new_file``): on a journaling file system a
-    new file costs block allocation that rewriting one in place does not.
+    ``stl_write`` / ``stl_tofile``: each call writes a new file name, the files stay
+    until the end, as a run writes its frame series (an output folder is emptied
+    before a run, so a frame never replaces a file); the two writers alternate so
+    that both meet the same page-cache state.  ``stl_write_same_name`` /
+    ``stl_tofile_same_name``: one name rewritten, where the atomic writer's rename
+    over an existing file makes ext4 allocate and start writing the new blocks at
+    once (``auto_da_alloc``), which a plain rewrite in place does not.
     """
     from undulate.mesh.stl import write_stl
 
     out = folder / "frame.stl"
-    fig = {"stl_write": median_time(lambda: write_stl(out, V, F), repeats)}
+    write_stl(out, V, F)
     payload = np.fromfile(out, dtype=np.uint8)
-    raw = folder / "raw.bin"
-    fig["stl_tofile"] = median_time(lambda: payload.tofile(raw), repeats)
     k = iter(range(10**9))
-    fig["stl_write_new_file"] = median_time(
-        lambda: write_stl(folder / f"w_{next(k)}.bin", V, F), repeats)
-    fig["stl_tofile_new_file"] = median_time(
-        lambda: payload.tofile(folder / f"t_{next(k)}.bin"), repeats)
-    for p in folder.glob("[wt]_*.bin"):
+    times: dict = {"stl_write": [], "stl_tofile": []}
+    for r in range(max(int(repeats), 1) + 1):
+        for name, fn in (("stl_write", lambda p: write_stl(p, V, F)),
+                         ("stl_tofile", payload.tofile)):
+            t0 = time.perf_counter()
+            fn(folder / f"s_{next(k)}.bin")
+            if r:  # the first round warms up
+                times[name].append(time.perf_counter() - t0)
+    for p in folder.glob("s_*.bin"):
         p.unlink()
+    fig = {name: float(np.median(v)) for name, v in times.items()}
+    fig["stl_write_same_name"] = median_time(lambda: write_stl(out, V, F), repeats)
+    raw = folder / "raw.bin"
+    fig["stl_tofile_same_name"] = median_time(lambda: payload.tofile(raw), repeats)
     return fig
 
 
@@ -197,11 +216,12 @@ def memory_child(faces: int, frames: int, folder: str) -> dict:
     Called in a fresh interpreter by :func:`peak_memory` so the parent's arrays do
     not count.
     """
+    from undulate.body.layout import laid_out
     from undulate.cycle import run_cycle
     from undulate.deform.fish import fish_deformation
     from undulate.mesh.stl import write_stl
 
-    trout = shuffled_trout(faces)  # one copy of the mesh, as a real run holds
+    trout = laid_out(shuffled_trout(faces))  # one copy of the mesh, as a real run holds
     out = Path(folder)
 
     def sink(k, pose, metrics):
@@ -251,7 +271,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
                  heavy: bool = True, folder: Path | None = None) -> dict:
     """All per-frame figures at one mesh size (see the module docstring)."""
     from undulate import kernels
-    from undulate.body.layout import renumbered
+    from undulate.body.layout import laid_out, renumbered
     from undulate.cycle import ProneReference, measure_pose, prone_skeleton
     from undulate.deform.chain import rigid_deformation
     from undulate.deform.fish import fish_deformation
@@ -260,7 +280,14 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
 
     t = 0.3
     fig: dict = {"faces_requested": int(faces)}
-    trout, swimmer = bench_bodies(faces)
+    trout_in, swimmer_in = bench_bodies(faces)
+    t0 = time.perf_counter()
+    trout = laid_out(trout_in)
+    fig["layout_trout"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    swimmer = laid_out(swimmer_in)
+    fig["layout_swimmer"] = time.perf_counter() - t0
+    del trout_in, swimmer_in
     fig.update(trout_faces=trout.n_faces, trout_vertices=trout.n_vertices,
                swimmer_faces=swimmer.n_faces, swimmer_vertices=swimmer.n_vertices)
     log(f"  bodies: trout {trout.n_faces} faces, swimmer {swimmer.n_faces} faces")
@@ -301,8 +328,8 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
         from undulate.deform.hybrid import hybrid_deformation
 
         hd = hybrid_deformation(swimmer, sd.kick)
-        hd.pose(0.0)
-        fig["hybrid"] = median_time(lambda: hd.pose(t), repeats)
+        fig["hybrid"] = frame_time(hd.pose, repeats)
+        fig["hybrid_spine"] = frame_time(hd.state, repeats, t0=0.6)
     except ImportError:
         fig["hybrid"] = None
         fig["hybrid_status"] = "missing"
@@ -427,8 +454,8 @@ def _ratios(fig: dict, mem: dict | None) -> dict:
         "skin_over_igl_lbs": _ratio(fig["skin_stretched"], fig.get("igl_lbs")),
         "skin_kernel_over_igl_lbs": _ratio(fig["skin_stretched_kernel"], fig.get("igl_lbs")),
         "stl_write_over_tofile": _ratio(fig.get("stl_write"), fig.get("stl_tofile")),
-        "stl_write_over_tofile_new_file": _ratio(fig.get("stl_write_new_file"),
-                                                 fig.get("stl_tofile_new_file")),
+        "stl_write_over_tofile_same_name": _ratio(fig.get("stl_write_same_name"),
+                                                  fig.get("stl_tofile_same_name")),
     }
     if mem:
         r["peak_rss_over_mesh_bytes"] = mem["peak_rss_bytes"] / mem["mesh_bytes"]

@@ -27,6 +27,7 @@ def test_valid_config_resolves_paths(tmp_path):
         ({"body": {"fix_point": [0.1, 0.0]}}, "three numbers"),
         ({"kick": {"knee": {"amplitud": 3}}}, "did you mean 'amplitude'"),
         ({"mesh": {"unit": True}}, "'mesh.unit' must be"),
+        ({"output": {"self_intersections": "every"}}, "not one of: auto, all, sampled, none"),
     ],
 )
 def test_bad_configs_name_the_key(data, fragment):

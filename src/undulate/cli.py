@@ -28,7 +28,7 @@ _COMMANDS = {
 
 
 def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
-    from undulate.config import FISH_METHODS, HUMAN_METHODS, SOLVERS
+    from undulate.config import FISH_METHODS, HUMAN_METHODS, SELF_INTERSECTIONS, SOLVERS
 
     methods = {"fish": FISH_METHODS, "human": HUMAN_METHODS}.get(kind, FISH_METHODS + HUMAN_METHODS)
     p.add_argument("--method", choices=methods, help="deformation method")
@@ -41,8 +41,9 @@ def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
     p.add_argument("--overwrite", action="store_true", default=None,
                    help="replace an existing undulate output folder")
     p.add_argument("--on-fold", choices=("warn", "stop"), help="what to do when a frame folds")
-    p.add_argument("--self-intersections", dest="intersections",
-                   choices=("all", "sampled", "none"), help="frames checked for self-intersections")
+    p.add_argument("--self-intersections", dest="intersections", choices=SELF_INTERSECTIONS,
+                   help="frames checked for self-intersections (default auto: every frame up to "
+                   "200,000 triangles, 8 sampled frames above)")
     p.add_argument("--plots", action="store_true", default=None, help="write figures of the run")
     p.add_argument("--momentum-free", action="store_true",
                    help="frames in a frame of reference where the deformation carries no net "

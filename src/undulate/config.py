@@ -49,13 +49,16 @@ FISH_METHODS = ("shift", "simple", "length-corrected")
 HUMAN_METHODS = ("rigid", "skin-stretched", "volume-corrected", "hybrid")
 SOLVERS = ("quadrature", "taylor")
 FORMATS = ("stl", "vtp", "foam")
+#: Frames checked for self-intersections (``output.self_intersections``, default "auto":
+#: every frame up to :data:`undulate.cycle.ALL_FRAMES_MAX_FACES` triangles, else 8 sampled).
+SELF_INTERSECTIONS = ("auto", "all", "sampled", "none")
 _CHOICES = {
     ("body", "kind"): ("fish", "human"),
     ("method", "name"): FISH_METHODS + HUMAN_METHODS,
     ("method", "solver"): SOLVERS,
     ("method", "volume_mode"): ("exact", "wave", "static"),
     ("output", "stl"): ("binary", "ascii"),
-    ("output", "self_intersections"): ("all", "sampled", "none"),
+    ("output", "self_intersections"): SELF_INTERSECTIONS,
     ("output", "on_fold"): ("warn", "stop"),
 }
 

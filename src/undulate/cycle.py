@@ -364,12 +364,21 @@ def prone_skeleton(deformation: Deformation, body: Body) -> np.ndarray:
     return np.array([lm[n] for n in names], dtype=np.float64)
 
 
+#: Largest body (in triangles) whose self-intersections ``intersections="auto"`` checks on
+#: every frame; larger bodies get the 8 sampled frames.  The check (libigl exact
+#: predicates) costs about 600 reference passes per frame at 1 M triangles
+#: (``undulate bench``), so on large scans it would dominate the run, while the built-in
+#: bodies (tens of thousands of triangles) stay cheap to check on every frame, as the
+#: project's earlier results were.
+ALL_FRAMES_MAX_FACES = 200_000
+
+
 def run_cycle(
     body: Body,
     deformation: Deformation,
     *,
     frames: int = 40,
-    intersections: str = "all",
+    intersections: str = "auto",
     sink: Callable[[int, Pose, FrameMetrics], None] | None = None,
     progress: bool | None = None,
 ) -> CycleResult:
@@ -383,8 +392,11 @@ def run_cycle(
         A method prepared on ``body``.
     frames : int
         Number of frames K; frame k is at ``t = k / K``.
-    intersections : {"all", "sampled", "none"}
-        Self-intersection check on every frame, on 8 evenly spread frames, or never.
+    intersections : {"auto", "all", "sampled", "none"}
+        Self-intersection check on every frame (``"all"``), on 8 evenly spread frames
+        (``"sampled"``), or never (``"none"``).  ``"auto"`` (default) is ``"all"`` for a
+        body of at most :data:`ALL_FRAMES_MAX_FACES` triangles and ``"sampled"`` above.
+        Frames not checked have ``self_intersections = -1``.
     sink : callable, optional
         ``sink(k, pose, metrics)`` called after each frame (writers); its time is not counted.
     progress : bool, optional
@@ -398,8 +410,12 @@ def run_cycle(
     """
     from undulate.progress import progress_bar
 
-    if intersections not in ("all", "sampled", "none"):
-        raise ValueError(f"intersections={intersections!r}: expected 'all', 'sampled' or 'none'")
+    if intersections not in ("auto", "all", "sampled", "none"):
+        raise ValueError(
+            f"intersections={intersections!r}: expected 'auto', 'all', 'sampled' or 'none'"
+        )
+    if intersections == "auto":
+        intersections = "all" if body.n_faces <= ALL_FRAMES_MAX_FACES else "sampled"
     t0 = time.perf_counter()
     ref = ProneReference.of(body, prone_skeleton(deformation, body))
     if intersections == "sampled":

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from undulate.body.body import Body
-from undulate.config import FORMATS, Settings
+from undulate.config import FORMATS, SELF_INTERSECTIONS, Settings
 from undulate.cycle import CycleResult, run_cycle
 from undulate.errors import ConfigError, MotionError, OutputError
 
@@ -131,13 +131,17 @@ def build_deformation(body: Body, settings: Settings):
 
 @dataclass(frozen=True)
 class JobOptions:
-    """How a run writes: folder, frames, formats and what to do on folds."""
+    """How a run writes: folder, frames, formats and what to do on folds.
+
+    ``intersections`` is the self-intersection check of :func:`undulate.cycle.run_cycle`:
+    ``"auto"`` (default), ``"all"``, ``"sampled"`` or ``"none"``.
+    """
 
     out: Path
     frames: int = 40
     formats: tuple = ("stl",)
     stl_binary: bool = True
-    intersections: str = "all"
+    intersections: str = "auto"
     on_fold: str = "warn"
     overwrite: bool = False
     plots: bool = False
@@ -162,12 +166,17 @@ def job_options(settings: Settings, *, out=None, frames=None, formats=None, over
             f"--formats {','.join(fmts)}: unknown {', '.join(map(repr, unknown))}; choose from "
             f"{', '.join(FORMATS)}"
         )
+    checks = intersections or o.get("self_intersections", "auto")
+    if checks not in SELF_INTERSECTIONS:
+        raise ConfigError(
+            f"--self-intersections {checks!r} is not one of: {', '.join(SELF_INTERSECTIONS)}"
+        )
     return JobOptions(
         out=Path(out if out is not None else o.get("folder", default_out)),
         frames=n_frames,
         formats=tuple(fmts),
         stl_binary=o.get("stl", "binary") == "binary",
-        intersections=intersections or o.get("self_intersections", "all"),
+        intersections=checks,
         on_fold=on_fold or o.get("on_fold", "warn"),
         overwrite=bool(overwrite if overwrite is not None else o.get("overwrite", False)),
         plots=bool(plots if plots is not None else o.get("plots", False)),
@@ -269,12 +278,14 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
         for w in writers:
             w(k, pose, m)
 
+    checked = _intersection_rule(options.intersections, body)
     result = run_cycle(body, deformation, frames=options.frames,
-                       intersections=options.intersections, sink=sink, progress=options.progress)
+                       intersections=checked, sink=sink, progress=options.progress)
     if not result.interrupted:
         for s in series:
             s.close()
     summary = result.summary()
+    summary["self_intersections_checked"] = checked
     summary.update(_extra_summary(body, deformation, options))
     write_metrics(options.out / "metrics.csv", result)
     write_summary(options.out / "summary.json", summary)
@@ -285,6 +296,15 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
 
         write_run_figures(options.out / "plots", body, deformation, result)
     return result, summary
+
+
+def _intersection_rule(intersections: str, body: Body) -> str:
+    """The rule ``run_cycle`` applies for ``intersections``: ``"auto"`` resolved by body size."""
+    from undulate import cycle
+
+    if intersections != "auto":
+        return intersections
+    return "all" if body.n_faces <= cycle.ALL_FRAMES_MAX_FACES else "sampled"
 
 
 def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:

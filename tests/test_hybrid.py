@@ -266,6 +266,7 @@ def test_arms_follow_the_rigid_arm(body, hybrid):
 
 
 def test_compiled_hybrid_equals_numpy_path():
+    """Two independent (M3) solutions: spine tables (compiled) and quadrature (reference)."""
     from undulate.body.refine import refined_body
     from undulate.body.swimmer import swimmer_body
     from undulate.deform.hybrid import hybrid_deformation
@@ -275,6 +276,32 @@ def test_compiled_hybrid_equals_numpy_path():
     d = hybrid_deformation(body)
     for t in (0.0, 0.4, 0.9):
         a, b = d.pose_reference(t), d.pose(t)
+        # both solve to 1e-12 of the 0.54 m backbone: they agree far below that
         assert np.abs(a.V - b.V).max() < 1e-13
-        assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-15
+        assert np.abs(a.bend_angle - b.bend_angle).max() < 2e-13
         assert np.array_equal(a.skeleton, b.skeleton)
+        # the tables themselves, against the reference's u_t(s) and the curve at it
+        st = d.state(t)
+        s = np.linspace(-0.02, st.length + 0.02, 20001)
+        u, delta, c, sn, psi = st.table.evaluate(s)
+        u_ref = s + st.correction(s)
+        fx = st.curve.slope(u_ref)
+        assert np.abs(u - u_ref).max() < 1e-12
+        assert np.abs(delta - st.curve.value(u_ref)).max() < 1e-12
+        assert np.abs(psi - np.arctan(fx)).max() < 2e-12
+        assert np.abs(c - 1 / np.sqrt(1 + fx * fx)).max() < 1e-12
+        assert np.abs(sn - fx / np.sqrt(1 + fx * fx)).max() < 2e-12
+        assert st.table.error <= 1e-12 * st.length
+
+
+def test_spine_end_and_lengths_agree_with_the_bracketing_reference():
+    """u_H by Newton on the Gauss–Legendre length equals Brent on the composite quadrature."""
+    from undulate.deform.hybrid import piece_lengths, solve_hip_end, spine_state
+
+    for d7, d3 in ((0.015, 0.024), (0.0, 0.0), (-0.02, 0.05), (0.04, -0.03)):
+        st = spine_state(0.14, 0.34, np.array([d7, d3]), 0.545, 0.0)
+        tables = st.curve.tables()
+        assert np.abs(piece_lengths(st.curve, tables) - st.lengths).max() < 1e-15
+        assert abs(st.length - 0.545) < 1e-15
+        l12 = st.lengths[:2].sum()
+        assert abs(solve_hip_end(0.34, d3, 0.545 - l12) - st.u_hip) < 1e-14

@@ -697,49 +697,21 @@ def _tri(ax, ay, az, bx, by, bz, cx, cy, cz):  # pragma: no cover - compiled
     return ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)
 
 
-@nb.njit(cache=True, nogil=True)
-def volume_cubic_terms(V, F, faces, slot, D):  # pragma: no cover - compiled
+def volume_cubic_terms(V, F, faces, slot, D) -> tuple[float, float, float, float]:
     """``6 (c0, c1, c2, c3)`` of ``volume(V + N D)`` as :func:`undulate.deform.volume.volume_cubic`.
 
-    ``c0`` sums every face of ``F``; ``c1..c3`` the faces ``faces`` only, with the
-    displacement of vertex ``i`` ``D[slot[i]]`` (zero where ``slot[i] < 0``).  Positions
-    are taken about the mean vertex.
+    ``c0`` sums every face of ``F`` (:func:`face_volume6`); ``c1..c3`` the faces
+    ``faces`` only (:func:`cubic_terms6`), with the displacement of vertex ``i``
+    ``D[slot[i]]`` (zero where ``slot[i] < 0``).  Positions are taken about the mean
+    vertex.
     """
-    n = V.shape[0]
-    ox = oy = oz = 0.0
-    for i in range(n):
-        ox += V[i, 0]
-        oy += V[i, 1]
-        oz += V[i, 2]
-    ox, oy, oz = ox / n, oy / n, oz / n
-    c0 = 0.0
-    for f in range(F.shape[0]):
-        i, j, k = F[f, 0], F[f, 1], F[f, 2]
-        c0 += _tri(V[i, 0] - ox, V[i, 1] - oy, V[i, 2] - oz, V[j, 0] - ox, V[j, 1] - oy,
-                   V[j, 2] - oz, V[k, 0] - ox, V[k, 1] - oy, V[k, 2] - oz)
-    c1 = c2 = c3 = 0.0
-    d = np.zeros((3, 3))
-    p = np.empty((3, 3))
-    for q in range(faces.shape[0]):
-        f = faces[q]
-        for r in range(3):
-            i = F[f, r]
-            p[r, 0], p[r, 1], p[r, 2] = V[i, 0] - ox, V[i, 1] - oy, V[i, 2] - oz
-            s = slot[i]
-            if s >= 0:
-                d[r, 0], d[r, 1], d[r, 2] = D[s, 0], D[s, 1], D[s, 2]
-            else:
-                d[r, 0] = d[r, 1] = d[r, 2] = 0.0
-        a, b, c = p[0], p[1], p[2]
-        da, db, dc = d[0], d[1], d[2]
-        c1 += (_tri(da[0], da[1], da[2], b[0], b[1], b[2], c[0], c[1], c[2])
-               + _tri(a[0], a[1], a[2], db[0], db[1], db[2], c[0], c[1], c[2])
-               + _tri(a[0], a[1], a[2], b[0], b[1], b[2], dc[0], dc[1], dc[2]))
-        c2 += (_tri(a[0], a[1], a[2], db[0], db[1], db[2], dc[0], dc[1], dc[2])
-               + _tri(da[0], da[1], da[2], db[0], db[1], db[2], c[0], c[1], c[2])
-               + _tri(da[0], da[1], da[2], b[0], b[1], b[2], dc[0], dc[1], dc[2]))
-        c3 += _tri(da[0], da[1], da[2], db[0], db[1], db[2], dc[0], dc[1], dc[2])
-    return c0, c1, c2, c3
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F)
+    o = V.mean(axis=0) if len(V) else np.zeros(3)
+    ox, oy, oz = float(o[0]), float(o[1]), float(o[2])
+    c1, c2, c3 = cubic_terms6(V, F, np.ascontiguousarray(faces), np.ascontiguousarray(slot),
+                              np.ascontiguousarray(D, dtype=np.float64), ox, oy, oz)
+    return face_volume6(V, F, ox, oy, oz), c1, c2, c3
 
 
 # ------------------------------------------------------------------ edge table
@@ -796,66 +768,277 @@ def edge_face_table(F: np.ndarray, *, compact: bool = False) -> tuple[np.ndarray
     return edges, faces
 
 
+# ------------------------------------------------------------------ hybrid spine (M12, M3)
+#: Gauss–Legendre points of a whole piece's arc length.  The integrand is analytic and
+#: its nearest complex singularity lies far from [0, 1] for slopes of a few tenths.
+SPINE_GL = 32
+#: Gauss–Legendre points of one table step (steps of ~1e-3 of a piece: exact to rounding).
+SPINE_STEP_GL = 4
+#: Table cells per backbone piece to start from; doubled until every tabulated
+#: quantity's error at the cell midpoints is below the tolerance.
+SPINE_CELLS = 128
+_SPINE_MAX_CELLS = 1 << 14
+
+
+@nb.njit(cache=True, nogil=True)
+def step_length(h, dy, x, w):  # pragma: no cover - compiled
+    """Arc length of the cubic step of run ``h`` and rise ``dy`` (M12), and ``dl/dh``.
+
+    ``l(h) = ∫_0^1 sqrt(h² + (6 dy τ(1 − τ))²) dτ`` by the Gauss–Legendre rule ``x, w``
+    on ``[0, 1]``, and ``dl/dh = ∫_0^1 h / sqrt(h² + (6 dy τ(1 − τ))²) dτ``.
+    """
+    length = 0.0
+    slope = 0.0
+    for j in range(x.shape[0]):
+        q = 6.0 * dy * x[j] * (1.0 - x[j])
+        r = math.sqrt(h * h + q * q)
+        length += w[j] * r
+        slope += w[j] * h / r
+    return length, slope
+
+
+@nb.njit(cache=True, nogil=True)
+def step_run(target, dy, x, w, rtol):  # pragma: no cover - compiled
+    """Run ``h`` of the cubic step of rise ``dy`` with arc length ``target`` (Newton).
+
+    ``l(h)`` is increasing and convex with ``l(target) ≥ target``: Newton from
+    ``h = target`` decreases monotonically onto the root.  Returns ``(h, steps)``,
+    ``steps = -1`` when 60 were not enough.
+    """
+    h = target
+    for it in range(60):
+        length, slope = step_length(h, dy, x, w)
+        step = (length - target) / slope
+        h -= step
+        if abs(step) <= rtol * target:
+            return h, it + 1
+    return h, -1
+
+
+@nb.njit(cache=True, nogil=True)
+def spine_nodes(u0, h, d0, dy, length, nodes, xs, ws):  # pragma: no cover - compiled
+    """The backbone piece at ``nodes + 1`` equally spaced arc lengths, with their slopes.
+
+    On the piece from ``(u0, d0)`` of run ``h``, rise ``dy`` and arc length ``length``
+    (M12), node ``k`` is the point ``X_k`` with ``S(X_k) = k length / nodes`` (M3),
+    solved by Newton marching from node to node, each step's arc length by the rule
+    ``xs, ws`` on ``[-1, 1]``; the last node is the piece's end.  Row ``k``:
+    ``u, du/ds, δ, dδ/ds, cos ψ, d cos ψ/ds, sin ψ, d sin ψ/ds, ψ, dψ/ds`` with
+    ``tan ψ = δ'``, ``du/ds = cos ψ``, ``dδ/ds = sin ψ``, ``dψ/ds = κ = δ''/(1 + δ'²)^{3/2}``.
+    """
+    out = np.empty((nodes + 1, 10))
+    ds = length / nodes
+    X = 0.0
+    for k in range(nodes + 1):
+        if k > 0:
+            a = X
+            X = a + ds * out[k - 1, 1]
+            if k == nodes:
+                X = h
+            else:
+                for _ in range(12):
+                    half = 0.5 * (X - a)
+                    acc = 0.0
+                    for j in range(xs.shape[0]):
+                        tj = (a + half * (1.0 + xs[j])) / h
+                        fj = 6.0 * dy * tj * (1.0 - tj) / h
+                        acc += ws[j] * math.sqrt(1.0 + fj * fj)
+                    tau = X / h
+                    fx = 6.0 * dy * tau * (1.0 - tau) / h
+                    step = (half * acc - ds) / math.sqrt(1.0 + fx * fx)
+                    X -= step
+                    if abs(step) <= 1e-16 * length:
+                        break
+        tau = X / h
+        fx = 6.0 * dy * tau * (1.0 - tau) / h
+        fxx = 6.0 * dy * (1.0 - 2.0 * tau) / (h * h)
+        g = math.sqrt(1.0 + fx * fx)
+        c = 1.0 / g
+        sn = fx / g
+        kappa = fxx * c * c * c
+        out[k, 0], out[k, 1] = u0 + X, c
+        out[k, 2], out[k, 3] = d0 + dy * tau * tau * (3.0 - 2.0 * tau), sn
+        out[k, 4], out[k, 5] = c, -sn * kappa
+        out[k, 6], out[k, 7] = sn, c * kappa
+        out[k, 8], out[k, 9] = math.atan(fx), kappa
+    return out
+
+
+@dataclass(frozen=True)
+class SpineTable:
+    """The torso backbone at one time as tables in the prone arc length ``s`` (M12, M3).
+
+    Per piece a uniform grid in ``s`` with, per cell, the cubic Hermite coefficients
+    (exact slopes) of ``u_t(s)``, ``δ_t(u_t(s))``, ``cos ψ``, ``sin ψ`` and ``ψ``, the
+    backbone angle; beyond the shoulder and the hip the backbone is straight.  The
+    torso map of a point ``(s, y, n_0)`` is then ``(u − n_0 sin ψ, y, δ + n_0 cos ψ)``
+    in the torso frame (P6) without a solve, a square root or an arctangent.
+
+    Attributes
+    ----------
+    starts : ndarray, shape (4,)
+        Arc lengths ``0, l_1, l_1 + l_2, L`` of the knots (m).
+    inv_h : ndarray, shape (3,)
+        Cells per metre of arc length of each piece.
+    cells : int
+        Cells per piece.
+    coef : ndarray, shape (3 · cells, 20)
+        Row ``p · cells + i``: four coefficients in ``w ∈ [0, 1]`` of each quantity.
+    u_hip : float
+        ``u_H(t)`` (m).
+    error : float
+        Largest cell-midpoint error of the tables (m, angles times 1 m).
+    """
+
+    starts: np.ndarray
+    inv_h: np.ndarray
+    cells: int
+    coef: np.ndarray
+    u_hip: float
+    error: float
+
+    def evaluate(self, s: np.ndarray) -> np.ndarray:
+        """``(u, δ, cos ψ, sin ψ, ψ)`` (5, k) at prone arc lengths ``s`` (k,), m / rad."""
+        s = np.ascontiguousarray(s, dtype=np.float64)
+        out = np.empty((5, s.size))
+        _spine_eval(s, self.starts, self.inv_h, self.cells, self.coef, self.u_hip, out)
+        return out
+
+
+def spine_table(knots: np.ndarray, values: np.ndarray, lengths: np.ndarray, *,
+                tol: float = 1e-12) -> SpineTable:
+    """Tabulate the backbone ``δ`` through ``knots``/``values`` with piece lengths ``lengths``.
+
+    Parameters
+    ----------
+    knots, values : ndarray, shape (4,)
+        ``u_S = 0, u_7, u_3, u_H`` and ``0, δ_7, δ_3, 0`` (m), as
+        :class:`undulate.deform.hybrid.SpineCurve`.
+    lengths : ndarray, shape (3,)
+        Arc lengths of the pieces (m).
+    tol : float
+        Relative tolerance (of the backbone length) of the tables at cell midpoints.
+
+    Returns
+    -------
+    SpineTable
+
+    Raises
+    ------
+    SolverError
+        When :data:`_SPINE_MAX_CELLS` cells per piece do not reach ``tol``.
+    """
+    from undulate.errors import SolverError
+
+    xs, ws = legendre_rule(SPINE_STEP_GL)
+    starts = np.concatenate([[0.0], np.cumsum(lengths)])
+    goal = tol * float(starts[-1])
+    cells = SPINE_CELLS
+    while True:
+        coef, err = _spine_coefficients(knots, values, lengths, cells, xs, ws)
+        if err <= goal:
+            break
+        if cells >= _SPINE_MAX_CELLS:
+            raise SolverError(f"backbone tables reach {err:.3g} at cell midpoints with {cells} "
+                              f"cells per piece, above {goal:.3g}; the spine bends too sharply")
+        # cubic Hermite: error ~ cells⁻⁴; aim at a quarter of the goal, powers of two
+        grow = max(2.0, (4.0 * err / goal) ** 0.25)
+        cells = min(int(2 ** math.ceil(math.log2(cells * grow))), _SPINE_MAX_CELLS)
+    return SpineTable(starts=starts, inv_h=cells / np.asarray(lengths, dtype=np.float64),
+                      cells=cells, coef=coef, u_hip=float(knots[3]), error=err)
+
+
+def _spine_coefficients(knots, values, lengths, cells, xs, ws) -> tuple[np.ndarray, float]:
+    # per piece: nodes at the cell ends and midpoints (spine_nodes), Hermite from the
+    # ends, checked at the midpoints
+    coef = np.empty((3 * cells, 20))
+    err = 0.0
+    for p in range(3):
+        data = spine_nodes(float(knots[p]), float(knots[p + 1] - knots[p]), float(values[p]),
+                           float(values[p + 1] - values[p]), float(lengths[p]), 2 * cells,
+                           xs, ws)
+        err = max(err, _spine_cells(data, float(lengths[p]) / cells, coef, p * cells))
+    return coef, err
+
+
+@nb.njit(cache=True, nogil=True)
+def _spine_cells(data, hs, coef, base):  # pragma: no cover - compiled
+    # rows 2i, 2i + 2 of data are the ends of cell i, row 2i + 1 its midpoint
+    err = 0.0
+    for i in range((data.shape[0] - 1) // 2):
+        for q in range(5):
+            q0, m0 = data[2 * i, 2 * q], data[2 * i, 2 * q + 1]
+            q1, m1 = data[2 * i + 2, 2 * q], data[2 * i + 2, 2 * q + 1]
+            c1 = hs * m0
+            c2 = 3.0 * (q1 - q0) - hs * (2.0 * m0 + m1)
+            c3 = 2.0 * (q0 - q1) + hs * (m0 + m1)
+            r = base + i
+            coef[r, 4 * q], coef[r, 4 * q + 1] = q0, c1
+            coef[r, 4 * q + 2], coef[r, 4 * q + 3] = c2, c3
+            e = abs(q0 + 0.5 * (c1 + 0.5 * (c2 + 0.5 * c3)) - data[2 * i + 1, 2 * q])
+            if e > err:
+                err = e
+    return err
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _spine_at(sv, starts, inv_h, cells, coef, u_hip):  # pragma: no cover - compiled
+    # (u, δ, cos ψ, sin ψ, ψ) at prone arc length sv; straight beyond the ends
+    L = starts[3]
+    if sv <= 0.0:
+        return sv, 0.0, 1.0, 0.0, 0.0
+    if sv >= L:
+        return u_hip + (sv - L), 0.0, 1.0, 0.0, 0.0
+    p = 0 if sv < starts[1] else (1 if sv < starts[2] else 2)
+    x = (sv - starts[p]) * inv_h[p]
+    i = int(x)
+    i = 0 if i < 0 else (cells - 1 if i > cells - 1 else i)
+    w = x - i
+    r = coef[p * cells + i]
+    u = r[0] + w * (r[1] + w * (r[2] + w * r[3]))
+    d = r[4] + w * (r[5] + w * (r[6] + w * r[7]))
+    c = r[8] + w * (r[9] + w * (r[10] + w * r[11]))
+    sn = r[12] + w * (r[13] + w * (r[14] + w * r[15]))
+    psi = r[16] + w * (r[17] + w * (r[18] + w * r[19]))
+    return u, d, c, sn, psi
+
+
+@nb.njit(cache=True, nogil=True)
+def _spine_eval(s, starts, inv_h, cells, coef, u_hip, out):  # pragma: no cover - compiled
+    for k in range(s.shape[0]):
+        u, d, c, sn, psi = _spine_at(s[k], starts, inv_h, cells, coef, u_hip)
+        out[0, k], out[1, k], out[2, k], out[3, k], out[4, k] = u, d, c, sn, psi
+
+
 # ------------------------------------------------------------------ hybrid (§4, M9, M10)
 @nb.njit(cache=True, nogil=True, parallel=True)
-def _hybrid_place(rel, slot, cos_a, sin_a, ang, piv, Pt, fslot, dslot, fdat, D0, grid, knots,
-                  values, consts, V, angle, Dt):  # pragma: no cover - compiled
-    # Vertices in plan order.  fslot: row of fdat (s, y, n0, psi0) of a torso-map vertex,
-    # dslot: row of D0 of a volume-corrected vertex (-1: none).  grid rows (s, D, dD) of
-    # the arc-length map.
-    s_lo, h, L, D_end = consts[0], consts[1], consts[2], consts[3]
-    cb, sb, ca1, sa1 = consts[4], consts[5], consts[6], consts[7]
-    S0, S1, S2 = consts[8], consts[9], consts[10]
-    last = grid.shape[0] - 2
+def _hybrid_place(rel, slot, cos_a, sin_a, ang, piv, Pt, fslot, dslot, fdat, D0, starts, inv_h,
+                  cells, coef, u_hip, consts, V, angle, Dt):  # pragma: no cover - compiled
+    # Vertices in the body's order.  fslot: row of fdat (s, y, n0, psi0) of a torso-map
+    # vertex, dslot: row of D0 of a volume-corrected vertex (-1: none); the backbone at
+    # t by its SpineTable (starts, inv_h, cells, coef, u_hip).
+    cb, sb, ca1, sa1 = consts[0], consts[1], consts[2], consts[3]
+    S0, S1, S2 = consts[4], consts[5], consts[6]
     ox = oy = oz = 0.0
     for k in nb.prange(rel.shape[0]):
         q = slot[k]
         c, s = cos_a[q], sin_a[q]
-        p = piv[q]
         rx, ry, rz = rel[k, 0], rel[k, 1], rel[k, 2]
         a = ang[q]
         jf = fslot[k]
         if jf >= 0:
             sv, yv, n0, psi0 = fdat[jf, 0], fdat[jf, 1], fdat[jf, 2], fdat[jf, 3]
-            # D(s): ArcLengthMap.correction (cubic Hermite) inside, constant beyond.
-            if sv <= 0.0:
-                D = 0.0
-            elif sv >= L:
-                D = D_end
-            else:
-                i = int(math.floor((sv - s_lo) / h))
-                i = 0 if i < 0 else (last if i > last else i)
-                u = (sv - grid[i, 0]) / h
-                u2 = u * u
-                u3 = u2 * u
-                D = ((2 * u3 - 3 * u2 + 1) * grid[i, 1] + (-2 * u3 + 3 * u2) * grid[i + 1, 1]
-                     + h * ((u3 - 2 * u2 + u) * grid[i, 2] + (u3 - u2) * grid[i + 1, 2]))
-            ut = sv + D
-            # SpineCurve.value / slope at ut (M12)
-            i = 0
-            for r in range(1, 3):
-                if ut >= knots[r]:
-                    i = r
-            a0 = knots[i]
-            hk = knots[i + 1] - a0
-            tau = (ut - a0) / hk
-            tau = 0.0 if tau < 0.0 else (1.0 if tau > 1.0 else tau)
-            dy = values[i + 1] - values[i]
-            f = values[i] + dy * (tau * tau * (3.0 - 2.0 * tau))
-            fx = dy * 6.0 * tau * (1.0 - tau) / hk
-            g = math.sqrt(1.0 + fx * fx)
-            gm1 = fx * fx / (1.0 + g)
-            # bend_points in the torso frame, then the torso rotation about S(t)
-            Qx = sv + D - n0 * fx / g
-            Qw = n0 + f - n0 * gm1 / g
-            tx = cb * Qx - sb * Qw + S0
-            ty = yv + S1
-            tz = sb * Qx + cb * Qw + S2
-            X = tx + ((c * rx - s * rz) - (ca1 * rx - sa1 * rz))
-            Y = ty + (ry - ry)
-            Z = tz + ((s * rx + c * rz) - (sa1 * rx + ca1 * rz))
-            a = a + (math.atan(fx) - psi0)
+            u, d, cp, sp, psi = _spine_at(sv, starts, inv_h, cells, coef, u_hip)
+            # (P6) in the torso frame, then the torso rotation about S(t), then the
+            # (M9) blend term
+            Qx = u - n0 * sp
+            Qw = d + n0 * cp
+            X = cb * Qx - sb * Qw + S0 + ((c * rx - s * rz) - (ca1 * rx - sa1 * rz))
+            Y = yv + S1
+            Z = sb * Qx + cb * Qw + S2 + ((s * rx + c * rz) - (sa1 * rx + ca1 * rz))
+            a = a + (psi - psi0)
         else:
+            p = piv[q]
             X = c * rx - s * rz + Pt[p, 0]
             Y = ry + Pt[p, 1]
             Z = s * rx + c * rz + Pt[p, 2]
@@ -876,160 +1059,148 @@ def _hybrid_place(rel, slot, cos_a, sin_a, ang, piv, Pt, fslot, dslot, fdat, D0,
 
 
 @nb.njit(cache=True, nogil=True, parallel=True)
-def _hybrid_cubic(V, F, touched, dslot, Dt, ox, oy, oz):  # pragma: no cover - compiled
-    # 6 (c0..c3) of volume(V + N D): c0 over all faces, c1..c3 where a corner moves.
-    c0 = c1 = c2 = c3 = 0.0
+def face_volume6(V, F, ox, oy, oz):  # pragma: no cover - compiled
+    """``6 ·`` the volume enclosed by faces ``F`` of ``V``, positions about ``(ox, oy, oz)``."""
+    c0 = 0.0
     for f in nb.prange(F.shape[0]):
+        i, j, k = F[f, 0], F[f, 1], F[f, 2]
+        c0 += _tri(V[i, 0] - ox, V[i, 1] - oy, V[i, 2] - oz, V[j, 0] - ox, V[j, 1] - oy,
+                   V[j, 2] - oz, V[k, 0] - ox, V[k, 1] - oy, V[k, 2] - oz)
+    return c0
+
+
+@nb.njit(cache=True, nogil=True, parallel=True)
+def cubic_terms6(V, F, faces, slot, D, ox, oy, oz):  # pragma: no cover - compiled
+    """``6 (c1, c2, c3)`` of ``volume(V + N D)`` over the faces ``faces`` of ``F`` (M10).
+
+    Vertex ``i`` moves by ``D[slot[i]]`` (not at all where ``slot[i] < 0``); positions
+    about ``(ox, oy, oz)``.
+    """
+    c1 = c2 = c3 = 0.0
+    for q in nb.prange(faces.shape[0]):
+        f = faces[q]
         i, j, k = F[f, 0], F[f, 1], F[f, 2]
         ax, ay, az = V[i, 0] - ox, V[i, 1] - oy, V[i, 2] - oz
         bx, by, bz = V[j, 0] - ox, V[j, 1] - oy, V[j, 2] - oz
         cx, cy, cz = V[k, 0] - ox, V[k, 1] - oy, V[k, 2] - oz
-        c0 += _tri(ax, ay, az, bx, by, bz, cx, cy, cz)
-        if touched[f]:
-            da = db = dc = (0.0, 0.0, 0.0)
-            q = dslot[i]
-            if q >= 0:
-                da = (Dt[q, 0], Dt[q, 1], Dt[q, 2])
-            q = dslot[j]
-            if q >= 0:
-                db = (Dt[q, 0], Dt[q, 1], Dt[q, 2])
-            q = dslot[k]
-            if q >= 0:
-                dc = (Dt[q, 0], Dt[q, 1], Dt[q, 2])
-            c1 += (_tri(da[0], da[1], da[2], bx, by, bz, cx, cy, cz)
-                   + _tri(ax, ay, az, db[0], db[1], db[2], cx, cy, cz)
-                   + _tri(ax, ay, az, bx, by, bz, dc[0], dc[1], dc[2]))
-            c2 += (_tri(ax, ay, az, db[0], db[1], db[2], dc[0], dc[1], dc[2])
-                   + _tri(da[0], da[1], da[2], db[0], db[1], db[2], cx, cy, cz)
-                   + _tri(da[0], da[1], da[2], bx, by, bz, dc[0], dc[1], dc[2]))
-            c3 += _tri(da[0], da[1], da[2], db[0], db[1], db[2], dc[0], dc[1], dc[2])
-    return c0, c1, c2, c3
+        ex = ey = ez = fx = fy = fz = gx = gy = gz = 0.0
+        r = slot[i]
+        if r >= 0:
+            ex, ey, ez = D[r, 0], D[r, 1], D[r, 2]
+        r = slot[j]
+        if r >= 0:
+            fx, fy, fz = D[r, 0], D[r, 1], D[r, 2]
+        r = slot[k]
+        if r >= 0:
+            gx, gy, gz = D[r, 0], D[r, 1], D[r, 2]
+        c1 += (_tri(ex, ey, ez, bx, by, bz, cx, cy, cz) + _tri(ax, ay, az, fx, fy, fz, cx, cy, cz)
+               + _tri(ax, ay, az, bx, by, bz, gx, gy, gz))
+        c2 += (_tri(ax, ay, az, fx, fy, fz, gx, gy, gz) + _tri(ex, ey, ez, fx, fy, fz, cx, cy, cz)
+               + _tri(ex, ey, ez, bx, by, bz, gx, gy, gz))
+        c3 += _tri(ex, ey, ez, fx, fy, fz, gx, gy, gz)
+    return c1, c2, c3
 
 
-@nb.njit(cache=True, nogil=True, parallel=True)
-def _hybrid_scatter(Vax, aax, order, dslot, Dt, N, V, angle):  # pragma: no cover - compiled
-    for k in nb.prange(order.shape[0]):
-        i = order[k]
-        x, y, z = Vax[k, 0], Vax[k, 1], Vax[k, 2]
-        jm = dslot[k]
-        if jm >= 0:
-            x += N * Dt[jm, 0]
-            y += N * Dt[jm, 1]
-            z += N * Dt[jm, 2]
-        V[i, 0], V[i, 1], V[i, 2] = x, y, z
-        angle[i] = aax[k]
+@nb.njit(cache=True, nogil=True)
+def _add_scaled_rows(V, rows, D, N):  # pragma: no cover - compiled
+    for q in range(rows.shape[0]):
+        i = rows[q]
+        V[i, 0] += N * D[q, 0]
+        V[i, 1] += N * D[q, 1]
+        V[i, 2] += N * D[q, 2]
 
 
 @dataclass(frozen=True)
 class HybridPlan:
-    """The hybrid method's vertices in axial order, for one pass per frame (METHODS §4).
+    """The hybrid method's per-vertex data for one compiled pass per frame (METHODS §4).
 
-    Every per-vertex input (chain slot, ``p_0 − P_j,0``, torso coordinates
-    ``(s, y, n_0, ψ_0)``, correction vectors ``D_0``) is stored with the vertices
-    grouped by kind (chain or torso map, corrected or not) and each group in order
-    along the body axis, faces by their smallest ranked vertex, so
-    the frame pass and the volume cubic read memory nearly sequentially whatever
-    the body's own vertex order; one scatter writes the body's order at the end.
+    The pass runs over the vertices in the body's own order (on a body laid out at
+    load, :mod:`undulate.body.layout`, that is along the axis) and writes the pose
+    directly: no reordering and no scatter.  Faces are kept sorted by their
+    smallest vertex for the volume cubic, so that it reads nearly sequential memory.
 
     Attributes
     ----------
-    order : ndarray of int64, shape (n,)
-        Axial position ``k`` holds body vertex ``order[k]``.
     slot, rel : ndarray
-        Chain slot (:class:`ChainPlan`) and ``p_0 − P_j,0`` per axial vertex.
+        Chain slot (:class:`ChainPlan`) and ``p_0 − P_j,0`` per vertex.
     fslot : ndarray, shape (n,)
         Row in ``torso`` of each vertex carried by the torso map, −1 for the others.
     torso : ndarray, shape (f, 4)
-        ``s, y, n_0, ψ_0`` of the torso vertices in axial order.
+        ``s, y, n_0, ψ_0`` of the torso-map vertices, in vertex order.
+    moved : ndarray, shape (c,)
+        The volume-corrected vertices (non-zero ``D_0``), ascending.
     D0 : ndarray, shape (c, 3)
-        Correction vectors of the corrected vertices in axial order.
-    F : ndarray, shape (m, 3)
-        Faces on axial indices, ordered by smallest vertex.
-    touched : ndarray of bool, shape (m,)
-        Faces with a corrected corner.
+        Their correction vectors.
     dslot : ndarray, shape (n,)
         Row in ``D0`` of each vertex, −1 if not corrected.
+    F : ndarray, shape (m, 3)
+        The body's faces sorted by smallest vertex.
+    touched : ndarray of int, shape (k,)
+        Rows of ``F`` with a corrected corner.
     """
 
-    order: np.ndarray
     slot: np.ndarray
     rel: np.ndarray
     fslot: np.ndarray
     torso: np.ndarray
+    moved: np.ndarray
     D0: np.ndarray
+    dslot: np.ndarray
     F: np.ndarray
     touched: np.ndarray
-    dslot: np.ndarray
 
     @classmethod
     def build(cls, deformation) -> HybridPlan:
         """Lay out a :class:`~undulate.deform.hybrid.HybridDeformation`'s vertices."""
         pts = deformation.points
-        V = deformation.body.V
-        n = len(V)
-        it = np.int32 if max(n, deformation.body.n_faces) < 2**31 - 1 else np.int64
-        flex = np.zeros(n, dtype=bool)
-        flex[pts.flex] = True
-        moved = np.any(pts.D0 != 0, axis=1)
-        # by kind (chain / torso map, corrected or not), each kind along the axis: the
-        # pass's branches are taken in long runs
-        order = np.lexsort((V[:, 0], flex.astype(np.int8) | (moved.astype(np.int8) << 1)))
-        rank = np.empty(n, dtype=np.int64)
-        rank[order] = np.arange(n)
-        fpos = np.full(n, -1, dtype=np.int64)
-        fpos[pts.flex] = np.arange(len(pts.flex))
-        fsel = fpos[order]
-        fsel = fsel[fsel >= 0]
+        F0 = np.asarray(deformation.body.F)
+        n = len(deformation.body.V)
+        it = np.int32 if max(n, len(F0)) < 2**31 - 1 else np.int64
         fslot = np.full(n, -1, dtype=it)
-        fslot[np.flatnonzero(flex[order])] = np.arange(len(fsel), dtype=it)
-        torso = np.ascontiguousarray(np.column_stack([pts.s, pts.y, pts.n0, pts.psi0])[fsel])
-        mo = order[moved[order]]
+        fslot[pts.flex] = np.arange(len(pts.flex), dtype=it)  # flex is ascending
+        moved = np.flatnonzero(np.any(pts.D0 != 0, axis=1))
         dslot = np.full(n, -1, dtype=it)
-        dslot[np.flatnonzero(moved[order])] = np.arange(len(mo), dtype=it)
-        F = rank[deformation.body.F]
-        fo = np.argsort(F.min(axis=1), kind="stable")
-        F = np.ascontiguousarray(F[fo], dtype=it)
-        touched = np.ascontiguousarray(moved[order][F].any(axis=1))
-        return cls(order=order, slot=np.ascontiguousarray(deformation.plan.slot[order]),
-                   rel=np.ascontiguousarray(pts.rel[order]), fslot=fslot, torso=torso,
-                   D0=np.ascontiguousarray(pts.D0[mo]), F=F, touched=touched, dslot=dslot)
+        dslot[moved] = np.arange(len(moved), dtype=it)
+        F = np.ascontiguousarray(F0[np.argsort(F0.min(axis=1), kind="stable")], dtype=it)
+        touched = np.flatnonzero((dslot[F] >= 0).any(axis=1)).astype(it)
+        return cls(slot=np.ascontiguousarray(deformation.plan.slot),
+                   rel=np.ascontiguousarray(pts.rel, dtype=np.float64), fslot=fslot,
+                   torso=np.ascontiguousarray(np.column_stack([pts.s, pts.y, pts.n0, pts.psi0])),
+                   moved=moved.astype(it), D0=np.ascontiguousarray(pts.D0[moved]), dslot=dslot,
+                   F=F, touched=touched)
 
     def frame(self, deformation, t: float):
-        """Axial positions, angles, rotated ``D_0`` and the cubic ``(c0..c3)`` at ``t``.
+        """Placed vertices, angles, rotated ``D_0`` and the cubic ``(c0..c3)`` of (M10) at ``t``.
 
         Notes
         -----
-        The torso map of :meth:`HybridDeformation._place` per vertex: ``D(s)`` by
-        the arc-length map's cubic Hermite, ``δ_t``, ``δ_t'`` of (M12) at
-        ``u = s + D``, (P6) in the torso frame, the torso rotation, the (M9) blend
-        term; then ``R(a) D_0`` (M10) and the cubic of :func:`volume_cubic_terms`.
+        The torso map of :meth:`HybridDeformation._place` per vertex from the
+        backbone's :class:`SpineTable`: ``(u, δ, cos ψ, sin ψ, ψ)`` at the vertex's
+        ``s``, (P6) in the torso frame, the torso rotation, the (M9) blend term;
+        then ``R(a) D_0`` (M10), ``c0`` over all faces and ``c1..c3`` over the
+        touched ones (:func:`face_volume6`, :func:`cubic_terms6`).
         """
         d = deformation
-        st = d.state(t)
+        tb = d.state(t).table
         Pt = np.ascontiguousarray(d.pivots(t), dtype=np.float64)
         theta = d.kick.joint_angles(t)
         a1 = float(d.kick.absolute_angles(t)[0])
         plan = d.plan
         ang = plan.coeff @ np.asarray(theta, dtype=np.float64)
-        am = st.arc_map
-        grid = np.ascontiguousarray(np.column_stack([am.s, am.D, am.dD]))
         beta = a1 + d.line_angle
-        L = st.length
-        consts = np.array([am.s[0], am.s[1] - am.s[0], L, st.u_hip - L, np.cos(beta),
-                           np.sin(beta), np.cos(a1), np.sin(a1), *Pt[SHOULDER]])
-        n = len(self.order)
-        Vax = np.empty((n, 3))
-        aax = np.empty(n)
+        consts = np.array([np.cos(beta), np.sin(beta), np.cos(a1), np.sin(a1), *Pt[SHOULDER]])
+        n = len(self.rel)
+        V = np.empty((n, 3))
+        angle = np.empty(n)
         Dt = np.empty_like(self.D0)
         o = _hybrid_place(self.rel, self.slot, np.cos(ang), np.sin(ang), ang, plan.pivot, Pt,
-                          self.fslot, self.dslot, self.torso, self.D0, grid, st.curve.knots,
-                          st.curve.values, consts, Vax, aax, Dt)
-        c = np.array(_hybrid_cubic(Vax, self.F, self.touched, self.dslot, Dt, *o)) / 6.0
-        return Vax, aax, Dt, c
+                          self.fslot, self.dslot, self.torso, self.D0, tb.starts, tb.inv_h,
+                          tb.cells, tb.coef, tb.u_hip, consts, V, angle, Dt)
+        c = np.array([face_volume6(V, self.F, *o),
+                      *cubic_terms6(V, self.F, self.touched, self.dslot, Dt, *o)]) / 6.0
+        return V, angle, Dt, c
 
-    def scatter(self, Vax, aax, Dt, N: float) -> tuple[np.ndarray, np.ndarray]:
-        """Body-order vertices ``V + N R(a) D_0`` and angles from the axial arrays."""
-        V = np.empty_like(Vax)
-        angle = np.empty_like(aax)
-        _hybrid_scatter(Vax, aax, self.order, self.dslot, Dt, float(N), V, angle)
-        return V, angle
+    def correct(self, V: np.ndarray, Dt: np.ndarray, N: float) -> np.ndarray:
+        """Add ``N R(a) D_0`` (M10) to the corrected vertices of ``V`` in place; returns ``V``."""
+        _add_scaled_rows(V, self.moved, Dt, float(N))
+        return V

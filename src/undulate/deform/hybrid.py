@@ -21,12 +21,18 @@ Torso vertices are mapped like the fish (§2.2): the foot point of each prone
 vertex on the prone backbone gives its arc-length coordinate ``s`` and signed
 normal offset ``n_0``; at time ``t`` it is placed at ``B_t(s) + n_0 N_t(s)``
 with the lateral coordinate unchanged.  ``B_t(s)`` comes from the inversion
-(M3) of the moving curve's arc length, done with :mod:`undulate.deform.backbone`
-on a backbone grid (:class:`~undulate.deform.backbone.ArcLengthMap`) and the
-placement by :func:`~undulate.deform.backbone.bend_points`, with ``δ_t(u)`` as
-the slope function in the torso frame.  Because ``δ''`` jumps at the knots, the
-arc length is tabulated per cubic piece (a smooth integrand on each) and the
-pieces are joined by a small solver handed to ``ArcLengthMap.build``.
+(M3) of the moving curve's arc length, done twice, independently:
+
+- the reference (:meth:`HybridDeformation.pose_reference`): with
+  :mod:`undulate.deform.backbone` on a backbone grid
+  (:class:`~undulate.deform.backbone.ArcLengthMap`) and the placement by
+  :func:`~undulate.deform.backbone.bend_points`, with ``δ_t(u)`` as the slope
+  function in the torso frame.  Because ``δ''`` jumps at the knots, the arc length
+  is tabulated per cubic piece (a smooth integrand on each) and the pieces are
+  joined by a small solver handed to ``ArcLengthMap.build``;
+- the compiled pass (:meth:`HybridDeformation.pose`): per piece, uniform tables in
+  ``s`` of ``u_t``, ``δ_t``, ``cos ψ``, ``sin ψ`` and ``ψ`` (:class:`undulate.kernels.SpineTable`),
+  so that a vertex costs five cubic look-ups: ``(u − n_0 sin ψ, δ + n_0 cos ψ)``.
 
 Limbs are the rigid chain of §3: the hip sits on the rigid torso line at
 ``u_H(t)``, ``H(t) = S(t) + u_H(t) e_u(t)``, and the legs hang from it by (M7);
@@ -367,7 +373,7 @@ def piecewise_solver(curve: SpineCurve, tables, lengths: np.ndarray, *, tol: flo
 
 @dataclass(frozen=True)
 class SpineState:
-    """The backbone at one time: the curve, its length inversion and the end ``u_H``.
+    """The backbone at one time: the curve with its end ``u_H`` and two forms of ``u_t(s)``.
 
     Attributes
     ----------
@@ -377,14 +383,37 @@ class SpineState:
         ``δ_t(u)``.
     lengths : ndarray, shape (3,)
         ``l_1, l_2, l_3`` (m).
-    arc_map : ArcLengthMap
-        ``u_t(s)`` on ``[0, L]`` (M3).
+    tol : float
+        Relative tolerance of the arc-length solves.
     """
 
     t: float
     curve: SpineCurve
     lengths: np.ndarray
-    arc_map: ArcLengthMap
+    tol: float = TOL
+
+    @cached_property
+    def arc_map(self) -> ArcLengthMap:
+        """``u_t(s)`` on ``[0, L]`` (M3) by the quadrature of :mod:`undulate.deform.backbone`.
+
+        The reference form: the piece tables of :meth:`SpineCurve.tables` joined by
+        :func:`piecewise_solver`, on a backbone grid refined to the tolerance.
+        """
+        tables = self.curve.tables(self.t, tol=self.tol)
+        solver = piecewise_solver(self.curve, tables, self.lengths, tol=self.tol)
+        return ArcLengthMap.build(self.curve.slope_function, self.t, 0.0, self.length,
+                                  tol=self.tol, solver=solver)
+
+    @cached_property
+    def table(self):
+        """The backbone as tables in ``s`` (:class:`undulate.kernels.SpineTable`).
+
+        Solved independently of :attr:`arc_map`: (M3) by marching Newton on each
+        piece, ``u``, ``δ``, ``cos ψ``, ``sin ψ``, ``ψ`` by cubic Hermite with exact slopes.
+        """
+        from undulate.kernels import spine_table
+
+        return spine_table(self.curve.knots, self.curve.values, self.lengths, tol=self.tol)
 
     @property
     def length(self) -> float:
@@ -427,19 +456,41 @@ def spine_state(u7: float, u3: float, deviations: np.ndarray, target: float, t: 
 
     Notes
     -----
-    (M12): ``l_1 + l_2 + l_3 = L_0`` fixes ``u_H``; (M3) on the moving curve,
-    ``∫_0^{u_t} sqrt(1 + δ_t'²) = s``, inverted on a backbone grid.
+    (M12): ``l_1 + l_2 + l_3 = L_0`` fixes ``u_H``.  Each piece's length is
+    ``l(h) = ∫_0^1 sqrt(h² + (6 Δδ τ(1 − τ))²) dτ`` (:data:`~undulate.kernels.SPINE_GL`
+    Gauss–Legendre points, exact to rounding for this analytic integrand), and
+    ``u_H − u_3`` solves ``l(h) = L_0 − l_1 − l_2`` by Newton
+    (:func:`undulate.kernels.step_run`; :func:`solve_hip_end` is the bracketing
+    reference).  (M3) on the moving curve is done on demand, as
+    :attr:`SpineState.arc_map` or :attr:`SpineState.table`.
     """
+    from undulate.kernels import SPINE_GL, step_length, step_run
+
     d7, d3 = (float(v) for v in deviations)
-    t12 = (step_table(u7, d7, t, tol=tol), step_table(u3 - u7, d3 - d7, t, tol=tol))
-    l12 = np.array([t12[0].arc_length(u7), t12[1].arc_length(u3 - u7)])
-    uH = solve_hip_end(u3, d3, target - l12.sum(), t, tol=tol)
-    curve = SpineCurve(knots=np.array([0.0, u7, u3, uH]), values=np.array([0.0, d7, d3, 0.0]))
-    tables = t12 + (curve.piece_table(2, t, tol=tol),)
-    lengths = np.append(l12, tables[2].arc_length(uH - u3))
-    amap = ArcLengthMap.build(curve.slope_function, t, 0.0, float(lengths.sum()), tol=tol,
-                              solver=piecewise_solver(curve, tables, lengths, tol=tol))
-    return SpineState(t=float(t), curve=curve, lengths=lengths, arc_map=amap)
+    x, w = _unit_rule(SPINE_GL)
+    l12 = np.array([step_length(u7, d7, x, w)[0], step_length(u3 - u7, d3 - d7, x, w)[0]])
+    rest = target - float(l12.sum())
+    if not rest > abs(d3):
+        raise SolverError(
+            f"t = {t:.4f}: the lumbar piece needs arc length {rest:.4g} m but L3 deviates "
+            f"{d3:.4g} m from the torso line; reduce kick.L3.amplitude or offset"
+        )
+    h3, steps = step_run(rest, -d3, x, w, 1e-3 * tol)
+    if steps < 0:
+        raise SolverError(f"t = {t:.4f}: the hip end u_H did not converge; check the T7 and L3 "
+                          "motion (kick.T7, kick.L3)")
+    curve = SpineCurve(knots=np.array([0.0, u7, u3, u3 + h3]),
+                       values=np.array([0.0, d7, d3, 0.0]))
+    lengths = np.append(l12, step_length(h3, -d3, x, w)[0])
+    return SpineState(t=float(t), curve=curve, lengths=lengths, tol=tol)
+
+
+def _unit_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss–Legendre points and weights on ``[0, 1]``."""
+    from undulate.deform.backbone import legendre_rule
+
+    x, w = legendre_rule(nodes)
+    return 0.5 * (x + 1.0), 0.5 * w
 
 
 def torso_frame(P: np.ndarray, origin: np.ndarray, angle: float
@@ -724,13 +775,16 @@ class HybridDeformation:
         return rotate_in_plane(Q, angle, W) + origin
 
     def backbone(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Backbone points ``B_t(s)`` (k, 3) at :attr:`samples` ``s`` (k,), S to H."""
-        st = self.state(t)
+        """Backbone points ``B_t(s)`` (k, 3) at :attr:`samples` ``s`` (k,), S to H.
+
+        From the spine's :attr:`SpineState.table`, the map of the torso vertices.
+        """
         s = self.samples
         Pt = self.pivots(t)
         a1 = float(self.kick.absolute_angles(t)[0])
-        P = self._backbone_points(st.curve, s, s + st.correction(s), Pt[SHOULDER],
-                                  a1 + self.line_angle)
+        u, d = self.state(t).table.evaluate(s)[:2]
+        P = rotate_in_plane(np.column_stack([u, np.zeros_like(u), d]), a1 + self.line_angle,
+                            W) + Pt[SHOULDER]
         P[0], P[-1] = Pt[SHOULDER], Pt[HIP]
         return s, P
 
@@ -741,20 +795,13 @@ class HybridDeformation:
 
         return ChainPlan.build(self.points.weights)
 
-    @cached_property
-    def moved(self) -> np.ndarray:
-        """Vertices with a non-zero correction vector (the only ones (M10) moves)."""
-        return np.flatnonzero(np.any(self.points.D0 != 0, axis=1))
-
-    @cached_property
-    def _slot(self) -> np.ndarray:
-        slot = np.full(self.body.n_vertices, -1, dtype=np.int64)
-        slot[self.moved] = np.arange(len(self.moved))
-        return slot
-
     def _place(self, pp: PreparedPoints, t: float, *, compiled: bool = True
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Positions (M9 with the flexible torso), local rotation angles and pivots at ``t``."""
+        """Positions (M9 with the flexible torso), local rotation angles and pivots at ``t``.
+
+        ``compiled``: the chain plan and the backbone's tables (the compiled pass's
+        maths); otherwise the numpy chain and (M3) by quadrature, the reference.
+        """
         st = self.state(t)
         Pt = self.pivots(t)
         theta = self.kick.joint_angles(t)
@@ -764,30 +811,22 @@ class HybridDeformation:
         else:
             V, angle = chain_positions(pp.rel, pp.weights, Pt, theta)
         f = pp.flex
-        if f.size:
+        if f.size and compiled:  # the backbone tables, as the compiled pass
+            u, d, c, sn, psi = st.table.evaluate(pp.s)
+            Q = np.column_stack([u - pp.n0 * sn, pp.y, d + pp.n0 * c])
+            T = rotate_in_plane(Q, a1 + self.line_angle, W) + Pt[SHOULDER]
+        elif f.size:  # reference: (M3) by quadrature, (P6) by bend_points
             D = st.correction(pp.s)
             u = pp.s + D
             fx = st.curve.slope(u)
             Q0 = np.column_stack([pp.s, pp.y, pp.n0])
             Q, psi = bend_points(Q0, D, st.curve.value(u), fx, w=W)
             T = rotate_in_plane(Q, a1 + self.line_angle, W) + Pt[SHOULDER]
+        if f.size:
             rel = pp.rel[f]
             V[f] = T + (rotate_in_plane(rel, angle[f], W) - rotate_in_plane(rel, a1, W))
             angle[f] += psi - pp.psi0
         return V, angle, Pt
-
-    def _frame(self, t: float, *, cubic: bool = True):
-        """Placed vertices, angles, pivots, ``R(a) D_0`` of the :attr:`moved` vertices, cubic."""
-        from undulate.kernels import volume_cubic_terms
-
-        V, angle, Pt = self._place(self.points, t)
-        m = self.moved
-        Dt = rotate_in_plane(self.points.D0[m], angle[m], W)
-        c = None
-        if cubic:
-            c = np.array(volume_cubic_terms(V, np.ascontiguousarray(self.body.F), self.faces,
-                                            self._slot, Dt)) / 6.0
-        return V, angle, Pt, Dt, c
 
     def N(self, t: float, coeffs: np.ndarray | None = None) -> float:
         """``N(t)`` of the volume correction (M10) in the deformation's mode."""
@@ -804,30 +843,30 @@ class HybridDeformation:
         return np.vstack([Pt[FINGERTIPS][None], self.backbone(t)[1], Pt[[KNEE, ANKLE, TOE]]])
 
     @cached_property
-    def axial_plan(self):
-        """Vertices in axial order for the compiled pass (:class:`undulate.kernels.HybridPlan`)."""
+    def compiled_plan(self):
+        """Per-vertex data of the compiled pass (:class:`undulate.kernels.HybridPlan`)."""
         from undulate.kernels import HybridPlan
 
         return HybridPlan.build(self)
 
     def coefficients(self, t: float) -> np.ndarray:
         """``(c0, c1, c2, c3)`` of the frame's volume ``V(N)`` (M10), by the compiled pass."""
-        return self.axial_plan.frame(self, t)[3]
+        return self.compiled_plan.frame(self, t)[3]
 
     def pose(self, t: float) -> Pose:
         """Return the body at cycle time ``t`` (METHODS §4 with (M9), (M10)).
 
         Notes
         -----
-        One compiled pass over the vertices in axial order places them and turns
-        their correction vectors, a second over the faces sums the cubic ``V(N)``,
-        and a scatter adds ``N R(a) D_0`` into the body's vertex order
-        (:class:`undulate.kernels.HybridPlan`); :meth:`pose_reference` is the numpy path.
+        One compiled pass over the vertices places them through the backbone's
+        tables and turns their correction vectors, two over the faces sum the cubic
+        ``V(N)``, and ``N R(a) D_0`` is added to the corrected vertices in place
+        (:class:`undulate.kernels.HybridPlan`); :meth:`pose_reference` is the numpy
+        path with (M3) by quadrature.
         """
-        plan = self.axial_plan
-        Vax, aax, Dt, c = plan.frame(self, t)
-        N = self.N(t, c)
-        V, angle = plan.scatter(Vax, aax, Dt, N)
+        plan = self.compiled_plan
+        V, angle, Dt, c = plan.frame(self, t)
+        plan.correct(V, Dt, self.N(t, c))
         return Pose(t=float(t), V=V, skeleton=self.skeleton(t), bend_angle=angle)
 
     def pose_reference(self, t: float) -> Pose:
@@ -862,7 +901,7 @@ class HybridDeformation:
             st = self.state(float(tk))
             uH.append(st.u_hip)
             err.append(abs(st.length - self.backbone_length) / self.backbone_length)
-            u = self.points.s + st.correction(self.points.s)
+            u = st.table.evaluate(self.points.s)[0]
             kn.append(float(np.max(st.curve.curvature(u) * self.points.n0, initial=0.0)))
         z = np.array([self.pivots(float(tk))[:, W] for tk in t])
         names = ("shoulder", "hip", "knee", "ankle", "toe")

@@ -373,6 +373,36 @@ def prone_skeleton(deformation: Deformation, body: Body) -> np.ndarray:
 ALL_FRAMES_MAX_FACES = 200_000
 
 
+def intersection_rule(intersections: str, n_faces: int) -> str:
+    """The self-intersection rule applied: ``"auto"`` resolved by the body's size.
+
+    Parameters
+    ----------
+    intersections : {"auto", "all", "sampled", "none"}
+        The requested rule.
+    n_faces : int
+        Triangles of the body.
+
+    Returns
+    -------
+    str
+        ``"all"``, ``"sampled"`` or ``"none"``; ``"auto"`` is ``"all"`` up to
+        :data:`ALL_FRAMES_MAX_FACES` triangles and ``"sampled"`` above.
+
+    Raises
+    ------
+    ValueError
+        For any other value.
+    """
+    if intersections not in ("auto", "all", "sampled", "none"):
+        raise ValueError(
+            f"intersections={intersections!r}: expected 'auto', 'all', 'sampled' or 'none'"
+        )
+    if intersections == "auto":
+        return "all" if n_faces <= ALL_FRAMES_MAX_FACES else "sampled"
+    return intersections
+
+
 def run_cycle(
     body: Body,
     deformation: Deformation,
@@ -410,12 +440,7 @@ def run_cycle(
     """
     from undulate.progress import progress_bar
 
-    if intersections not in ("auto", "all", "sampled", "none"):
-        raise ValueError(
-            f"intersections={intersections!r}: expected 'auto', 'all', 'sampled' or 'none'"
-        )
-    if intersections == "auto":
-        intersections = "all" if body.n_faces <= ALL_FRAMES_MAX_FACES else "sampled"
+    intersections = intersection_rule(intersections, body.n_faces)
     t0 = time.perf_counter()
     ref = ProneReference.of(body, prone_skeleton(deformation, body))
     if intersections == "sampled":

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from undulate.body.body import Body
 from undulate.config import FORMATS, SELF_INTERSECTIONS, Settings
-from undulate.cycle import CycleResult, run_cycle
+from undulate.cycle import CycleResult, intersection_rule, run_cycle
 from undulate.errors import ConfigError, MotionError, OutputError
 
 DEFAULT_METHOD = {"fish": "length-corrected", "human": "volume-corrected"}
@@ -278,7 +278,7 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
         for w in writers:
             w(k, pose, m)
 
-    checked = _intersection_rule(options.intersections, body)
+    checked = intersection_rule(options.intersections, body.n_faces)
     result = run_cycle(body, deformation, frames=options.frames,
                        intersections=checked, sink=sink, progress=options.progress)
     if not result.interrupted:
@@ -296,15 +296,6 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
 
         write_run_figures(options.out / "plots", body, deformation, result)
     return result, summary
-
-
-def _intersection_rule(intersections: str, body: Body) -> str:
-    """The rule ``run_cycle`` applies for ``intersections``: ``"auto"`` resolved by body size."""
-    from undulate import cycle
-
-    if intersections != "auto":
-        return intersections
-    return "all" if body.n_faces <= cycle.ALL_FRAMES_MAX_FACES else "sampled"
 
 
 def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:

@@ -329,7 +329,8 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
 
         hd = hybrid_deformation(swimmer, sd.kick)
         fig["hybrid"] = frame_time(hd.pose, repeats)
-        fig["hybrid_spine"] = frame_time(hd.state, repeats, t0=0.6)
+        # the spine alone at a new time: u_H, lengths and the backbone tables
+        fig["hybrid_spine"] = frame_time(lambda tt: hd.state(tt).table, repeats, t0=0.6)
     except ImportError:
         fig["hybrid"] = None
         fig["hybrid_status"] = "missing"

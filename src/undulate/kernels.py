@@ -697,17 +697,43 @@ def _tri(ax, ay, az, bx, by, bz, cx, cy, cz):  # pragma: no cover - compiled
     return ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)
 
 
+def cubic_faces(F: np.ndarray, slot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Faces laid out for :func:`volume_cubic_terms`: by smallest vertex, and the touched ones.
+
+    Parameters
+    ----------
+    F : ndarray of int, shape (m, 3)
+        Faces.
+    slot : ndarray of int, shape (n,)
+        Row of each vertex's correction vector, −1 where it has none.
+
+    Returns
+    -------
+    F_sorted : ndarray, shape (m, 3)
+        The faces in order of their smallest vertex (contiguous, int32 when it fits):
+        on a body laid out along its axis the corners are then read nearly in order.
+    touched : ndarray of int, shape (k,)
+        Rows of ``F_sorted`` with a corrected corner.
+    """
+    F = np.asarray(F)
+    it = np.int32 if max(len(slot), len(F)) < 2**31 - 1 else np.int64
+    Fs = np.ascontiguousarray(F[np.argsort(F.min(axis=1), kind="stable")], dtype=it)
+    touched = np.flatnonzero((np.asarray(slot)[Fs] >= 0).any(axis=1)).astype(it)
+    return Fs, touched
+
+
 def volume_cubic_terms(V, F, faces, slot, D) -> tuple[float, float, float, float]:
     """``6 (c0, c1, c2, c3)`` of ``volume(V + N D)`` as :func:`undulate.deform.volume.volume_cubic`.
 
     ``c0`` sums every face of ``F`` (:func:`face_volume6`); ``c1..c3`` the faces
     ``faces`` only (:func:`cubic_terms6`), with the displacement of vertex ``i``
     ``D[slot[i]]`` (zero where ``slot[i] < 0``).  Positions are taken about the mean
-    vertex.
+    of at most 4096 evenly strided vertices (any point near the body conditions the
+    sums; a full mean over an (n, 3) array costs more than the face pass).
     """
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F)
-    o = V.mean(axis=0) if len(V) else np.zeros(3)
+    o = V[::max(len(V) // 4096, 1)].mean(axis=0) if len(V) else np.zeros(3)
     ox, oy, oz = float(o[0]), float(o[1]), float(o[2])
     c1, c2, c3 = cubic_terms6(V, F, np.ascontiguousarray(faces), np.ascontiguousarray(slot),
                               np.ascontiguousarray(D, dtype=np.float64), ox, oy, oz)
@@ -1161,8 +1187,7 @@ class HybridPlan:
         moved = np.flatnonzero(np.any(pts.D0 != 0, axis=1))
         dslot = np.full(n, -1, dtype=it)
         dslot[moved] = np.arange(len(moved), dtype=it)
-        F = np.ascontiguousarray(F0[np.argsort(F0.min(axis=1), kind="stable")], dtype=it)
-        touched = np.flatnonzero((dslot[F] >= 0).any(axis=1)).astype(it)
+        F, touched = cubic_faces(F0, dslot)
         return cls(slot=np.ascontiguousarray(deformation.plan.slot),
                    rel=np.ascontiguousarray(pts.rel, dtype=np.float64), fslot=fslot,
                    torso=np.ascontiguousarray(np.column_stack([pts.s, pts.y, pts.n0, pts.psi0])),

@@ -309,9 +309,15 @@ class VolumeCorrectedDeformation:
         Dt = rotate_in_plane(self.D0[m], p.bend_angle[m], W)
         if not cubic:
             return p, Dt, None
-        F = self.body.F
-        c = volume_cubic_terms(p.V, np.ascontiguousarray(F), self.faces, self._slot, Dt)
+        F, touched = self._cubic_faces
+        c = volume_cubic_terms(p.V, F, touched, self._slot, Dt)
         return p, Dt, np.array(c) / 6.0
+
+    @cached_property
+    def _cubic_faces(self) -> tuple[np.ndarray, np.ndarray]:
+        from undulate.kernels import cubic_faces
+
+        return cubic_faces(self.body.F, self._slot)
 
     def exact_N(self, t: float) -> float:
         """``N`` that restores the prone volume at ``t`` (smallest ``|N|`` root)."""

@@ -595,6 +595,8 @@ class MeasureKernel:
         if not axial:
             F, edges = np.ascontiguousarray(vorder[F]), np.ascontiguousarray(vorder[edges])
             vorder = None
+        elif np.array_equal(vorder, np.arange(len(vorder))):
+            vorder = None  # a body laid out at load is in axial order already: no gather
         return cls(ref=ref, F=F, w=int(body.bend_axis), face_order=ref.face_order,
                    normals=ref.normals, edge_faces=ref.edge_faces, vertex_order=vorder,
                    edges=edges, creased=ref.creased, edge_length0=ref.edge_length0)
@@ -611,7 +613,9 @@ class MeasureKernel:
         ref = self.ref
         V = np.ascontiguousarray(pose.V, dtype=np.float64)
         ang = np.ascontiguousarray(pose.bend_angle, dtype=np.float64)
-        o = V.mean(axis=0)
+        # origin of the volume sums: a strided sample's mean conditions them as well as
+        # the full mean, which costs more than the face pass on an (n, 3) array
+        o = V[::max(len(V) // 4096, 1)].mean(axis=0) if len(V) else np.zeros(3)
         edges, creased, length0 = self.edges, self.creased, self.edge_length0
         if self.vertex_order is not None:
             Vr, ar = np.empty_like(V), np.empty_like(ang)

@@ -465,7 +465,8 @@ def _ratios(fig: dict, mem: dict | None) -> dict:
 
 def _scaling(sizes: dict) -> dict:
     keys = ("fish_length_corrected", "fish_length_corrected_kernel", "skin_stretched",
-            "skin_stretched_kernel", "measures", "measures_kernel", "reference_pass")
+            "skin_stretched_kernel", "volume_corrected", "hybrid", "measures",
+            "measures_kernel", "reference_pass")
     out = {str(n): {k: sizes[n].get(k) for k in keys} | {"faces": sizes[n]["swimmer_faces"]}
            for n in sorted(sizes)}
     if 100_000 in sizes and len(sizes) > 1:
@@ -473,14 +474,15 @@ def _scaling(sizes: dict) -> dict:
         if big > 100_000:
             def per_tri(n, k):
                 return sizes[n][k] / sizes[n]["swimmer_faces"]
+            shipped = ("fish_length_corrected", "skin_stretched", "volume_corrected",
+                       "hybrid", "measures")
             worst = {k: per_tri(big, k) / per_tri(100_000, k)
-                     for k in ("fish_length_corrected_kernel", "skin_stretched_kernel",
-                               "measures_kernel", "fish_length_corrected", "skin_stretched",
-                               "measures")}
+                     for k in shipped + ("fish_length_corrected_kernel",
+                                         "skin_stretched_kernel", "measures_kernel")
+                     if sizes[big].get(k) and sizes[100_000].get(k)}
             out["per_triangle_ratio_big_over_100k"] = worst
-            out["per_triangle_1m_over_100k"] = max(
-                worst[k] for k in ("fish_length_corrected_kernel", "skin_stretched_kernel",
-                                   "measures_kernel"))
+            # the paths a run takes, each on its own body as laid out at load
+            out["per_triangle_1m_over_100k"] = max(worst[k] for k in shipped if k in worst)
     return out
 
 

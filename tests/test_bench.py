@@ -90,17 +90,21 @@ def test_refined_swimmer_still_clean(swimmer):
 
 
 # ------------------------------------------------------------------ kernels
+@pytest.mark.parametrize("method", ["length-corrected", "simple", "shift"])
 @pytest.mark.parametrize("t", [0.0, 0.3, 0.77])
-def test_fish_kernel_equals_fish_deformation(trout, t):
+def test_fish_kernel_equals_fish_deformation(trout, t, method):
     from undulate.kernels import fish_pose
 
-    d = fish_deformation(trout)
+    d = fish_deformation(trout, method=method)
     a, b = d.pose_reference(t), fish_pose(d, t)
     # both solve (M3) to 1e-12 of the 0.4 m span; the table adds ~1e-14 m
     assert np.abs(a.V - b.V).max() < 1e-12
     assert np.abs(a.skeleton - b.skeleton).max() < 1e-12
     # angles follow X_t with slope |f_XX|/g² (< ~20 1/m here): the solver's 4e-13 m becomes ~1e-11
     assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-10
+    if method != "length-corrected":  # no solve: only the table's own error is left
+        assert np.abs(a.V - b.V).max() < 1e-13
+        assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-11  # atan f_X: 5e-12 rad seen
     c = d.pose(t)  # the shipped path is the kernel
     assert np.array_equal(c.V, b.V) and np.array_equal(c.skeleton, b.skeleton)
 

@@ -53,7 +53,7 @@ def _hermite_coefficients(q0, q1, m0, m1, h):
 
 @dataclass(frozen=True)
 class FishTable:
-    """The length-corrected map of one frame tabulated in the prone coordinate ``X0``.
+    """A fish method's map of one frame tabulated in the prone coordinate ``X0``.
 
     Attributes
     ----------
@@ -74,12 +74,12 @@ class FishTable:
 def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
                panels: int = ARC_PANELS, X_lo: float | None = None,
                X_hi: float | None = None) -> FishTable:
-    """Solve (M3) on the backbone at time ``t`` and tabulate the vertex map.
+    """Tabulate a fish method's vertex map at time ``t`` in the prone coordinate ``X0``.
 
     Parameters
     ----------
     deformation : FishDeformation
-        A ``"length-corrected"`` fish method.
+        A fish method: ``"length-corrected"``, ``"simple"`` or ``"shift"``.
     t : float
         Cycle time.
     cells, panels : int
@@ -99,12 +99,23 @@ def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
     on its cubic Hermite (slope ``g``).  The slopes of the tabulated quantities in
     ``X0`` follow from ``dX_t/dX0 = 1/g``: ``D' = −(g − 1)/g``, ``f' = f_X/g``,
     ``a' = f_XX/g⁴``, ``b' = f_X f_XX/g⁴``, ``θ' = f_XX/g³``.
+
+    ``"simple"`` (M2) is the same map with ``X_t = X0`` (``D = 0``; slopes ``f' = f_X``,
+    ``a' = f_XX/g³``, ``b' = f_X f_XX/g³``, ``θ' = f_XX/g²``) and no solve; ``"shift"``
+    keeps ``x`` and adds ``f`` to ``w`` (``a = b = 0``).  A straight backbone tabulates
+    as exact zeros, so zero motion is still the identity exactly.
     """
-    if deformation.name != "length-corrected":
-        raise ConfigError(f"fish_pose: method {deformation.name!r}; the kernel is length-corrected")
+    if deformation.name not in ("length-corrected", "simple", "shift"):
+        raise ConfigError(f"fish_table: unknown fish method {deformation.name!r}")
     wave, t = deformation.wave, float(t)
     fx, fxx = wave.derivative(1), wave.derivative(2)
     lo, hi = deformation.X_lo, deformation.X_hi
+    if deformation.name != "length-corrected":
+        lo = lo if X_lo is None else min(float(X_lo), lo)
+        hi = hi if X_hi is None else max(float(X_hi), hi)
+        grow = max((hi - lo) / (deformation.X_hi - deformation.X_lo), 1.0)
+        return _explicit_fish_table(deformation.name, wave, t, lo, hi,
+                                    int(math.ceil(cells * grow)))
     body_span = hi - lo
     lo = lo if X_lo is None else min(float(X_lo), lo)
     hi = hi if X_hi is None else max(float(X_hi), hi)
@@ -145,6 +156,26 @@ def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
     vals = np.stack([D, f, f1 / gt, gtm1 / gt, np.arctan(f1)], axis=1)
     slopes = np.stack([-gtm1 / gt, f1 / gt, f2 / gt**4, f1 * f2 / gt**4, f2 / gt**3], axis=1)
     hs = span / cells
+    coef = _hermite_coefficients(vals[:-1], vals[1:], slopes[:-1], slopes[1:], hs)
+    return FishTable(lo=lo, inv_h=1.0 / hs, coef=np.ascontiguousarray(coef))
+
+
+def _explicit_fish_table(name: str, wave, t: float, lo: float, hi: float, cells: int
+                         ) -> FishTable:
+    # (M2) and the lateral shift: the wave at X0 itself, no arc-length solve
+    fx, fxx = wave.derivative(1), wave.derivative(2)
+    s = np.linspace(lo, hi, cells + 1)
+    f, f1, f2 = wave.f(s, t), fx(s, t), fxx(s, t)
+    f, f1, f2 = (np.broadcast_to(np.asarray(v, dtype=np.float64), s.shape) for v in (f, f1, f2))
+    zero = np.zeros_like(s)
+    if name == "shift":
+        vals = np.stack([zero, f, zero, zero, np.arctan(f1)], axis=1)
+        slopes = np.stack([zero, f1, zero, zero, f2 / (1.0 + f1 * f1)], axis=1)
+    else:
+        g, gm1 = excess_density(f1)
+        vals = np.stack([zero, f, f1 / g, gm1 / g, np.arctan(f1)], axis=1)
+        slopes = np.stack([zero, f1, f2 / g**3, f1 * f2 / g**3, f2 / g**2], axis=1)
+    hs = (hi - lo) / cells
     coef = _hermite_coefficients(vals[:-1], vals[1:], slopes[:-1], slopes[1:], hs)
     return FishTable(lo=lo, inv_h=1.0 / hs, coef=np.ascontiguousarray(coef))
 
@@ -228,12 +259,12 @@ def map_fish_points(deformation, P0: np.ndarray, table: FishTable) -> tuple[np.n
 
 
 def fish_pose(deformation, t: float, *, cells: int = TABLE_CELLS) -> Pose:
-    """The length-corrected fish at time ``t``, as ``FishDeformation.pose(t)`` (to 1e-12 m).
+    """A fish at time ``t``, as ``FishDeformation.pose_reference(t)`` (to 1e-12 m).
 
     Parameters
     ----------
     deformation : FishDeformation
-        A ``"length-corrected"`` fish method.
+        A fish method (length-corrected, simple or shift).
     t : float
         Cycle time.
     cells : int
@@ -246,7 +277,8 @@ def fish_pose(deformation, t: float, *, cells: int = TABLE_CELLS) -> Pose:
 
     Notes
     -----
-    (M3)/(P6) through :func:`fish_table`; one backbone solve per frame.
+    (M3)/(P6), (M2) or the shift through :func:`fish_table`; one backbone solve
+    (length-corrected) or one evaluation of the wave on the table nodes per frame.
     """
     table = fish_table(deformation, t, cells=cells)
     V, angle = map_fish_points(deformation, deformation.V0, table)

@@ -158,13 +158,12 @@ class FishDeformation:
 
         Notes
         -----
-        Length-corrected with the quadrature solver: the table kernel of
-        :meth:`pose` over the body's range extended to the points', so that the
-        body's vertices map exactly as in :meth:`pose`.
+        The table kernel of :meth:`pose` (all methods but the Taylor solver) over the
+        body's range extended to the points', at the body's cell size.
         """
         P0 = _points(P0)
         X0 = P0[:, 0] - self.x_f
-        if self.name == "length-corrected" and self.solver == "quadrature":
+        if self.name != "length-corrected" or self.solver == "quadrature":
             from undulate.kernels import fish_table, map_fish_points
 
             lo = float(X0.min()) if X0.size else None
@@ -177,12 +176,13 @@ class FishDeformation:
 
         Notes
         -----
-        The length-corrected method with the quadrature solver runs the compiled
-        table kernel :func:`undulate.kernels.fish_pose` ((M3) solved once on the
-        backbone, one table look-up per vertex; equal to :meth:`pose_reference` to
-        1e-12 m); the other methods and the Taylor solver run :meth:`pose_reference`.
+        Every method runs the compiled table kernel :func:`undulate.kernels.fish_pose`
+        (length-corrected: (M3) solved once on the backbone; simple and shift: the
+        wave evaluated once on the table nodes; then one table look-up per vertex;
+        equal to :meth:`pose_reference` to 1e-12 m), except the length-corrected
+        method with the Taylor solver, which runs :meth:`pose_reference`.
         """
-        if self.name == "length-corrected" and self.solver == "quadrature":
+        if self.name != "length-corrected" or self.solver == "quadrature":
             from undulate.kernels import fish_pose
 
             return fish_pose(self, t)

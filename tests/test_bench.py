@@ -207,8 +207,28 @@ def test_bench_smoke(tmp_path):
 
     p = argparse.ArgumentParser()
     command.add_args(p)
-    args = p.parse_args(["--faces", "0", "--json", str(tmp_path / "b.json")])
-    assert args.faces == 0 and args.memory
+    args = p.parse_args(["--faces", "0", "--json", str(tmp_path / "b.json"),
+                         "--plot", str(tmp_path / "b.png")])
+    assert args.faces == 0 and args.memory and args.plot == tmp_path / "b.png"
+    # the figure: bars green when met, red when not, at the pixel size asked for
+    from matplotlib.image import imread
+
+    from undulate.outputs.plots import plot_bench
+
+    def red_and_green(path):
+        img = imread(path)[..., :3]
+        red = (img[..., 0] > 0.75) & (img[..., 1] < 0.3) & (img[..., 2] < 0.3)
+        green = (img[..., 1] > 0.55) & (img[..., 0] < 0.3) & (img[..., 2] < 0.3)
+        return img.shape[:2], int(red.sum()), int(green.sum())
+
+    read_back = json.loads(json.dumps(result))  # the figure is drawn from the JSON too
+    shape, red, green = red_and_green(plot_bench(read_back, tmp_path / "a.png"))
+    assert shape == (440, 1260) and green > 1000
+    flagged = json.loads(json.dumps(result))
+    for tg in flagged["targets"].values():
+        tg["met"] = False
+    _, red2, green2 = red_and_green(plot_bench(flagged, tmp_path / "c.png"))
+    assert red2 > 1000 and green2 < green // 10 and red2 > red
 
 
 def test_lean_edge_table_equals_integrity(trout, swimmer):

@@ -2,6 +2,8 @@
 
 Usage: ``python tools/docs_figures.py [--frames 40]``.  Writes PNGs into
 ``docs/figures/`` (and the tables they come from into ``docs/figures/data/``).
+``--bench FILE.json`` instead draws ``docs/figures/bench.png`` from a saved
+``undulate bench --scaling --json FILE.json`` run (the JSON is kept beside it).
 """
 
 from __future__ import annotations
@@ -79,8 +81,24 @@ def main_(frames: int) -> None:
     joint_closeups(frames)
 
 
+def bench_figure(path: Path) -> None:
+    """docs/figures/bench.png (and data/bench.json) from a saved bench JSON."""
+    import json
+
+    result = json.loads(Path(path).read_text())
+    (DOCS / "data").mkdir(parents=True, exist_ok=True)
+    if Path(path).resolve() != (DOCS / "data" / "bench.json").resolve():
+        shutil.copy(path, DOCS / "data" / "bench.json")
+    plots.plot_bench(result, DOCS / "bench.png")
+
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--frames", type=int, default=40)
-    main_(ap.parse_args().frames)
+    ap.add_argument("--bench", type=Path, default=None,
+                    help="draw only the bench figure from this bench JSON")
+    a = ap.parse_args()
+    if a.bench is not None:
+        bench_figure(a.bench)
+    else:
+        main_(a.frames)

@@ -23,6 +23,8 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--faces", type=int, default=1_000_000,
                         help="triangles of the trout and the refined swimmer (default 1 M)")
     parser.add_argument("--json", type=Path, default=None, help="write every figure to this file")
+    parser.add_argument("--plot", type=Path, default=None,
+                        help="write a PNG of the ratios against their targets (and the scaling)")
     parser.add_argument("--repeats", type=int, default=5, help="repeats per median (default 5)")
     parser.add_argument("--scaling", action="store_true",
                         help="also measure at 10 k and 100 k triangles")
@@ -38,6 +40,8 @@ def _argv(args) -> list[str]:
     out = ["--faces", str(args.faces), "--repeats", str(args.repeats)]
     if args.json is not None:
         out += ["--json", str(args.json)]
+    if args.plot is not None:
+        out += ["--plot", str(args.plot)]
     if args.scaling:
         out.append("--scaling")
     if not args.memory:
@@ -54,8 +58,8 @@ def run(args) -> int:
             return subprocess.call([sys.executable, "-c", code, *_argv(args)], env=env)
         for v in _THREAD_VARS:
             os.environ[v] = "1"
+    from undulate.atomic import atomic_write_bytes
     from undulate.bench import bench_table, run_bench
-    from undulate.errors import OutputError
 
     if args.repeats < 1:
         from undulate.errors import ConfigError
@@ -65,10 +69,11 @@ def run(args) -> int:
                        memory=args.memory, log=lambda s: print(s, file=sys.stderr))
     print(bench_table(result))
     if args.json is not None:
-        try:
-            args.json.write_text(json.dumps(result, indent=2, default=float) + "\n")
-        except OSError as exc:
-            raise OutputError(f"{args.json}: cannot write the bench JSON ({exc.strerror})") from exc
+        atomic_write_bytes(args.json, (json.dumps(result, indent=2, default=float) + "\n").encode())
+    if args.plot is not None:
+        from undulate.outputs.plots import plot_bench
+
+        plot_bench(result, args.plot)
     return 0
 
 

@@ -40,7 +40,7 @@ from undulate.outputs.render import (
 
 __all__ = [
     "METHOD_COLORS", "QUANTITIES", "STEPS", "characteristic_times", "default_views",
-    "plot_backbones", "plot_defects", "plot_error_curves", "plot_motion_sheet",
+    "plot_backbones", "plot_bench", "plot_defects", "plot_error_curves", "plot_motion_sheet",
     "plot_static_n_study", "write_animation",
 ]
 
@@ -676,6 +676,92 @@ def write_animation(
 
 
 # --------------------------------------------------------------------------- helpers
+
+# --------------------------------------------------------------------------- bench
+#: Per-frame figures of the bench's scaling plot: figure name → (label, colour).
+BENCH_PATHS = {
+    "reference_pass": ("V @ R.T + t", "black"),
+    "fish_length_corrected": ("length-corrected fish", "tab:red"),
+    "skin_stretched": ("skin-stretched", "tab:orange"),
+    "volume_corrected": ("volume-corrected", "tab:green"),
+    "hybrid": ("hybrid", "tab:purple"),
+    "measures": ("measures", "tab:blue"),
+}
+
+
+def plot_bench(result: Mapping, path: str | os.PathLike, *, figsize=(12.6, 4.4),
+               dpi: int = 100) -> Path:
+    """The ratios of ``undulate bench`` against their targets, and the time per frame by size.
+
+    Parameters
+    ----------
+    result : mapping
+        What :func:`undulate.bench.run_bench` returns (or its JSON read back).
+    path : str or os.PathLike
+        PNG to write.
+    figsize, dpi
+        Figure size (inches) and resolution.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Notes
+    -----
+    Left: each target ratio as the share of its budget it uses (value over bound;
+    bound over value for ``naive_over_fish``, a lower bound), on a log axis, green
+    when met and red when not, the value and the target written beside it; the
+    budget is the line at 1.  Right, when the run measured the scaling: per-frame
+    time (ms) against triangles, log-log, with a line of slope 1 through the
+    reference pass at the largest size.
+    """
+    targets = result.get("targets", {})
+    names = [k for k, v in targets.items() if v.get("value") is not None]
+    if not names:
+        raise ConfigError("plot_bench: the result has no target ratios; run the bench first")
+    scal = {k: v for k, v in result.get("scaling", {}).items() if k.isdigit()}
+    fig = _figure(figsize, dpi)
+    axes = fig.subplots(1, 2 if len(scal) > 1 else 1, squeeze=False)[0]
+    ax = axes[0]
+    share, colors = [], []
+    for k in names:
+        op, bound = targets[k]["target"].split()
+        v, b = float(targets[k]["value"]), float(bound)
+        share.append(b / v if op == ">=" else v / b)
+        colors.append("tab:green" if targets[k].get("met") else "tab:red")
+    y = np.arange(len(names))[::-1]
+    ax.barh(y, share, color=colors, height=0.6)
+    ax.axvline(1.0, color="black", lw=1.5)
+    for yi, k, sh in zip(y, names, share, strict=True):
+        note = f"{float(targets[k]['value']):.3g}  ({targets[k]['target']})"
+        ax.text(max(sh, 1.0) * 1.1, yi, note, va="center", fontsize=7)
+    ax.set_xscale("log")
+    lo = min(min(share), 0.3) / 2
+    ax.set_xlim(lo, max(max(share), 1.0) * 12)
+    ax.set_yticks(y, names, fontsize=8)
+    ax.set_xlabel("share of the target used (value / bound; 1: the target)")
+    ax.set_title(f"undulate bench at {int(result.get('faces', 0)):,} triangles", fontsize=10)
+    if len(scal) > 1:
+        ax = axes[1]
+        sizes = sorted(scal, key=int)
+        faces = np.array([float(scal[n].get("faces", int(n))) for n in sizes])
+        for key, (label, color) in BENCH_PATHS.items():
+            t = np.array([scal[n].get(key) or np.nan for n in sizes], dtype=float) * 1e3
+            if np.all(np.isnan(t)):
+                continue
+            ax.plot(faces, t, "o-", label=label, color=color,
+                    lw=2.5 if key == "reference_pass" else 1.5)
+        ref = np.array([float(scal[n]["reference_pass"]) for n in sizes]) * 1e3
+        ax.plot(faces, ref[-1] * faces / faces[-1], ":", color="gray", label="slope 1")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("triangles")
+        ax.set_ylabel("time per frame (ms)")
+        ax.legend(fontsize=7, ncol=2)
+        ax.set_title("cost against mesh size", fontsize=10)
+    return _save(fig, path)
+
 
 def _figure(figsize, dpi) -> Figure:
     """A figure with its own Agg canvas and constrained layout."""

@@ -492,23 +492,29 @@ class ChainPlan:
 _COS_CREASE = math.cos(CREASE_ANGLE)
 
 
-@nb.njit(cache=True, nogil=True)
+#: Vertices per block of the compiled measures' angle pass (each block keeps the cosine
+#: and sine of its last angle: rigid parts repeat angles in runs).
+_ANGLE_BLOCK = 4096
+
+
+@nb.njit(cache=True, nogil=True, parallel=True)
 def _measure_faces(V, F, N0, ang, w, o, N, flipped):  # pragma: no cover - compiled
     n = V.shape[0]
     cb = np.empty(n)
     sb = np.empty(n)
-    prev = np.nan
-    c0 = 1.0
-    s0 = 0.0
-    for k in range(n):
-        a = ang[k]
-        if a != prev:
-            c0, s0, prev = math.cos(a), math.sin(a), a
-        cb[k], sb[k] = c0, s0
+    for blk in nb.prange((n + _ANGLE_BLOCK - 1) // _ANGLE_BLOCK):
+        prev = np.nan
+        c0 = 1.0
+        s0 = 0.0
+        for k in range(blk * _ANGLE_BLOCK, min((blk + 1) * _ANGLE_BLOCK, n)):
+            a = ang[k]
+            if a != prev:
+                c0, s0, prev = math.cos(a), math.sin(a), a
+            cb[k], sb[k] = c0, s0
     vol = 0.0
     area = 0.0
     nflip = 0
-    for f in range(F.shape[0]):
+    for f in nb.prange(F.shape[0]):
         i, j, k = F[f, 0], F[f, 1], F[f, 2]
         ax, ay, az = V[i, 0], V[i, 1], V[i, 2]
         ux, uy, uz = V[j, 0] - ax, V[j, 1] - ay, V[j, 2] - az
@@ -534,21 +540,21 @@ def _measure_faces(V, F, N0, ang, w, o, N, flipped):  # pragma: no cover - compi
         d = nx * ex + (ny * ew + nz * eo if w == 1 else ny * eo + nz * ew)
         fl = d < 0.0
         flipped[f] = fl
-        nflip += fl
+        nflip += 1 if fl else 0
     return vol / 6.0, area / 2.0, nflip
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True, nogil=True, parallel=True)
 def _measure_edges(V, N, edges, EF, creased, l0, new):  # pragma: no cover - compiled
     smin = np.inf
     smax = -np.inf
     nnew = 0
-    for e in range(edges.shape[0]):
+    for e in nb.prange(edges.shape[0]):
         f, g = EF[e, 0], EF[e, 1]
         d = N[f, 0] * N[g, 0] + N[f, 1] * N[g, 1] + N[f, 2] * N[g, 2]
         c = (d < _COS_CREASE) and not creased[e]
         new[e] = c
-        nnew += c
+        nnew += 1 if c else 0
         p, q = edges[e, 0], edges[e, 1]
         dx, dy, dz = V[q, 0] - V[p, 0], V[q, 1] - V[p, 1], V[q, 2] - V[p, 2]
         r = math.sqrt(dx * dx + dy * dy + dz * dz) / l0[e]

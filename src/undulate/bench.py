@@ -10,8 +10,9 @@ refined to ``faces`` triangles (:mod:`undulate.body.refine`), both with their
 vertices shuffled, as scans come, then laid out in memory as a run does at load
 (:mod:`undulate.body.layout`; that one-time cost is reported as ``layout_*``).
 The ``*_kernel`` figures are compiled kernels on bodies ordered for them alone
-(along the axis, by part).  A method that keeps state per cycle time (the hybrid
-spine) is timed at a new time on every call, as in a cycle.
+(along the axis, by part).  Every method is timed at a new cycle time on every
+call, as in a cycle, so that no state kept per time (the fish's frame table, the
+hybrid's spine) is reused.
 """
 
 from __future__ import annotations
@@ -294,33 +295,33 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     fig["reference_pass_trout"] = reference_pass(trout.V, 2 * repeats)
     fig["reference_pass"] = fig["reference_pass_swimmer"] = reference_pass(swimmer.V, 2 * repeats)
 
+    # every method at a new cycle time per call, as in a cycle: no state kept per
+    # time (the fish's frame table, the hybrid's spine) is reused
     fd = fish_deformation(trout)
     for name in ("shift", "simple"):
         d = fish_deformation(trout, method=name)
-        fig[f"fish_{name}"] = median_time(lambda d=d: d.pose(t), repeats)
-    fig["fish_length_corrected"] = median_time(lambda: fd.pose(t), repeats)
+        fig[f"fish_{name}"] = frame_time(d.pose, repeats)
+    fig["fish_length_corrected"] = frame_time(fd.pose, repeats)
     trout_k = renumbered(trout, kernels.axial_order(trout.V))
     fdk = fish_deformation(trout_k)
-    fig["fish_length_corrected_kernel"] = median_time(lambda: kernels.fish_pose(fdk, t), repeats)
+    fig["fish_length_corrected_kernel"] = frame_time(lambda tt: kernels.fish_pose(fdk, tt),
+                                                     repeats)
     log("  fish done")
 
     rd = rigid_deformation(swimmer)
-    rd.pose(0.0)
-    fig["rigid"] = median_time(lambda: rd.pose(t), repeats)
+    fig["rigid"] = frame_time(rd.pose, repeats)
     sd = skin_stretched_deformation(swimmer)
-    sd.pose(0.0)
-    fig["skin_stretched"] = median_time(lambda: sd.pose(t), repeats)
+    fig["skin_stretched"] = frame_time(sd.pose, repeats)
     order = kernels.part_order(sd.weights, swimmer.V[:, 0])
     swimmer_k = renumbered(swimmer, order)
     sdk = skin_stretched_deformation(swimmer_k)
     ck = kernels.ChainKernel.build(sdk)
-    fig["skin_stretched_kernel"] = median_time(lambda: ck.pose(t), repeats)
+    fig["skin_stretched_kernel"] = frame_time(ck.pose, repeats)
     try:
         from undulate.deform.volume import volume_corrected_deformation
 
         vd = volume_corrected_deformation(swimmer)
-        vd.pose(0.0)
-        fig["volume_corrected"] = median_time(lambda: vd.pose(t), max(repeats // 2, 1))
+        fig["volume_corrected"] = frame_time(vd.pose, max(repeats // 2, 1))
     except Exception as exc:  # report, do not stop the bench
         fig["volume_corrected"] = None
         log(f"  volume-corrected: {type(exc).__name__}: {exc}")

@@ -70,6 +70,15 @@ class FishTable:
     inv_h: float
     coef: np.ndarray
 
+    def correction(self, X0: np.ndarray) -> np.ndarray:
+        """``D = X_t − X0`` (m) at prone coordinates ``X0`` (m from the fix point)."""
+        X0 = np.asarray(X0, dtype=np.float64)
+        v = (X0 - self.lo) * self.inv_h
+        i = np.clip(np.floor(v).astype(np.int64), 0, len(self.coef) - 1)
+        u = v - i
+        c = self.coef[i, 0]
+        return ((c[..., 3] * u + c[..., 2]) * u + c[..., 1]) * u + c[..., 0]
+
 
 def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
                panels: int = ARC_PANELS, X_lo: float | None = None,
@@ -280,7 +289,9 @@ def fish_pose(deformation, t: float, *, cells: int = TABLE_CELLS) -> Pose:
     (M3)/(P6), (M2) or the shift through :func:`fish_table`; one backbone solve
     (length-corrected) or one evaluation of the wave on the table nodes per frame.
     """
-    table = fish_table(deformation, t, cells=cells)
+    frame_table = getattr(deformation, "frame_table", None)
+    table = (frame_table(t) if frame_table is not None and cells == TABLE_CELLS
+             else fish_table(deformation, t, cells=cells))
     V, angle = map_fish_points(deformation, deformation.V0, table)
     sk = map_fish_line(deformation, deformation.prone_skeleton, table)
     return Pose(t=float(t), V=V, skeleton=sk, bend_angle=angle)

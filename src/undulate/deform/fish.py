@@ -107,6 +107,23 @@ class FishDeformation:
     X_hi: float
     w: int = 1
     _X0: np.ndarray = field(default=None, repr=False, compare=False)
+    _tables: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def frame_table(self, t: float):
+        """The compiled kernel's :class:`undulate.kernels.FishTable` at ``t`` (last two kept).
+
+        One table serves the frame's pose and its fold check.
+        """
+        from undulate.kernels import fish_table
+
+        t = float(t)
+        table = self._tables.get(t)
+        if table is None:
+            table = fish_table(self, t)
+            if len(self._tables) >= 2:
+                self._tables.pop(next(iter(self._tables)))
+            self._tables[t] = table
+        return table
 
     # ---------------------------------------------------------------- mapping
     def backbone_map(self, t: float, X_lo: float | None = None, X_hi: float | None = None
@@ -231,8 +248,9 @@ class FishDeformation:
 
         Notes
         -----
-        ``κ = f_XX / g³`` at ``X_t`` (length-corrected) or ``X0`` (simple); the
-        area Jacobian of ``B + w0 N`` is ``1 − κ w0``.  ``κ`` is computed on
+        ``κ = f_XX / g³`` at ``X_t`` (length-corrected, from the same table as the
+        frame's pose) or ``X0`` (simple); the area Jacobian of ``B + w0 N`` is
+        ``1 − κ w0``.  ``κ`` is computed on
         :data:`FOLD_GRID` backbone points and interpolated linearly to the vertices
         (relative error about ``h² |κ''| / (8 |κ|)``: 8e-8 at most on the Blub
         example, with the same vertices and ranges found as by per-vertex
@@ -248,7 +266,12 @@ class FishDeformation:
             # grid (one (M3) solve) and interpolate to the vertices, instead of evaluating
             # the motion's derivatives at every vertex.
             Xs = np.linspace(self.X_lo, self.X_hi, FOLD_GRID)
-            Xt = self.backbone_map(t)(Xs) if self.name == "length-corrected" else Xs
+            if self.name != "length-corrected":
+                Xt = Xs
+            elif self.solver == "quadrature":  # the frame's own table, as its pose
+                Xt = Xs + self.frame_table(t).correction(Xs)
+            else:
+                Xt = self.backbone_map(t)(Xs)
             g, _ = excess_density(self.wave.derivative(1)(Xt, t))
             kappa = self.wave.derivative(2)(Xt, t) / g**3
             kw = np.interp(self._X0, Xs, kappa) * w0

@@ -180,10 +180,12 @@ def lbs_setup(deformation):
 def stl_figures(V: np.ndarray, F: np.ndarray, folder: Path, repeats: int) -> dict:
     """Median seconds of ``write_stl`` of a frame and of ``ndarray.tofile`` of the same bytes.
 
-    ``stl_write`` / ``stl_tofile``: each call writes a new file name, the files stay
-    until the end, as a run writes its frame series (an output folder is emptied
-    before a run, so a frame never replaces a file); the two writers alternate so
-    that both meet the same page-cache state.  ``stl_write_same_name`` /
+    ``stl_write`` / ``stl_tofile``: as a run writes its frame series, each call onto a
+    new file name, the files kept until the end (an output folder is emptied before a
+    run, so a frame never replaces a file).  The two writers run in pairs, in
+    alternating order, each pair from a quiet disk (``os.sync`` before it, not
+    timed), so that neither meets the other's write-back; ``stl_write_over_tofile``
+    is the median of the pairs' ratios.  ``stl_write_same_name`` /
     ``stl_tofile_same_name``: one name rewritten, where the atomic writer's rename
     over an existing file makes ext4 allocate and start writing the new blocks at
     once (``auto_da_alloc``), which a plain rewrite in place does not.
@@ -195,20 +197,31 @@ def stl_figures(V: np.ndarray, F: np.ndarray, folder: Path, repeats: int) -> dic
     payload = np.fromfile(out, dtype=np.uint8)
     k = iter(range(10**9))
     times: dict = {"stl_write": [], "stl_tofile": []}
+    writers = [("stl_write", lambda p: write_stl(p, V, F)), ("stl_tofile", payload.tofile)]
     for r in range(max(int(repeats), 1) + 1):
-        for name, fn in (("stl_write", lambda p: write_stl(p, V, F)),
-                         ("stl_tofile", payload.tofile)):
+        _flush_file_system()
+        for name, fn in (writers if r % 2 else writers[::-1]):
             t0 = time.perf_counter()
             fn(folder / f"s_{next(k)}.bin")
-            if r:  # the first round warms up
+            if r:  # the first pair warms up
                 times[name].append(time.perf_counter() - t0)
     for p in folder.glob("s_*.bin"):
         p.unlink()
     fig = {name: float(np.median(v)) for name, v in times.items()}
+    fig["stl_write_over_tofile_pairs"] = float(np.median(
+        np.array(times["stl_write"]) / np.array(times["stl_tofile"])))
+    _flush_file_system()
     fig["stl_write_same_name"] = median_time(lambda: write_stl(out, V, F), repeats)
+    _flush_file_system()
     raw = folder / "raw.bin"
     fig["stl_tofile_same_name"] = median_time(lambda: payload.tofile(raw), repeats)
     return fig
+
+
+def _flush_file_system() -> None:
+    """Write back every dirty page (``os.sync``) so that a figure starts from a quiet disk."""
+    if hasattr(os, "sync"):
+        os.sync()
 
 
 def memory_child(faces: int, frames: int, folder: str) -> dict:
@@ -455,7 +468,7 @@ def _ratios(fig: dict, mem: dict | None) -> dict:
                                          fig["fish_length_corrected_kernel"]),
         "skin_over_igl_lbs": _ratio(fig["skin_stretched"], fig.get("igl_lbs")),
         "skin_kernel_over_igl_lbs": _ratio(fig["skin_stretched_kernel"], fig.get("igl_lbs")),
-        "stl_write_over_tofile": _ratio(fig.get("stl_write"), fig.get("stl_tofile")),
+        "stl_write_over_tofile": fig.get("stl_write_over_tofile_pairs"),
         "stl_write_over_tofile_same_name": _ratio(fig.get("stl_write_same_name"),
                                                   fig.get("stl_tofile_same_name")),
     }

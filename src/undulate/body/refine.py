@@ -7,7 +7,9 @@ more, smaller triangles:
 - :func:`split_edges` splits a chosen set of edges at their midpoints; a face
   with ``k`` split edges becomes ``k + 1`` triangles (1→2, 1→3 or the regular
   1→4 split), so the mesh stays conforming (no hanging vertices) and every
-  child keeps the parent's orientation.
+  child keeps the parent's orientation.  The children of a face follow each
+  other in the parent's place, so the triangle order stays in surface order as
+  a mesh generator writes it.
 - :func:`refine_to` applies full 1→4 splits while they fit in the budget and
   then splits a random subset of edges to land on the requested count.
 - :func:`permute_vertices` shuffles the vertex numbering, as vertices come in
@@ -43,7 +45,8 @@ def split_edges(V: np.ndarray, F: np.ndarray, marked: np.ndarray
         The old vertices followed by the ``k`` midpoints.
     F2 : ndarray of int64, shape (m + 2k, 3)
         Faces with the orientation of their parents (2k for a closed mesh: each
-        split edge adds one triangle on each side).
+        split edge adds one triangle on each side), the children of each parent
+        together, in the parents' order.
     source : ndarray of int64, shape (n + k,)
         For every vertex an old vertex it came from (itself, or the first end
         of the split edge), e.g. to carry per-vertex labels over.
@@ -63,25 +66,29 @@ def split_edges(V: np.ndarray, F: np.ndarray, marked: np.ndarray
     # Slot s of a face is its edge F[s] -> F[s+1]; mid[f, s] its midpoint or -1.
     mid = new_id[inverse].reshape(m, 3)
     cnt = (mid >= 0).sum(axis=1)
-    out = [F[cnt == 0]]
     rows = np.arange(m)
+    out, parent = [F[cnt == 0]], [rows[cnt == 0]]
     # One split edge: rotate it into slot 0, then (a, M, c), (M, b, c).
     f1 = rows[cnt == 1]
     r = np.argmax(mid[f1] >= 0, axis=1)
     a, b, c, M = _rotated(F, mid, f1, r)
     out += [np.column_stack([a, M[0], c]), np.column_stack([M[0], b, c])]
+    parent += [f1, f1]
     # Two split edges: unsplit one into slot 2, then (M0, b, M1), (a, M0, M1), (a, M1, c).
     f2 = rows[cnt == 2]
     r = (np.argmin(mid[f2] >= 0, axis=1) + 1) % 3
     a, b, c, M = _rotated(F, mid, f2, r)
     out += [np.column_stack([M[0], b, M[1]]), np.column_stack([a, M[0], M[1]]),
             np.column_stack([a, M[1], c])]
+    parent += [f2, f2, f2]
     # Three: the regular 1 -> 4 split.
     f3 = rows[cnt == 3]
     a, b, c, M = _rotated(F, mid, f3, np.zeros(len(f3), dtype=np.int64))
     out += [np.column_stack([a, M[0], M[2]]), np.column_stack([M[0], b, M[1]]),
             np.column_stack([M[2], M[1], c]), np.column_stack([M[0], M[1], M[2]])]
-    return V2, np.vstack(out).astype(np.int64), source
+    parent += [f3, f3, f3, f3]
+    order = np.argsort(np.concatenate(parent), kind="stable")  # children in the parent's place
+    return V2, np.vstack(out).astype(np.int64)[order], source
 
 
 def _rotated(F, mid, faces, r):

@@ -542,8 +542,9 @@ def bench_table(result: dict) -> str:
     rows = [("figure", "value", "target", "met?")]
     for k, v in result["figures"].items():
         if isinstance(v, float):
-            rows.append((k, f"{v * 1e3:.3f} ms" if k not in ("naive_fish_per_vertex",)
-                         and "bytes" not in k and "_m" not in k[-2:] else f"{v:.4g}", "", ""))
+            plain = (k == "naive_fish_per_vertex" or "bytes" in k or k.endswith("_m")
+                     or "_over_" in k)
+            rows.append((k, f"{v:.4g}" if plain else f"{v * 1e3:.3f} ms", "", ""))
         elif isinstance(v, int):
             rows.append((k, str(v), "", ""))
     for k, v in result["ratios"].items():

@@ -311,11 +311,7 @@ def solve_hip_end(u3: float, delta3: float, target: float, t: float = 0.0, *,
     and ``Δ ≤ l_3 ≤ Δ + |δ_3|``, which brackets the root; Brent's method on the
     quadrature of :func:`undulate.deform.backbone.arc_length_table`.
     """
-    if not target > abs(delta3):
-        raise SolverError(
-            f"t = {t:.4f}: the lumbar piece needs arc length {target:.4g} m but L3 deviates "
-            f"{delta3:.4g} m from the torso line; reduce kick.L3.amplitude or offset"
-        )
+    _check_lumbar_piece(target, delta3, t)
 
     def excess(D):
         return float(step_table(D, -delta3, t, tol=tol).arc_length(D)) - target
@@ -331,6 +327,15 @@ def solve_hip_end(u3: float, delta3: float, target: float, t: float = 0.0, *,
     D = brentq(excess, lo, hi, xtol=1e-3 * tol * target, rtol=4 * np.finfo(float).eps,
                maxiter=200)
     return u3 + D
+
+
+def _check_lumbar_piece(target: float, delta3: float, t: float) -> None:
+    """The third piece can reach the hip only if its arc length exceeds ``|δ_3|``."""
+    if not target > abs(delta3):
+        raise SolverError(
+            f"t = {t:.4f}: the lumbar piece needs arc length {target:.4g} m but L3 deviates "
+            f"{delta3:.4g} m from the torso line; reduce kick.L3.amplitude or offset"
+        )
 
 
 def piecewise_solver(curve: SpineCurve, tables, lengths: np.ndarray, *, tol: float = TOL):
@@ -470,11 +475,7 @@ def spine_state(u7: float, u3: float, deviations: np.ndarray, target: float, t: 
     x, w = _unit_rule(SPINE_GL)
     l12 = np.array([step_length(u7, d7, x, w)[0], step_length(u3 - u7, d3 - d7, x, w)[0]])
     rest = target - float(l12.sum())
-    if not rest > abs(d3):
-        raise SolverError(
-            f"t = {t:.4f}: the lumbar piece needs arc length {rest:.4g} m but L3 deviates "
-            f"{d3:.4g} m from the torso line; reduce kick.L3.amplitude or offset"
-        )
+    _check_lumbar_piece(rest, d3, t)
     h3, steps = step_run(rest, -d3, x, w, 1e-3 * tol)
     if steps < 0:
         raise SolverError(f"t = {t:.4f}: the hip end u_H did not converge; check the T7 and L3 "

@@ -3,21 +3,24 @@
 Each kernel here reproduces a function of another module to 1e-12 (tests compare
 them) with the work arranged for speed:
 
-- :func:`fish_pose` — the length-corrected fish (M3)/(P6) of
-  :class:`undulate.deform.fish.FishDeformation`.  (M3) is solved once per frame
-  on the backbone, and every vertex is mapped through a uniform table in the
-  prone coordinate ``X0`` (cubic Hermite with exact slopes), so the cost per
-  vertex is one table look-up, independent of the vertex order.
+- :func:`fish_pose` — the fish methods of :class:`undulate.deform.fish.FishDeformation`
+  ((M3)/(P6), (M2), the lateral shift).  (M3) is solved once per frame on the
+  backbone, and every vertex is mapped through a uniform table in the prone
+  coordinate ``X0`` (cubic Hermite with exact slopes), so the cost per vertex is
+  one table look-up, independent of the vertex order.
 - :class:`ChainKernel` — the rigid and skin-stretched chain motions (M8), (M9) of
   :mod:`undulate.deform.chain` / :mod:`undulate.deform.skin`.  Vertices are
-  ordered once by body part (:func:`part_order`, :func:`undulate.body.layout.renumbered`), so each
-  rigid part is a contiguous slice moved by one rotation; only blend-zone
-  vertices need their own angle.
+  ordered once by body part (:func:`part_order`,
+  :func:`undulate.body.layout.renumbered`), so each rigid part is a contiguous
+  slice moved by one rotation; only blend-zone vertices need their own angle.
 - :class:`MeasureKernel` — :func:`undulate.cycle.measure_pose` without the
-  self-intersection test: volume, area, folds and stretch in one pass over the
-  faces and one over the edges.
+  self-intersection test: volume, area, folds and stretch in one parallel pass
+  over the faces and one over the edges.
+- :func:`stl_records` — the binary STL records of :mod:`undulate.mesh.stl`.
+- :func:`volume_cubic_terms` — the cubic ``V(N)`` of the volume correction (M10).
+- :class:`SpineTable`, :class:`HybridPlan` — the hybrid's spine (M12), (M3) as
+  arc-length tables and its one pass over the vertices (METHODS §4).
 """
-
 from __future__ import annotations
 
 import math

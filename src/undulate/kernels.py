@@ -126,7 +126,7 @@ def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
         lo = lo if X_lo is None else min(float(X_lo), lo)
         hi = hi if X_hi is None else max(float(X_hi), hi)
         grow = max((hi - lo) / (deformation.X_hi - deformation.X_lo), 1.0)
-        return _explicit_fish_table(deformation.name, wave, t, lo, hi,
+        return _explicit_fish_table(deformation.name, wave.f, fx, fxx, t, lo, hi,
                                     int(math.ceil(cells * grow)))
     body_span = hi - lo
     lo = lo if X_lo is None else min(float(X_lo), lo)
@@ -172,12 +172,11 @@ def fish_table(deformation, t: float, *, cells: int = TABLE_CELLS,
     return FishTable(lo=lo, inv_h=1.0 / hs, coef=np.ascontiguousarray(coef))
 
 
-def _explicit_fish_table(name: str, wave, t: float, lo: float, hi: float, cells: int
+def _explicit_fish_table(name: str, f0, fx, fxx, t: float, lo: float, hi: float, cells: int
                          ) -> FishTable:
-    # (M2) and the lateral shift: the wave at X0 itself, no arc-length solve
-    fx, fxx = wave.derivative(1), wave.derivative(2)
+    # (M2) and the lateral shift: the wave f0 and its slopes at X0 itself, no solve
     s = np.linspace(lo, hi, cells + 1)
-    f, f1, f2 = wave.f(s, t), fx(s, t), fxx(s, t)
+    f, f1, f2 = f0(s, t), fx(s, t), fxx(s, t)
     f, f1, f2 = (np.broadcast_to(np.asarray(v, dtype=np.float64), s.shape) for v in (f, f1, f2))
     zero = np.zeros_like(s)
     if name == "shift":
@@ -192,6 +191,15 @@ def _explicit_fish_table(name: str, wave, t: float, lo: float, hi: float, cells:
     return FishTable(lo=lo, inv_h=1.0 / hs, coef=np.ascontiguousarray(coef))
 
 
+@nb.njit(cache=True, nogil=True, inline="always")
+def _fish_cell(x0, x_f, lo, inv_h, last):  # pragma: no cover - compiled
+    # table cell of prone x0 and the local coordinate u in [0, 1] (clamped at the ends)
+    v = (x0 - x_f - lo) * inv_h
+    i = int(math.floor(v))
+    i = 0 if i < 0 else (last if i > last else i)
+    return i, v - i
+
+
 @nb.njit(cache=True, nogil=True, fastmath=_CONTRACT)
 def _fish_apply(P0, x_f, w, lo, inv_h, coef, out, angle):  # pragma: no cover - compiled
     n = P0.shape[0]
@@ -199,10 +207,7 @@ def _fish_apply(P0, x_f, w, lo, inv_h, coef, out, angle):  # pragma: no cover - 
     o = 3 - w
     for k in range(n):
         x0 = P0[k, 0]
-        v = (x0 - x_f - lo) * inv_h
-        i = int(math.floor(v))
-        i = 0 if i < 0 else (last if i > last else i)
-        u = v - i
+        i, u = _fish_cell(x0, x_f, lo, inv_h, last)
         c = coef[i]
         D = ((c[0, 3] * u + c[0, 2]) * u + c[0, 1]) * u + c[0, 0]
         f = ((c[1, 3] * u + c[1, 2]) * u + c[1, 1]) * u + c[1, 0]
@@ -224,10 +229,7 @@ def _fish_line(P0, x_f, w, lo, inv_h, coef, out):  # pragma: no cover - compiled
     o = 3 - w
     for k in range(n):
         x0 = P0[k, 0]
-        v = (x0 - x_f - lo) * inv_h
-        i = int(math.floor(v))
-        i = 0 if i < 0 else (last if i > last else i)
-        u = v - i
+        i, u = _fish_cell(x0, x_f, lo, inv_h, last)
         c = coef[i]
         D = ((c[0, 3] * u + c[0, 2]) * u + c[0, 1]) * u + c[0, 0]
         f = ((c[1, 3] * u + c[1, 2]) * u + c[1, 1]) * u + c[1, 0]

@@ -467,36 +467,6 @@ def binary_records(V: np.ndarray, F: np.ndarray, *, block: int | None = None):
         yield memoryview(raw[:RECORD_DTYPE.itemsize * len(Fb)])
 
 
-def binary_payload(V32: np.ndarray, F: np.ndarray, header: bytes = b"") -> bytearray:
-    """The bytes of a binary STL file of the vertices ``V32`` (n, 3) and faces ``F``.
-
-    Parameters
-    ----------
-    V32 : ndarray, shape (n, 3)
-        Vertices (rounded to float32 as stored).
-    F : ndarray of int, shape (m, 3)
-        Faces, in the order written.
-    header : bytes
-        Header text (at most 80 bytes, zero padded).
-
-    Returns
-    -------
-    bytearray
-        80-byte header, triangle count and the records of :func:`binary_records`.
-
-    Raises
-    ------
-    ValueError
-        When a face indexes a vertex outside ``0..n-1``.
-    """
-    m = F.shape[0]
-    out = bytearray(header[:HEADER_BYTES].ljust(HEADER_BYTES, b"\0"))
-    out += np.uint32(m).astype("<u4").tobytes()
-    for records in binary_records(V32, F):
-        out += records
-    return out
-
-
 def _ascii_payload(V32: np.ndarray, F: np.ndarray, normals: np.ndarray, name: bytes) -> bytes:
     name_s = name.decode("ascii", "replace").replace("\x00", "").strip()
     facet = (

@@ -394,9 +394,12 @@ def intersection_rule(intersections: str, n_faces: int) -> str:
     ValueError
         For any other value.
     """
-    if intersections not in ("auto", "all", "sampled", "none"):
+    from undulate.config import SELF_INTERSECTIONS
+
+    if intersections not in SELF_INTERSECTIONS:
         raise ValueError(
-            f"intersections={intersections!r}: expected 'auto', 'all', 'sampled' or 'none'"
+            f"intersections={intersections!r}: expected "
+            f"{', '.join(map(repr, SELF_INTERSECTIONS[:-1]))} or {SELF_INTERSECTIONS[-1]!r}"
         )
     if intersections == "auto":
         return "all" if n_faces <= ALL_FRAMES_MAX_FACES else "sampled"

@@ -812,21 +812,20 @@ class HybridDeformation:
         else:
             V, angle = chain_positions(pp.rel, pp.weights, Pt, theta)
         f = pp.flex
-        if f.size and compiled:  # the backbone tables, as the compiled pass
+        if f.size == 0:
+            return V, angle, Pt
+        if compiled:  # the backbone tables, as the compiled pass
             u, d, c, sn, psi = st.table.evaluate(pp.s)
             Q = np.column_stack([u - pp.n0 * sn, pp.y, d + pp.n0 * c])
-            T = rotate_in_plane(Q, a1 + self.line_angle, W) + Pt[SHOULDER]
-        elif f.size:  # reference: (M3) by quadrature, (P6) by bend_points
+        else:  # reference: (M3) by quadrature, (P6) by bend_points
             D = st.correction(pp.s)
             u = pp.s + D
-            fx = st.curve.slope(u)
-            Q0 = np.column_stack([pp.s, pp.y, pp.n0])
-            Q, psi = bend_points(Q0, D, st.curve.value(u), fx, w=W)
-            T = rotate_in_plane(Q, a1 + self.line_angle, W) + Pt[SHOULDER]
-        if f.size:
-            rel = pp.rel[f]
-            V[f] = T + (rotate_in_plane(rel, angle[f], W) - rotate_in_plane(rel, a1, W))
-            angle[f] += psi - pp.psi0
+            Q, psi = bend_points(np.column_stack([pp.s, pp.y, pp.n0]), D, st.curve.value(u),
+                                 st.curve.slope(u), w=W)
+        T = rotate_in_plane(Q, a1 + self.line_angle, W) + Pt[SHOULDER]
+        rel = pp.rel[f]
+        V[f] = T + (rotate_in_plane(rel, angle[f], W) - rotate_in_plane(rel, a1, W))
+        angle[f] += psi - pp.psi0
         return V, angle, Pt
 
     def N(self, t: float, coeffs: np.ndarray | None = None) -> float:

@@ -172,9 +172,10 @@ def test_certificates_settle_most_of_a_smooth_body():
     body = trout_body(triangles=4000)
     V, F = np.ascontiguousarray(body.V), np.ascontiguousarray(body.F, np.int64)
     plan = SelfIntersectionPlan.build(V, F)
-    found, undecided = plan.decisions(V)
+    Vr = plan.vertices(V)
+    found, undecided = plan.decisions(Vr)
     assert len(undecided) < 0.01 * len(F)
-    flags, edge_done = nbk.vertex_flags(V, F, plan.vf_ptr, plan.vf_idx, plan.fan_ok,
+    flags, edge_done = nbk.vertex_flags(Vr, plan.Fr, plan.vf_ptr, plan.vf_idx, plan.fan_ok,
                                         plan.fan_ring, plan.slot_ptr, plan.special)
     assert plan.fan_ok.mean() > 0.99 and edge_done.mean() > 0.99
 
@@ -260,15 +261,17 @@ def test_self_overlapping_strip_is_not_certified():
     assert len(pairs) > 0  # the falling turn cuts through the first one
     plan = SelfIntersectionPlan.build(V, F)
     assert len(plan.patch_ptr) == 2 and plan.halo_ok[0]
-    FB, FN, NB, PD = nbk.frame_faces(V, plan.Fo, plan.patch_ptr, plan.leaves_pow2)
+    Vr = plan.vertices(V)
+    FB, FN, NB, PD = nbk.frame_faces(Vr, plan.Fo, plan.patch_ptr, plan.leaves_pow2)
     assert (FN[:, :3] @ [0.0, 0.0, 1.0] > 0).all()
-    cert = nbk.patch_certificates(V, FN, PD, plan.halo_ok, plan.halo_ptr, plan.halo_idx,
+    cert = nbk.patch_certificates(Vr, FN, PD, plan.halo_ok, plan.halo_ptr, plan.halo_idx,
                                   plan.loop_ptr, plan.loop_idx)
     assert not cert[0]
     # less than one turn: nothing meets, and the one patch is certified
     V1, F1 = ribbon(n_theta=8, turns=0.8)
     assert len(assert_three_agree(V1, F1)) == 0
     plan1 = SelfIntersectionPlan.build(V1, F1)
-    FB, FN, NB, PD = nbk.frame_faces(V1, plan1.Fo, plan1.patch_ptr, plan1.leaves_pow2)
-    assert nbk.patch_certificates(V1, FN, PD, plan1.halo_ok, plan1.halo_ptr, plan1.halo_idx,
+    Vr1 = plan1.vertices(V1)
+    FB, FN, NB, PD = nbk.frame_faces(Vr1, plan1.Fo, plan1.patch_ptr, plan1.leaves_pow2)
+    assert nbk.patch_certificates(Vr1, FN, PD, plan1.halo_ok, plan1.halo_ptr, plan1.halo_idx,
                                   plan1.loop_ptr, plan1.loop_idx).all()

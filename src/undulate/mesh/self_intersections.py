@@ -163,7 +163,16 @@ class SelfIntersectionPlan:
     Attributes
     ----------
     F : ndarray of int64, shape (m, 3)
+        The faces as given.
     n_vertices : int
+    perm : ndarray of int64, shape (n,)
+        The plan's vertex numbering: plan vertex ``i`` is vertex ``perm[i]`` of ``V``,
+        numbered in the order the vertices first appear along the faces' Morton order,
+        so that each frame's kernels read neighbouring vertices from neighbouring
+        memory (:meth:`vertices` gathers a frame into it, one pass).
+    Fr : ndarray of int64, shape (m, 3)
+        ``F`` in that numbering (the same faces, the same corner order).  Every array
+        below that names vertices uses it.
     vf_ptr, vf_idx, slot_ptr : ndarray of int64
         Faces around each vertex (CSR, ascending) and the offsets of their pair slots.
     fan_ok, fan_ring : ndarray
@@ -190,6 +199,8 @@ class SelfIntersectionPlan:
 
     F: np.ndarray
     n_vertices: int
+    perm: np.ndarray
+    Fr: np.ndarray
     vf_ptr: np.ndarray
     vf_idx: np.ndarray
     slot_ptr: np.ndarray
@@ -222,31 +233,70 @@ class SelfIntersectionPlan:
         """
         V, F = _checked(V, F)
         n = len(V)
-        ptr, idx, slot = nbk.plan_vertex_faces(F, n)
-        ok, ring, _ = nbk.plan_fans(F, ptr, idx)
-        ef, eg, ec = nbk.plan_edge_pairs(F, ptr, idx)
-        eslot = nbk.plan_edge_slots(F, ptr, ef, eg, ok, ring)
-        special = ((F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2]))
         if len(F):
             seeds = np.argsort(nbk.morton_codes(V[F].mean(axis=1)), kind="stable")
         else:
             seeds = np.zeros(0, np.int64)
-        twin = nbk.plan_twins(F, ptr, idx)
-        order, pptr, fpatch = nbk.plan_patches(seeds.astype(np.int64), twin, nbk.PATCH)
-        halos = nbk.plan_halos(F, order, pptr, fpatch, twin, ptr, idx, nbk.HALO_RINGS,
+        seeds = seeds.astype(np.int64)
+        perm = nbk.plan_vertex_order(F, seeds, n)
+        inv = np.empty(n, np.int64)
+        inv[perm] = np.arange(n)
+        Fr = np.ascontiguousarray(inv[F])
+        ptr, idx, slot = nbk.plan_vertex_faces(Fr, n)
+        ok, ring, _ = nbk.plan_fans(Fr, ptr, idx)
+        ef, eg, ec = nbk.plan_edge_pairs(Fr, ptr, idx)
+        eslot = nbk.plan_edge_slots(Fr, ptr, ef, eg, ok, ring)
+        special = ((F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2]))
+        twin = nbk.plan_twins(Fr, ptr, idx)
+        order, pptr, fpatch = nbk.plan_patches(seeds, twin, nbk.PATCH)
+        halos = nbk.plan_halos(Fr, order, pptr, fpatch, twin, ptr, idx, nbk.HALO_RINGS,
                                nbk.MAX_LOOP)
         leaves = max(1, len(pptr) - 1)
         P = 1 << int(np.ceil(np.log2(leaves)))
-        return cls(F=F, n_vertices=n, vf_ptr=ptr, vf_idx=idx, slot_ptr=slot, fan_ok=ok,
-                   fan_ring=ring, edge_f=ef, edge_g=eg, edge_c=ec, edge_slot=eslot,
-                   special=np.ascontiguousarray(special), order=order,
-                   Fo=np.ascontiguousarray(F[order], dtype=np.int32), patch_ptr=pptr,
-                   leaves_pow2=int(P), halo_ok=halos[0], halo_ptr=halos[1],
-                   halo_idx=halos[2], loop_ptr=halos[3], loop_idx=halos[4],
-                   near_ptr=halos[5], near_patch=halos[6], near_mask=halos[7])
+        return cls(F=F, n_vertices=n, perm=perm, Fr=Fr, vf_ptr=ptr, vf_idx=idx,
+                   slot_ptr=slot, fan_ok=ok, fan_ring=ring, edge_f=ef, edge_g=eg,
+                   edge_c=ec, edge_slot=eslot, special=np.ascontiguousarray(special),
+                   order=order, Fo=np.ascontiguousarray(Fr[order], dtype=np.int32),
+                   patch_ptr=pptr, leaves_pow2=int(P), halo_ok=halos[0],
+                   halo_ptr=halos[1], halo_idx=halos[2], loop_ptr=halos[3],
+                   loop_idx=halos[4], near_ptr=halos[5], near_patch=halos[6],
+                   near_mask=halos[7])
+
+    def vertices(self, V: np.ndarray, precision: str = "float64") -> np.ndarray:
+        """A frame's vertices in the plan's numbering, as written at ``precision``.
+
+        One compiled pass: ``as_written(V, precision)[self.perm]``, with the
+        finiteness check of :func:`self_intersections`.
+
+        Parameters
+        ----------
+        V : ndarray, shape (n, 3)
+            Vertices (m), in the numbering of ``F``.
+        precision : {"float64", "float32"}
+            As in :func:`as_written`.
+
+        Returns
+        -------
+        ndarray, shape (n, 3), float64
+        """
+        check_precision(precision)
+        V = np.asarray(V)
+        if V.shape != (self.n_vertices, 3):
+            raise ValueError(f"V must have shape ({self.n_vertices}, 3), got {V.shape}")
+        if V.dtype != np.float64 and V.dtype != np.float32:
+            V = V.astype(np.float64)
+        Vr, bad = nbk.gather_vertices(V, self.perm, precision == "float32")
+        if bad:
+            _checked_vertices(as_written(V, precision))  # raises, naming the vertex
+        return Vr
 
     def decisions(self, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Pairs decided as intersecting and pairs left undecided, from ``V`` alone.
+
+        Parameters
+        ----------
+        V : ndarray, shape (n, 3)
+            Vertices in the plan's numbering (:meth:`vertices`).
 
         Returns
         -------
@@ -258,7 +308,7 @@ class SelfIntersectionPlan:
         V = np.ascontiguousarray(V, dtype=np.float64)
         if V.shape != (self.n_vertices, 3):
             raise ValueError(f"V must have shape ({self.n_vertices}, 3), got {V.shape}")
-        F = self.F
+        F = self.Fr
         if len(F) == 0:
             e = np.empty((0, 2), np.int64)
             return e, e
@@ -284,18 +334,27 @@ class SelfIntersectionPlan:
             into.append(nbk.decode_slots(slots, self.slot_ptr, self.vf_ptr, self.vf_idx))
         return _sorted_pairs(np.concatenate(found)), _sorted_pairs(np.concatenate(undecided))
 
-    def pairs(self, V: np.ndarray) -> np.ndarray:
+    def pairs(self, V: np.ndarray, precision: str = "float64") -> np.ndarray:
         """Libigl's self-intersecting pairs of the faces at vertices ``V`` (n, 3).
+
+        Parameters
+        ----------
+        V : ndarray, shape (n, 3)
+            Vertices (m), in the numbering of ``F``.
+        precision : {"float64", "float32"}
+            Coordinates as written (:func:`as_written`).
 
         Returns
         -------
         ndarray of int64, shape (k, 2)
             Rows ``(f1, f2)`` with ``f1 < f2``, in lexicographic order.
         """
-        V = _checked_vertices(V)
-        found, undecided = self.decisions(V)
+        Vr = self.vertices(V, precision)
+        found, undecided = self.decisions(Vr)
         if len(undecided):
-            found = _sorted_pairs(np.concatenate([found, libigl_decide(V, self.F, undecided)]))
+            # the same faces, corners and coordinates; only the vertex numbers differ
+            found = _sorted_pairs(np.concatenate([found, libigl_decide(Vr, self.Fr,
+                                                                       undecided)]))
         return found
 
 
@@ -336,10 +395,10 @@ def self_intersections(
     ValueError
         Arrays of the wrong shape, or ``plan`` built for other faces.
     """
-    V = as_written(V, precision)
+    check_precision(precision)
     if plan is not None and F is plan.F:  # checked when the plan was built
-        return plan.pairs(V)
-    V, F = _checked(V, F)
+        return plan.pairs(V, precision)
+    V, F = _checked(as_written(V, precision), F)
     if plan is None:
         plan = SelfIntersectionPlan.build(V, F)
     elif plan.F.shape != F.shape or not np.array_equal(plan.F, F):

@@ -838,16 +838,20 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
     nn = math.sqrt(nx * nx + ny * ny + nz * nz)
     if not nn > 0.0:
         return False
-    nx, ny, nz = nx / nn, ny / nn, nz / nn
-    h2_min = math.inf
+    rn = 1.0 / nn
+    nx, ny, nz = nx * rn, ny * rn, nz * rn
+    # least (height * cos beta)^2 = d^2 / base2, kept as a fraction (no division a face)
+    h2_num, h2_den = 1.0, 0.0
     a2_min = math.inf
     for j in range(k):
         a2 = Nf[j, 0] ** 2 + Nf[j, 1] ** 2 + Nf[j, 2] ** 2
         d = Nf[j, 0] * nx + Nf[j, 1] * ny + Nf[j, 2] * nz
         if not (d > 0.0 and 16.0 * d * d >= a2):  # cos(beta) >= 1/4
             return False
-        h2_min = min(h2_min, d * d / base2[j])  # (height * cos beta)^2
+        if d * d * h2_den < h2_num * base2[j]:
+            h2_num, h2_den = d * d, base2[j]
         a2_min = min(a2_min, a2)
+    h2_min = h2_num / h2_den
     # tangent basis: t1 along the first ring vertex, t2 = n x t1
     wx, wy, wz = W[0, 0], W[0, 1], W[0, 2]
     d = wx * nx + wy * ny + wz * nz
@@ -855,9 +859,10 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
     tl = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
     if not 16.0 * tl * tl > wx * wx + wy * wy + wz * wz:
         return False
-    t1x, t1y, t1z = t1x / tl, t1y / tl, t1z / tl
+    rt = 1.0 / tl
+    t1x, t1y, t1z = t1x * rt, t1y * rt, t1z * rt
     t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
-    sin2_min = 1.0
+    sin2_num, sin2_den = 1.0, 1.0  # least sin^2 of a wedge, as a fraction
     xp, yp = tl, 0.0
     lp2 = tl * tl
     for j in range(1, k + 1):
@@ -874,9 +879,10 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
         cr = xp * y - yp * x
         if not (cr > 0.0 and cr * cr > 1e-12 * lp2 * l2):
             return False
-        if xp * x + yp * y > 0.0:
-            sin2_min = min(sin2_min, cr * cr / (lp2 * l2))
+        if xp * x + yp * y > 0.0 and cr * cr * sin2_den < sin2_num * (lp2 * l2):
+            sin2_num, sin2_den = cr * cr, lp2 * l2
         xp, yp, lp2 = x, y, l2
+    sin2_min = sin2_num / sin2_den
     # libigl's tolerances and rounding, as distances (docs/self_intersections.md)
     big = math.sqrt(big2)
     L3 = big * big2
@@ -1263,9 +1269,11 @@ def patch_certificates(V, FN, PD, halo_ok, h_ptr, h_idx, b_ptr, b_idx):
             if not sure:
                 star = False
                 break
-            dot = (x0 * y0 + x1 * y1 + x2 * y2
-                   - (x0 * dx + x1 * dy + x2 * dz) * (y0 * dx + y1 * dy + y2 * dz) / dd)
-            turn += _atan2_upper(s / dn, dot)
+            # the turn atan2(s / |d|, x . y - (x . d)(y . d) / |d|^2), both arguments
+            # scaled by |d|^3
+            dot = ((x0 * y0 + x1 * y1 + x2 * y2) * dd
+                   - (x0 * dx + x1 * dy + x2 * dz) * (y0 * dx + y1 * dy + y2 * dz))
+            turn += _atan2_upper(s * dn, dot)
             x0, x1, x2 = y0, y1, y2
         if star and abs(turn - 2.0 * math.pi) < 0.5 * math.pi:
             cert[i] = True
@@ -1367,7 +1375,7 @@ def _decide(V, Fo, order, special, p, q, out, n_out, cap):
 
 @nb.njit(nogil=True)
 def _patch_pair(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q, nb_mask, i, j,
-                out, n_out, cap):
+                out, n_out, cap, near_i):
     # faces of patches i <= j sharing no vertex, boxes overlapping, not settled by a halo
     if j >= pptr.shape[0] - 1:  # a leaf past the last patch
         return n_out
@@ -1383,14 +1391,23 @@ def _patch_pair(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q, nb_mask
     m_j = _halo_mask(nb_ptr, nb_q, nb_mask, i, j) if cert[i] else np.int64(0)
     m_i = _halo_mask(nb_ptr, nb_q, nb_mask, j, i) if cert[j] else np.int64(0)
     a_i, a_j = pptr[i], pptr[j]
+    # the faces of i outside j's halo whose boxes meet j's box (patches hold at most
+    # PATCH faces), each then tested against the faces of j that meet i's box;
+    # ``near_i`` is scratch of PATCH entries
+    k = 0
+    for p in range(a_i, pptr[i + 1]):
+        if not (m_i >> (p - a_i)) & 1 and _meet2(FB, p, NB, L + j):
+            near_i[k] = p
+            k += 1
+    if k == 0:
+        return n_out
     for q in range(a_j, pptr[j + 1]):
         if (m_j >> (q - a_j)) & 1:
             continue
         if not _meet2(FB, q, NB, L + i):
             continue
-        for p in range(a_i, pptr[i + 1]):
-            if (m_i >> (p - a_i)) & 1:
-                continue
+        for t in range(k):
+            p = near_i[t]
             if _meet(FB, p, q) and not _share_vertex(Fo, p, q):
                 n_out = _decide(V, Fo, order, special, p, q, out, n_out, cap)
     return n_out
@@ -1401,6 +1418,7 @@ def _traverse(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q, nb_mask, 
               cap):
     L = NB.shape[0] // 2
     stack = np.empty((512, 2), np.int64)
+    near_i = np.empty(PATCH, np.int64)
     stack[0, 0], stack[0, 1] = a, b
     top = 1
     n_out = 0
@@ -1409,7 +1427,7 @@ def _traverse(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q, nb_mask, 
         a, b = stack[top, 0], stack[top, 1]
         if a >= L:
             n_out = _patch_pair(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q,
-                                nb_mask, a - L, b - L, out, n_out, cap)
+                                nb_mask, a - L, b - L, out, n_out, cap, near_i)
             continue
         if top + 4 > stack.shape[0]:
             bigger = np.empty((2 * stack.shape[0], 2), np.int64)
@@ -1717,6 +1735,52 @@ def plan_halos(F, order, pptr, fpatch, twin, vf_ptr, vf_idx, rings, max_loop):  
         ok[i] = good
     return (ok, h_ptr, h_idx[:nh].copy(), b_ptr, b_idx[:nbd].copy(), n_ptr, n_q[:nn].copy(),
             n_mask[:nn].copy())
+
+
+@nb.njit(cache=True, nogil=True)
+def plan_vertex_order(F, face_order, n):
+    """Vertices in the order they first appear in ``F[face_order]``, then the unused ones.
+
+    Returns ``perm`` (n,): plan vertex ``i`` is input vertex ``perm[i]``, so that the
+    vertices of faces near each other in ``face_order`` lie near each other in memory.
+    """
+    perm = np.empty(n, np.int64)
+    seen = np.zeros(n, np.bool_)
+    k = 0
+    for t in range(face_order.shape[0]):
+        f = face_order[t]
+        for c in range(3):
+            v = F[f, c]
+            if not seen[v]:
+                seen[v] = True
+                perm[k] = v
+                k += 1
+    for v in range(n):
+        if not seen[v]:
+            perm[k] = v
+            k += 1
+    return perm
+
+
+@nb.njit(cache=True, nogil=True, parallel=True)
+def gather_vertices(V, perm, to_float32):
+    """``V[perm]`` as float64, each coordinate rounded to float32 first when ``to_float32``.
+
+    Returns the gathered (n, 3) array and the number of its non-finite coordinates
+    (after rounding: a value beyond float32's range becomes infinite, as in a file).
+    """
+    n = perm.shape[0]
+    out = np.empty((n, 3))
+    bad = 0
+    for i in nb.prange(n):
+        j = perm[i]
+        for c in range(3):
+            x = V[j, c]
+            if to_float32:
+                x = np.float64(np.float32(x))
+            out[i, c] = x
+            bad += not math.isfinite(x)
+    return out, bad
 
 
 @nb.njit(cache=True, nogil=True)

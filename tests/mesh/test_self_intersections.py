@@ -175,9 +175,14 @@ def test_certificates_settle_most_of_a_smooth_body():
     Vr = plan.vertices(V)
     found, undecided = plan.decisions(Vr)
     assert len(undecided) < 0.01 * len(F)
-    flags, edge_done = nbk.vertex_flags(Vr, plan.Fr, plan.vf_ptr, plan.vf_idx, plan.fan_ok,
+    flags, edge_done, looked = nbk.vertex_flags(Vr, plan.Fr, plan.vf_ptr, plan.vf_idx, plan.fan_ok,
                                         plan.fan_ring, plan.slot_ptr, plan.special)
     assert plan.fan_ok.mean() > 0.99 and edge_done.mean() > 0.99
+    # a vertex not looked at has every slot FALSE (decisions reads only the looked ones)
+    per_vertex = np.add.reduceat(flags != nbk.FALSE, plan.slot_ptr[:-1]) if len(flags) else 0
+    has_slots = np.diff(plan.slot_ptr) > 0
+    assert not (per_vertex[has_slots] & ~looked[has_slots]).any()
+    assert looked.mean() < 0.05
 
 
 def test_emulation_runs_the_same_on_arrays_and_scalars():

@@ -143,13 +143,16 @@ def libigl_decide(V: np.ndarray, F: np.ndarray, pairs: np.ndarray) -> np.ndarray
         return np.empty((0, 2), np.int64)
     import igl.predicates  # heavy import, only for the undecided pairs
 
-    V = np.ascontiguousarray(V, dtype=np.float64)
+    V = np.asarray(V, dtype=np.float64)
     found = []
     for s in range(0, len(pairs), LIBIGL_BATCH):
         chunk = pairs[s:s + LIBIGL_BATCH]
-        sub = np.ascontiguousarray(F[chunk.ravel()], dtype=np.int64)
-        got = np.asarray(igl.predicates.find_self_intersections(V, sub, False)[1],
-                         dtype=np.int64).reshape(-1, 2)
+        # only the vertices the chunk uses, renumbered in their order (libigl reads
+        # every vertex it is given; equal indices stay equal, so its tests are the same)
+        used, local = np.unique(F[chunk.ravel()], return_inverse=True)
+        sub = np.ascontiguousarray(local.reshape(-1, 3), dtype=np.int64)
+        got = np.asarray(igl.predicates.find_self_intersections(
+            np.ascontiguousarray(V[used]), sub, False)[1], dtype=np.int64).reshape(-1, 2)
         lo, hi = got.min(axis=1), got.max(axis=1)
         mine = (lo % 2 == 0) & (hi == lo + 1)
         found.append(chunk[lo[mine] // 2])
@@ -167,7 +170,7 @@ class SelfIntersectionPlan:
     n_vertices : int
     perm : ndarray of int64, shape (n,)
         The plan's vertex numbering: plan vertex ``i`` is vertex ``perm[i]`` of ``V``,
-        numbered in the order the vertices first appear along the faces' Morton order,
+        numbered in the order the vertices first appear in the hierarchy's face order,
         so that each frame's kernels read neighbouring vertices from neighbouring
         memory (:meth:`vertices` gathers a frame into it, one pass).
     Fr : ndarray of int64, shape (m, 3)
@@ -238,7 +241,10 @@ class SelfIntersectionPlan:
         else:
             seeds = np.zeros(0, np.int64)
         seeds = seeds.astype(np.int64)
-        perm = nbk.plan_vertex_order(F, seeds, n)
+        ptr, idx, _ = nbk.plan_vertex_faces(F, n)
+        twin = nbk.plan_twins(F, ptr, idx)  # faces across each edge: numbering-free
+        order, pptr, fpatch = nbk.plan_patches(seeds, twin, nbk.PATCH)
+        perm = nbk.plan_vertex_order(F, order, n)
         inv = np.empty(n, np.int64)
         inv[perm] = np.arange(n)
         Fr = np.ascontiguousarray(inv[F])
@@ -247,8 +253,6 @@ class SelfIntersectionPlan:
         ef, eg, ec = nbk.plan_edge_pairs(Fr, ptr, idx)
         eslot = nbk.plan_edge_slots(Fr, ptr, ef, eg, ok, ring)
         special = ((F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2]))
-        twin = nbk.plan_twins(Fr, ptr, idx)
-        order, pptr, fpatch = nbk.plan_patches(seeds, twin, nbk.PATCH)
         halos = nbk.plan_halos(Fr, order, pptr, fpatch, twin, ptr, idx, nbk.HALO_RINGS,
                                nbk.MAX_LOOP)
         leaves = max(1, len(pptr) - 1)
@@ -312,7 +316,7 @@ class SelfIntersectionPlan:
         if len(F) == 0:
             e = np.empty((0, 2), np.int64)
             return e, e
-        vf, edge_done = nbk.vertex_flags(V, F, self.vf_ptr, self.vf_idx, self.fan_ok,
+        vf, edge_done, looked = nbk.vertex_flags(V, F, self.vf_ptr, self.vf_idx, self.fan_ok,
                                          self.fan_ring, self.slot_ptr, self.special)
         ef = nbk.edge_flags(V, F, self.edge_f, self.edge_g, self.edge_c, self.edge_slot,
                             edge_done, self.special)
@@ -330,7 +334,7 @@ class SelfIntersectionPlan:
         found = [edge_rows(nbk.TRUE), far[far[:, 2] == nbk.TRUE, :2]]
         undecided = [edge_rows(nbk.UNKNOWN), far[far[:, 2] == nbk.UNKNOWN, :2]]
         for value, into in ((nbk.TRUE, found), (nbk.UNKNOWN, undecided)):
-            slots = np.flatnonzero(vf == value)
+            slots = nbk.slots_of(vf, looked, self.slot_ptr, value)
             into.append(nbk.decode_slots(slots, self.slot_ptr, self.vf_ptr, self.vf_idx))
         return _sorted_pairs(np.concatenate(found)), _sorted_pairs(np.concatenate(undecided))
 

@@ -942,10 +942,13 @@ def vertex_flags(V, F, vf_ptr, vf_idx, fan_ok, fan_ring, slot_ptr, special):
     edge_done : ndarray of bool, shape (3 m,)
         Per fan position (CSR like ``vf_idx``): the edge from ``s`` to
         ``fan_ring[q]`` certainly not reported by libigl (see :func:`fan_certificate`).
+    looked : ndarray of bool, shape (n,)
+        Vertices whose pairs were each decided (the others' slots are all FALSE).
     """
     n = vf_ptr.shape[0] - 1
     out = np.zeros(slot_ptr[n], np.int8)
     edge_done = np.zeros(vf_idx.shape[0], np.bool_)
+    looked = np.zeros(n, np.bool_)
     kmax = 1
     for s in range(n):
         kmax = max(kmax, vf_ptr[s + 1] - vf_ptr[s])
@@ -963,8 +966,28 @@ def vertex_flags(V, F, vf_ptr, vf_idx, fan_ok, fan_ring, slot_ptr, special):
             if fan_ok[s] and fan_certificate(V, s, fan_ring[a:b], edge_done[a:b], W, Nf, M,
                                              base2):
                 continue
+            looked[s] = True
             _vertex_pairs(V, F, s, vf_idx[a:b], slot_ptr[s], special, out)
-    return out, edge_done
+    return out, edge_done, looked
+
+
+@nb.njit(cache=True, nogil=True)
+def slots_of(flags, looked, slot_ptr, value):
+    """Slots (ascending) of the ``looked`` vertices whose flag is ``value``."""
+    k = 0
+    for s in range(looked.shape[0]):
+        if looked[s]:
+            for t in range(slot_ptr[s], slot_ptr[s + 1]):
+                k += flags[t] == value
+    out = np.empty(k, np.int64)
+    k = 0
+    for s in range(looked.shape[0]):
+        if looked[s]:
+            for t in range(slot_ptr[s], slot_ptr[s + 1]):
+                if flags[t] == value:
+                    out[k] = t
+                    k += 1
+    return out
 
 
 @nb.njit(nogil=True)
@@ -1101,27 +1124,32 @@ ATAN_ERROR = 0.002
 
 
 @nb.njit(nogil=True, inline="always")
-def _cross_dot_sign(dx, dy, dz, d1, x0, x1, x2, y0, y1, y2):
-    # certainly d . (x - 0) x (y - 0) > 0, with x, y rounded differences (1 or 0)
+def _cross_dot(dx, dy, dz, d1, x0, x1, x2, y0, y1, y2):
+    # d . (x - 0) x (y - 0), with x, y rounded differences, and a bound on its
+    # rounding; the bound is the same for -d
     cx, cy, cz = x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0
     pm = max(abs(x1 * y2) + abs(x2 * y1),
              max(abs(x2 * y0) + abs(x0 * y2), abs(x0 * y1) + abs(x1 * y0)))
     s = dx * cx + dy * cy + dz * cz
     e = 16.0 * UNIT * pm * d1 + 6.0 * UNIT * (abs(dx * cx) + abs(dy * cy) + abs(dz * cz))
-    return s, s > e
+    return s, e
 
+
+@nb.njit(nogil=True, inline="always")
+def _cross_dot_sign(dx, dy, dz, d1, x0, x1, x2, y0, y1, y2):
+    # certainly d . (x - 0) x (y - 0) > 0 (the value and True), or not
+    s, e = _cross_dot(dx, dy, dz, d1, x0, x1, x2, y0, y1, y2)
+    return s, s > e
 
 
 @nb.njit(nogil=True, inline="always")
 def _o3_along(dx, dy, dz, d1, P, Q, R):
     # sign of d . (Q - P) x (R - P): the orientation of P, Q, R seen along d (9: uncertain)
-    s, sure = _cross_dot_sign(dx, dy, dz, d1, Q[0] - P[0], Q[1] - P[1], Q[2] - P[2],
-                              R[0] - P[0], R[1] - P[1], R[2] - P[2])
-    if sure:
+    s, e = _cross_dot(dx, dy, dz, d1, Q[0] - P[0], Q[1] - P[1], Q[2] - P[2],
+                      R[0] - P[0], R[1] - P[1], R[2] - P[2])
+    if s > e:
         return 1
-    s2, sure2 = _cross_dot_sign(-dx, -dy, -dz, d1, Q[0] - P[0], Q[1] - P[1], Q[2] - P[2],
-                                R[0] - P[0], R[1] - P[1], R[2] - P[2])
-    if sure2:
+    if -s > e:  # along -d: the value -s, the same bound
         return -1
     return UNKNOWN_SIGN
 

@@ -219,6 +219,32 @@ def test_self_intersections_are_removed():
     assert_cfd_clean(r.V, r.F)
 
 
+def _libigl_counts(V, F):
+    import igl.predicates
+
+    P = np.asarray(igl.predicates.find_self_intersections(
+        np.ascontiguousarray(V, float), np.ascontiguousarray(F, np.int64), False)[1],
+        np.int64).reshape(-1, 2)
+    P = np.unique(np.sort(P, axis=1), axis=0)
+    shared = (F[P[:, 0]][:, :, None] == F[P[:, 1]][:, None, :]).any(axis=(1, 2))
+    return len(P), int(shared.sum())
+
+
+def test_input_check_counts_libigls_pairs(external):
+    """`undulate check` and `prepare` count with the fast detector: libigl's count.
+
+    The spiked sphere (a pole pushed through the far side) and the hammerhead as
+    published (wound inward, with slivers and crossing faces).
+    """
+    spiked, Fp = sphere(3)
+    spiked[int(np.argmax(spiked[:, 2]))] = [0.0, 0.0, -1.4]
+    shark, Fs = load_mesh(external / "vtk_shark.ply")
+    for V, F in ((spiked, Fp), (shark, np.asarray(Fs))):
+        want = _libigl_counts(V, F)
+        assert want[0] > 0
+        assert count_self_intersections(V, F) == want
+
+
 def test_resample_refines_and_decimates_on_the_same_shape():
     V, F = sphere(1)  # 80 faces
     V1, F1, step = P.resample(V, F, 2000)

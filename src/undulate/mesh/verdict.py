@@ -21,6 +21,7 @@ import numpy as np
 from undulate.mesh.measures import face_cross, volume
 from undulate.mesh.near import WELD_TOLERANCE, nearly_coincident
 from undulate.mesh.repair import repair_surface
+from undulate.mesh.self_intersections import self_intersections as find_self_intersections
 from undulate.mesh.stl import mesh_arrays
 from undulate.mesh.topology import face_components, half_edge_counts, unique_rows
 
@@ -214,17 +215,22 @@ def count_self_intersections(V: np.ndarray, F: np.ndarray) -> tuple[int, int]:
     Returns
     -------
     count : int
-        Face pairs that intersect other than along a shared edge or at a shared vertex
-        (``igl.predicates.find_self_intersections``, exact predicates).
+        Face pairs that intersect other than along a shared edge or at a shared vertex:
+        the pair set of ``igl.predicates.find_self_intersections`` (exact predicates),
+        found by :func:`undulate.mesh.self_intersections.self_intersections` (libigl
+        itself when a coordinate is not finite).
     adjacent : int
         Of these, the pairs that share a vertex and also cross elsewhere.
     """
-    import igl.predicates  # heavy optional import, only needed here
-
     Vc = np.ascontiguousarray(V, dtype=np.float64)
     Fc = np.ascontiguousarray(F, dtype=np.int64)
-    pairs = np.asarray(igl.predicates.find_self_intersections(Vc, Fc, False)[1],
-                       dtype=np.int64).reshape(-1, 2)
+    if np.isfinite(Vc).all():
+        pairs = find_self_intersections(Vc, Fc)
+    else:
+        import igl.predicates  # heavy optional import, only needed here
+
+        pairs = np.asarray(igl.predicates.find_self_intersections(Vc, Fc, False)[1],
+                           dtype=np.int64).reshape(-1, 2)
     if pairs.size == 0:
         return 0, 0
     pairs = unique_rows(np.sort(pairs, axis=1))[0]

@@ -239,7 +239,7 @@ def test_loop_simplicity_certificate():
     for pts, simple in ((square, True), (comb, True), (eight, False), (twice, False),
                         (collinear, True), (back, False)):
         P, idx = loop(pts)
-        X, Y = np.empty(len(idx)), np.empty(len(idx))
+        X, Y = np.empty(2 * len(idx)), np.empty(2 * len(idx))
         assert nbk._loop_simple(P, 0.0, 0.0, 1.0, idx, 0, len(idx), X, Y) == simple, pts
 
 

@@ -792,7 +792,7 @@ def edge_flags(V, F, pair_f, pair_g, pair_c, pair_slot, slot_done, special):
     return out
 
 
-@nb.njit(nogil=True)
+@nb.njit(nogil=True, inline="always")  # a call passes every array field: ~25 % of the pass
 def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - written out
     """Certify the fan around ``s``: True when no two non-consecutive faces can meet for libigl.
 
@@ -813,7 +813,7 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
     nx = ny = nz = 0.0
     big2 = 0.0
     for j in range(k):
-        i = (j + 1) % k
+        i = j + 1 if j + 1 < k else 0  # no integer division in the loops
         ax, ay, az = W[j, 0], W[j, 1], W[j, 2]
         bx, by, bz = W[i, 0], W[i, 1], W[i, 2]
         Nf[j, 0] = ay * bz - az * by
@@ -830,7 +830,7 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
         big2 = max(big2, max(la, lc))
     bound = 2.0 * 48.0 * UNIT
     for j in range(k):
-        h = (j + k - 1) % k
+        h = j - 1 if j > 0 else k - 1
         x = Nf[h, 0] * Nf[j, 0] + Nf[h, 1] * Nf[j, 1] + Nf[h, 2] * Nf[j, 2]
         edge_done[j] = x > bound * M[h] * M[j]
     if k < 4:  # every pair of faces shares an edge: no vertex pair here
@@ -911,7 +911,7 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
         nk = math.sqrt(Nf[q, 0] ** 2 + Nf[q, 1] ** 2 + Nf[q, 2] ** 2)
         lim = EPS_VERTEX * nk * (1.0 + 1e-12) + near
         for j in range(k):
-            if j == q or j == (q + 1) % k or j == (q + k - 1) % k:
+            if j == q or j == (q + 1 if q + 1 < k else 0) or j == (q - 1 if q > 0 else k - 1):
                 continue
             if not abs(Nf[q, 0] * W[j, 0] + Nf[q, 1] * W[j, 1] + Nf[q, 2] * W[j, 2]) > lim:
                 return False
@@ -1198,8 +1198,10 @@ def _loop_simple(V, dx, dy, dz, b_idx, a, b, X, Y):  # noqa: C901 - every pair o
     Non-adjacent edges are certainly apart (:func:`_segments_apart`); adjacent edges
     certainly do not fold back onto each other (their points are not collinear, or
     the second goes on forward).  Edges whose boxes in approximate in-plane
-    coordinates are apart by more than those coordinates' error are skipped.  ``X``,
-    ``Y`` are scratch of at least ``b - a``.
+    coordinates are apart by more than those coordinates' error are skipped: the edges
+    are swept in the order of their boxes' lower ``X`` bound, so only the pairs whose
+    ``X`` ranges overlap are looked at.  ``X``, ``Y`` are scratch of at least
+    ``2 (b - a)``.
     """
     k = b - a
     d1 = abs(dx) + abs(dy) + abs(dz)
@@ -1212,35 +1214,59 @@ def _loop_simple(V, dx, dy, dz, b_idx, a, b, X, Y):  # noqa: C901 - every pair o
     else:
         ex, ey, ez = -dy, dx, 0.0
     fx, fy, fz = dy * ez - dz * ey, dz * ex - dx * ez, dx * ey - dy * ex
-    ne = math.sqrt(ex * ex + ey * ey + ez * ez)
-    nf = math.sqrt(fx * fx + fy * fy + fz * fz)
+    re = 1.0 / math.sqrt(ex * ex + ey * ey + ez * ez)
+    rf = 1.0 / math.sqrt(fx * fx + fy * fy + fz * fz)
     big = 0.0
     for t in range(k):
         w = b_idx[a + t]
-        X[t] = (V[w, 0] * ex + V[w, 1] * ey + V[w, 2] * ez) / ne
-        Y[t] = (V[w, 0] * fx + V[w, 1] * fy + V[w, 2] * fz) / nf
+        X[t] = (V[w, 0] * ex + V[w, 1] * ey + V[w, 2] * ez) * re
+        Y[t] = (V[w, 0] * fx + V[w, 1] * fy + V[w, 2] * fz) * rf
         big = max(big, max(abs(V[w, 0]), max(abs(V[w, 1]), abs(V[w, 2]))))
     tol = 1e-12 * big + 1e-300
+    # each edge's box (edge t from vertex t to t + 1): lower bounds at t, upper at k + t
+    x_first, y_first = X[0], Y[0]
+    for t in range(k):
+        xn, yn = (X[t + 1], Y[t + 1]) if t + 1 < k else (x_first, y_first)
+        xt, yt = X[t], Y[t]
+        X[t], X[k + t] = min(xt, xn) - tol, max(xt, xn) + tol
+        Y[t], Y[k + t] = min(yt, yn) - tol, max(yt, yn) + tol
     for s in range(k):
-        s1 = (s + 1) % k
+        s1 = s + 1 if s + 1 < k else 0
+        s2 = s1 + 1 if s1 + 1 < k else 0
         P = _pt3(V, b_idx, a + s)
         Q = _pt3(V, b_idx, a + s1)
-        R = _pt3(V, b_idx, a + (s + 2) % k)
+        R = _pt3(V, b_idx, a + s2)
         o = _o3_along(dx, dy, dz, d1, P, Q, R)
         if o == UNKNOWN_SIGN or o == 0:
             fwd, e = _dot_along(dx, dy, dz, dd, Q[0] - P[0], Q[1] - P[1], Q[2] - P[2],
                                 R[0] - Q[0], R[1] - Q[1], R[2] - Q[2])
             if not fwd > e:
                 return False
-        x0, x1 = min(X[s], X[s1]) - tol, max(X[s], X[s1]) + tol
-        y0, y1 = min(Y[s], Y[s1]) - tol, max(Y[s], Y[s1]) + tol
-        for t in range(s + 2, k):
-            t1 = (t + 1) % k
-            if t1 == s:
+    # pairs of edges whose boxes meet: a sweep along X over the edges sorted by their
+    # lower X bound (insertion sort: loops are short); both boxes carry the margin, so
+    # boxes apart are apart by more than 2 tol
+    by_x = np.empty(k, np.int64)
+    for t in range(k):
+        j = t
+        while j > 0 and X[by_x[j - 1]] > X[t]:
+            by_x[j] = by_x[j - 1]
+            j -= 1
+        by_x[j] = t
+    for u in range(k):
+        s = by_x[u]
+        x1, y0, y1 = X[k + s], Y[s], Y[k + s]
+        for v in range(u + 1, k):
+            t = by_x[v]
+            if X[t] > x1:
+                break
+            if (Y[k + t] < y0) | (Y[t] > y1):
                 continue
-            if (max(X[t], X[t1]) < x0 or min(X[t], X[t1]) > x1 or max(Y[t], Y[t1]) < y0
-                    or min(Y[t], Y[t1]) > y1):
-                continue
+            if t == s + 1 or s == t + 1 or (s == 0 and t == k - 1) or (t == 0 and s == k - 1):
+                continue  # adjacent edges share a vertex (checked above)
+            s1 = s + 1 if s + 1 < k else 0
+            t1 = t + 1 if t + 1 < k else 0
+            P = _pt3(V, b_idx, a + s)
+            Q = _pt3(V, b_idx, a + s1)
             if not _segments_apart(dx, dy, dz, d1, dd, P, Q, _pt3(V, b_idx, a + t),
                                    _pt3(V, b_idx, a + t1)):
                 return False
@@ -1306,8 +1332,8 @@ def patch_certificates(V, FN, PD, halo_ok, h_ptr, h_idx, b_ptr, b_idx):
         if star and abs(turn - 2.0 * math.pi) < 0.5 * math.pi:
             cert[i] = True
         else:
-            X = np.empty(b - a)
-            Y = np.empty(b - a)
+            X = np.empty(2 * (b - a))
+            Y = np.empty(2 * (b - a))
             cert[i] = _loop_simple(V, dx, dy, dz, b_idx, a, b, X, Y)
     return cert
 
@@ -1401,7 +1427,7 @@ def _decide(V, Fo, order, special, p, q, out, n_out, cap):
     return n_out
 
 
-@nb.njit(nogil=True)
+@nb.njit(nogil=True, inline="always")
 def _patch_pair(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q, nb_mask, i, j,
                 out, n_out, cap, near_i):
     # faces of patches i <= j sharing no vertex, boxes overlapping, not settled by a halo

@@ -6,6 +6,7 @@ No timing is asserted: only that every figure exists and every ratio is finite a
 from __future__ import annotations
 
 import json
+import time
 
 import numpy as np
 import pytest
@@ -260,12 +261,18 @@ def test_paired_interleaves_and_takes_the_median_of_the_pair_ratios():
     assert p["q1"] == np.percentile(r, 25) and p["q3"] == np.percentile(r, 75)
     assert p["reference"] == float(np.median(p["reference_s"]))
     assert p["calls"] == [1, 1]
-    # batches: each side called k times per pair, k set from one more (untimed) call
+    # batches: each side called k times per pair, k set from one more (untimed) call,
+    # and the calls of a pair merged by the share of its count each side has done
+    # (the reference first on a tie), not one side's batch then the other's
     calls.clear()
-    p = paired(lambda: calls.append("r"), lambda: calls.append("m"), 3, min_seconds=1e-4)
+    p = paired(lambda: calls.append("r"), lambda: (calls.append("m"), time.sleep(2e-5)), 3,
+               min_seconds=1e-3)
     k_r, k_m = p["calls"]
-    assert k_r >= 1 and k_m >= 1
-    assert calls == ["r", "m", "r", "m"] + (["r"] * k_r + ["m"] * k_m) * 3
+    assert k_r > k_m >= 2  # the method's calls are the slower
+    pair = [side for _, _, side in sorted([(i / k_r, 0, "r") for i in range(k_r)]
+                                          + [(j / k_m, 1, "m") for j in range(k_m)])]
+    assert calls == ["r", "m", "r", "m"] + pair * 3
+    assert pair[:2] == ["r", "m"] and pair[-1] == "r"  # interleaved from the start
     assert p["cpu_min"] <= p["cpu_ratio"] <= p["cpu_max"]
 
 

@@ -113,12 +113,16 @@ def paired(reference: Callable[[], object], method: Callable[[], object],
 
     Notes
     -----
-    Each pair runs ``reference`` then ``method`` back to back, so a load that comes and
-    goes slows both sides of the pairs it falls on, and the median of the pairs'
-    ratios drops the pairs it distorted most.  On a machine with more runnable
-    processes than cores a call of a few milliseconds either gets a core for its
-    whole length or waits a scheduler slice, so single calls are not paired fairly;
-    batches of ``min_seconds`` spread each side over many slices.
+    Within a pair the calls of the two sides alternate one by one, in proportion to
+    their counts (``r m r m r r m`` …), and each call is timed alone, so a load that
+    comes and goes, or a machine whose speed changes from one call to the next, slows
+    both sides of the pair alike; the median of the pairs' ratios drops the pairs it
+    distorted most.  On a machine with more runnable processes than cores a call of a
+    few milliseconds either gets a core for its whole length or waits a scheduler
+    slice, so single calls are not paired fairly; sides of ``min_seconds`` spread each
+    over many slices.  (Running the side's batch whole, then the other's, left each
+    side's 0.2 s to a different state of the machine: on a quiet machine two runs read
+    the volume-corrected frame 1.39 and 2.10 reference passes.)
     """
     reference()
     method()
@@ -133,18 +137,26 @@ def paired(reference: Callable[[], object], method: Callable[[], object],
 
     k_ref, k_m = calls(reference), calls(method)
     ref_t, m_t, ref_c, m_c = [], [], [], []
+    clock = (time.perf_counter, time.process_time)
     for _ in range(max(int(pairs), 1)):
-        c0, t0 = time.process_time(), time.perf_counter()
-        for _ in range(k_ref):
-            reference()
-        c1, t1 = time.process_time(), time.perf_counter()
-        for _ in range(k_m):
-            method()
-        c2, t2 = time.process_time(), time.perf_counter()
-        ref_t.append((t1 - t0) / k_ref)
-        m_t.append((t2 - t1) / k_m)
-        ref_c.append((c1 - c0) / k_ref)
-        m_c.append((c2 - c1) / k_m)
+        # the two sides' calls interleaved one by one in proportion (the side further
+        # from its count goes next), each call timed alone: both sides then meet the
+        # same moments of a machine whose speed changes within the pair
+        spent = [[0.0, 0.0], [0.0, 0.0]]  # [side][wall, cpu]
+        done = [0, 0]
+        while done[0] < k_ref or done[1] < k_m:
+            side = 0 if done[0] * k_m <= done[1] * k_ref and done[0] < k_ref else 1
+            if done[1] >= k_m:
+                side = 0
+            w0, c0 = clock[0](), clock[1]()
+            (reference if side == 0 else method)()
+            spent[side][0] += clock[0]() - w0
+            spent[side][1] += clock[1]() - c0
+            done[side] += 1
+        ref_t.append(spent[0][0] / k_ref)
+        m_t.append(spent[1][0] / k_m)
+        ref_c.append(spent[0][1] / k_ref)
+        m_c.append(spent[1][1] / k_m)
     r = np.array(m_t) / np.array(ref_t)
     rc = np.array(m_c) / np.maximum(np.array(ref_c), 1e-12)
     q1, med, q3 = np.percentile(r, [25, 50, 75])

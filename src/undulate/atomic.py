@@ -16,7 +16,7 @@ from pathlib import Path
 
 from undulate.errors import OutputError
 
-__all__ = ["atomic_path", "atomic_write_bytes"]
+__all__ = ["atomic_path", "atomic_write_bytes", "output_named"]
 
 
 @contextlib.contextmanager
@@ -116,3 +116,31 @@ def _remove_quietly(p: Path) -> None:
     """Remove a temporary file, ignoring that it may already be gone."""
     with contextlib.suppress(FileNotFoundError):
         p.unlink()
+
+
+def output_named(path: str | os.PathLike[str], suffix: str, option: str) -> Path:
+    """``path`` as a Path when its name ends in ``suffix``, else an error naming ``option``.
+
+    An option that writes one kind of file (``--plot`` a PNG, ``--json`` JSON) takes
+    only a name of that kind, so that a slip cannot write it over a configuration, a
+    mesh or a case file of the user's.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The name given.
+    suffix : str
+        The ending required, lower case with its dot (``".png"``); any case is taken.
+    option : str
+        The option's name, for the message.
+
+    Raises
+    ------
+    OutputError
+        The name does not end in ``suffix``.
+    """
+    path = Path(path)
+    if path.suffix.lower() != suffix:
+        raise OutputError(f"{path}: {option} writes a {suffix} file; give a file name ending "
+                          f"in {suffix}")
+    return path

@@ -15,7 +15,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from undulate.atomic import atomic_write_bytes
+from undulate.atomic import atomic_write_bytes, output_named
 from undulate.bench.run import MAX_BENCH_FACES, bench_table, run_bench
 from undulate.errors import ConfigError, UndulateError
 from undulate.outputs.plots import plot_bench
@@ -59,6 +59,11 @@ def _argv(args) -> list[str]:
 
 def run(args) -> int:
     """Run the benchmark, print the table, write the JSON; return the exit status."""
+    # checked before minutes of timing, and never over a file of another kind
+    if args.json is not None:
+        output_named(args.json, ".json", "--json")
+    if args.plot is not None:
+        output_named(args.plot, ".png", "--plot")
     if not _single_threaded():
         if "numpy" in sys.modules:
             env = dict(os.environ, **{v: "1" for v in _THREAD_VARS})

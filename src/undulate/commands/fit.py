@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from undulate.atomic import atomic_path
+from undulate.atomic import atomic_path, output_named
 from undulate.body.frame import parse_unit
 from undulate.body.swimmer import swimmer_body
 from undulate.deform.human.chain import prone_pivots
@@ -106,8 +106,9 @@ def _check_outputs(inputs, outputs) -> None:
             raise OutputError(f"{o}: would overwrite the input; choose another output name")
         if not Path(o).parent.is_dir():
             raise OutputError(f"{o}: the folder {Path(o).parent} does not exist; create it first")
-    if Path(outputs[0]).suffix.lower() != ".toml":
-        raise OutputError(f"{outputs[0]}: --out writes a TOML configuration; end it in .toml")
+    output_named(outputs[0], ".toml", "--out")
+    if outputs[1] is not None:
+        output_named(outputs[1], ".png", "--plot")
 
 
 def _write_text(path: Path, text: str) -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from undulate.errors import OutputError
+from undulate.atomic import output_named
 from undulate.outputs.forces import plot_forces, read_forces
 
 
@@ -27,9 +27,8 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     """Print the force summary of ``args.case`` (and plot it); return 0."""
-    if args.plot is not None and Path(args.plot).suffix.lower() != ".png":
-        # a PNG written over system/controlDict or the body's STL would wreck the case
-        raise OutputError(f"{args.plot}: --plot writes PNG; give a file name ending in .png")
+    if args.plot is not None:  # never a PNG over system/controlDict or the body's STL
+        output_named(args.plot, ".png", "--plot")
     history = read_forces(args.case)
     info_path = Path(args.case) / "undulate-case.json"
     info = json.loads(info_path.read_text()) if info_path.is_file() else {}

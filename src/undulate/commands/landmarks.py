@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from undulate.atomic import atomic_path, atomic_write_bytes
+from undulate.atomic import atomic_path, atomic_write_bytes, output_named
 from undulate.body.frame import BodyFrame
 from undulate.body.landmarks_auto import find_landmarks, landmarks_table, plot_landmarks
 from undulate.body.pose_check import check_pose
@@ -136,10 +136,9 @@ def run(args: argparse.Namespace, *, stream=None) -> int:
         if target is not None and mesh.exists() and target.exists() \
                 and os.path.samefile(target, mesh):
             raise OutputError(f"{target}: is the input mesh; write the landmarks elsewhere")
-    if args.out.suffix.lower() != ".json":
-        raise OutputError(f"{args.out}: --out writes JSON; give a file name ending in .json")
-    if args.plot is not None and args.plot.suffix.lower() != ".png":
-        raise OutputError(f"{args.plot}: --plot writes PNG; give a file name ending in .png")
+    output_named(args.out, ".json", "--out")
+    if args.plot is not None:
+        output_named(args.plot, ".png", "--plot")
     frame = BodyFrame.from_axes(args.axial, args.dorsal, unit=_unit(args.unit))
     V_in, F = load_body_mesh(mesh, repair=args.repair, intersections=False)
     points, lm = auto_landmarks(np.asarray(V_in, float), np.asarray(F, np.int64), frame,

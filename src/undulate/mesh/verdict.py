@@ -18,10 +18,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from undulate.mesh.integrity import (
+    libigl_self_intersections,
+    pairs_share_vertex,
+    self_intersections,
+)
 from undulate.mesh.measures import face_cross, volume
 from undulate.mesh.near import WELD_TOLERANCE, nearly_coincident
 from undulate.mesh.repair import repair_surface
-from undulate.mesh.self_intersections import self_intersections as find_self_intersections
 from undulate.mesh.stl import mesh_arrays
 from undulate.mesh.topology import face_components, half_edge_counts, unique_rows
 
@@ -222,21 +226,9 @@ def count_self_intersections(V: np.ndarray, F: np.ndarray) -> tuple[int, int]:
     adjacent : int
         Of these, the pairs that share a vertex and also cross elsewhere.
     """
-    Vc = np.ascontiguousarray(V, dtype=np.float64)
-    Fc = np.ascontiguousarray(F, dtype=np.int64)
-    if np.isfinite(Vc).all():
-        pairs = find_self_intersections(Vc, Fc)
-    else:
-        import igl.predicates  # heavy optional import, only needed here
-
-        pairs = np.asarray(igl.predicates.find_self_intersections(Vc, Fc, False)[1],
-                           dtype=np.int64).reshape(-1, 2)
-    if pairs.size == 0:
-        return 0, 0
-    pairs = unique_rows(np.sort(pairs, axis=1))[0]
-    A, B = Fc[pairs[:, 0]], Fc[pairs[:, 1]]
-    shared = (A[:, :, None] == B[:, None, :]).any(axis=(1, 2))
-    return int(len(pairs)), int(shared.sum())
+    count = self_intersections if np.isfinite(V).all() else libigl_self_intersections
+    n, pairs = count(V, F, include_adjacent=True)
+    return n, int(pairs_share_vertex(np.asarray(F), pairs).sum()) if n else 0
 
 
 def is_clean(defects) -> bool:

@@ -33,6 +33,7 @@ from undulate.body import straighten as S  # noqa: E402
 from undulate.config import validate  # noqa: E402
 from undulate.errors import MeshDefectError  # noqa: E402
 from undulate.mesh.io import load_mesh  # noqa: E402
+from undulate.mesh.measures import volume  # noqa: E402
 from undulate.pipeline import fish_wave  # noqa: E402
 
 SHARK_LENGTH = 3.5  # m
@@ -78,7 +79,7 @@ def shark_figures(path: Path, out: Path) -> dict:
             "sections_only_max_error_L": sec_worst,
             "length_change": r.length_change,
             "volume_change_vs_bent": r.volume_change,
-            "volume_change_vs_original": S.mesh_volume(r.V, F) / S.mesh_volume(V0, F) - 1.0,
+            "volume_change_vs_original": volume(r.V, F) / volume(V0, F) - 1.0,
             "curvature_before_L": r.curvature_before * L,
             "curvature_after_L": r.curvature_after * L,
             "mirror_residual_L": r.midline.mirror_residual / L, "clean": r.clean,

@@ -215,13 +215,6 @@ def median_time(fn: Callable[[], object], repeats: int) -> float:
     return float(np.median(ts))
 
 
-def frame_time(pose: Callable[[float], object], repeats: int, *, t0: float = 0.3) -> float:
-    """Median wall time (s) of ``pose(t)`` at a new time ``t`` on every call (after a warm-up)."""
-    ts = iter(t0 + 1e-3 * np.arange(2, 10**6))
-    pose(t0)
-    return median_time(lambda: pose(float(next(ts))), repeats)
-
-
 def shuffled_trout(faces: int, *, seed: int = 0):
     """The built-in trout at ``faces`` triangles with its vertices in a random order."""
     tr = trout_body(triangles=int(faces))
@@ -491,10 +484,6 @@ def start_peak_memory(faces: int, frames: int, folder: Path) -> subprocess.Popen
             f"print(json.dumps(memory_child({int(faces)}, {int(frames)}, {str(folder)!r})))")
     return subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-
-
-def _ratio(a, b):
-    return float(a / b) if (a is not None and b) else None
 
 
 def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,

@@ -59,6 +59,7 @@ from scipy.interpolate import BSpline, CubicSpline, make_lsq_spline
 from scipy.spatial import cKDTree
 
 from undulate.errors import ConfigError, MeshDefectError
+from undulate.mesh.measures import volume
 
 #: Bend planes and the body-frame index of their ``w`` coordinate (METHODS §0).
 BEND_AXES = {"lateral": 1, "dorsoventral": 2}
@@ -158,17 +159,6 @@ def bend_axis(bend: str | int) -> int:
     if bend not in BEND_AXES:
         raise ConfigError(f"body.bend = {bend!r}: choose 'lateral' or 'dorsoventral'")
     return BEND_AXES[bend]
-
-
-def third_axis(w: int) -> int:
-    """The body-frame coordinate carried unchanged by a bend in the ``(x, w)`` plane."""
-    return 3 - int(w)
-
-
-def mesh_volume(V: np.ndarray, F: np.ndarray) -> float:
-    """Enclosed volume ``Σ v1·(v2 × v3)/6`` of a closed, outward mesh (METHODS §1)."""
-    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
-    return float(np.einsum("ij,ij->", a, np.cross(b, c)) / 6.0)
 
 
 # ----------------------------------------------------------------- sections
@@ -1085,7 +1075,7 @@ def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: in
         curvature_before=_inner_curvature(mid),
         curvature_after=curvature_after,
         length_before=L_before, length_after=L_after,
-        volume_before=mesh_volume(V, F), volume_after=mesh_volume(U, F),
+        volume_before=volume(V, F), volume_after=volume(U, F),
         folds=folds, fold_vertices=bad, flipped_faces=flipped,
     )
 

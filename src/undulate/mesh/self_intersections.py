@@ -134,9 +134,10 @@ def libigl_decide(V: np.ndarray, F: np.ndarray, pairs: np.ndarray) -> np.ndarray
     Notes
     -----
     Each pair goes to ``igl.predicates.find_self_intersections`` as a two-face
-    component of one sub-mesh (face ``2i`` is ``f1``, ``2i + 1`` is ``f2``, on the
-    original vertex numbering), so libigl applies its own rule to it with the same
-    roles; pairs libigl finds between different components are ignored.
+    component of one sub-mesh (face ``2i`` is ``f1``, ``2i + 1`` is ``f2``) on the
+    vertices those faces use, renumbered in their order (equal indices stay equal,
+    and libigl reads every vertex it is given), so libigl applies its own rule to it
+    with the same roles; pairs libigl finds between different components are ignored.
     """
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     if len(pairs) == 0:

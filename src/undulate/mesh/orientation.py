@@ -162,42 +162,52 @@ class _Midline:
     coef: np.ndarray  # (2, degree + 1): polynomial of each across-coordinate in t / L
     L: float
 
+    def offset(self, t: np.ndarray, coef=None) -> np.ndarray:
+        """Across-axis coordinates (k, 2) of the midline at ``t`` (fractions of L).
+
+        ``coef`` another polynomial pair (the derivative's) instead of the midline's.
+        """
+        return np.stack([np.polyval(k, t) for k in (self.coef if coef is None else coef)],
+                        axis=1)
+
     def at(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Midline point and unit tangent at the slice of each point."""
         t = (P - self.c) @ self.a / self.L
-        off = np.stack([np.polyval(k, t) for k in self.coef], axis=1)
-        dk = [np.polyder(k) for k in self.coef]
-        slope = np.stack([np.polyval(k, t) for k in dk], axis=1)
-        C = self.c + (t * self.L)[:, None] * self.a + off @ self.basis
+        slope = self.offset(t, [np.polyder(k) for k in self.coef])
+        C = self.c + (t * self.L)[:, None] * self.a + self.offset(t) @ self.basis
         T = self.a + slope @ self.basis
         return C, T / np.linalg.norm(T, axis=1, keepdims=True)
 
-    def mirror(self, P: np.ndarray, n: np.ndarray) -> np.ndarray:
-        """Reflect points across the surface through the midline spanned by ``T`` and ``n``."""
+    def _signed(self, P: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Signed distance from the surface through the midline along ``T`` and ``n``.
+
+        Returns the distance of each point and that surface's unit normal at its slice.
+        """
         C, T = self.at(P)
         m = np.cross(T, n)
         m /= np.maximum(np.linalg.norm(m, axis=1, keepdims=True), 1e-300)
-        d = np.einsum("ij,ij->i", P - C, m)
+        return np.einsum("ij,ij->i", P - C, m), m
+
+    def mirror(self, P: np.ndarray, n: np.ndarray) -> np.ndarray:
+        """Reflect points across the surface through the midline spanned by ``T`` and ``n``."""
+        d, m = self._signed(P, n)
         return P - 2.0 * d[:, None] * m
 
     def across(self, P: np.ndarray, n: np.ndarray) -> np.ndarray:
         """Signed distance of each point from that surface."""
-        C, T = self.at(P)
-        m = np.cross(T, n)
-        m /= np.maximum(np.linalg.norm(m, axis=1, keepdims=True), 1e-300)
-        return np.einsum("ij,ij->i", P - C, m)
+        return self._signed(P, n)[0]
 
     def height(self, P: np.ndarray, n: np.ndarray) -> np.ndarray:
         """Coordinate along ``n`` from the midline's quadratic trend along ``n`` (its bend)."""
         t = (P - self.c) @ self.a / self.L
-        pn = np.stack([np.polyval(k, t) for k in self.coef], axis=1) @ (self.basis @ n)
+        pn = self.offset(t) @ (self.basis @ n)
         trend = np.polyval(np.polyfit(t, pn, 2), t)
         return (P - self.c) @ n - trend
 
     def sagitta(self, n: np.ndarray) -> float:
         """Largest distance (fraction of L) of the midline from its chord, across ``n``."""
         t = np.linspace(-0.5, 0.5, 101)
-        off = np.stack([np.polyval(k, t) for k in self.coef], axis=1) @ self.basis
+        off = self.offset(t) @ self.basis
         off -= np.outer(off @ n, n)  # in the plane across n only
         chord = off[0] + np.outer(t + 0.5, off[-1] - off[0])
         return float(np.linalg.norm(off - chord, axis=1).max() / self.L)

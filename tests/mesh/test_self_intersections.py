@@ -179,7 +179,7 @@ def test_certificates_settle_most_of_a_smooth_body():
                                         plan.fan_ring, plan.slot_ptr, plan.special)
     assert plan.fan_ok.mean() > 0.99 and edge_done.mean() > 0.99
     # a vertex not looked at has every slot FALSE (decisions reads only the looked ones)
-    per_vertex = np.add.reduceat(flags != nbk.FALSE, plan.slot_ptr[:-1]) if len(flags) else 0
+    per_vertex = np.add.reduceat(flags != nbk.FALSE, plan.slot_ptr[:-1])
     has_slots = np.diff(plan.slot_ptr) > 0
     assert not (per_vertex[has_slots] & ~looked[has_slots]).any()
     assert looked.mean() < 0.05

@@ -145,9 +145,8 @@ def paired(reference: Callable[[], object], method: Callable[[], object],
         spent = [[0.0, 0.0], [0.0, 0.0]]  # [side][wall, cpu]
         done = [0, 0]
         while done[0] < k_ref or done[1] < k_m:
-            side = 0 if done[0] * k_m <= done[1] * k_ref and done[0] < k_ref else 1
-            if done[1] >= k_m:
-                side = 0
+            side = 0 if done[1] >= k_m or (done[0] < k_ref
+                                            and done[0] * k_m <= done[1] * k_ref) else 1
             w0, c0 = clock[0](), clock[1]()
             (reference if side == 0 else method)()
             spent[side][0] += clock[0]() - w0

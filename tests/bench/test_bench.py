@@ -276,6 +276,44 @@ def test_paired_interleaves_and_takes_the_median_of_the_pair_ratios():
     assert p["cpu_min"] <= p["cpu_ratio"] <= p["cpu_max"]
 
 
+def test_round_plan_gives_each_timing_its_pairs_spread_over_the_run():
+    from undulate.bench.run import round_plan
+
+    pairs = [21, 11, 7, 3, 1]
+    plan = round_plan(pairs)
+    assert len(plan) == 21
+    for i, n in enumerate(pairs):
+        rounds = [r for r, members in enumerate(plan) if i in members]
+        assert len(rounds) == n, i
+        # evenly spaced: no gap between its rounds (or to the run's ends) above R / n + 1
+        gaps = np.diff([-1] + rounds + [21])
+        assert gaps.max() <= 21 / n + 1, (i, rounds)
+    assert round_plan([]) == []
+
+
+def test_in_rounds_takes_turns_and_reports_a_timing_that_fails():
+    from undulate.bench.run import Paired, in_rounds
+
+    calls = []
+    count = {"n": 0}
+
+    def failing():
+        count["n"] += 1
+        if count["n"] > 3:  # warm-up and two pairs pass, then it breaks
+            raise RuntimeError("gone")
+
+    timings = {"a": Paired(lambda: calls.append("ar"), lambda: calls.append("am"), 3),
+               "b": Paired(lambda: calls.append("br"), lambda: calls.append("bm"), 3),
+               "c": Paired(lambda: None, failing, 3)}
+    lines = []
+    out = in_rounds(timings, lines.append)
+    # warm-ups first, then one pair of each timing in turn
+    assert calls == ["ar", "am", "br", "bm"] + ["ar", "am", "br", "bm"] * 3
+    assert out["a"]["pairs"] == out["b"]["pairs"] == 3
+    assert out["c"] == "error: RuntimeError: gone"
+    assert any("c: error" in s for s in lines)
+
+
 def test_bench_and_compare_sizes_are_bounded():
     import argparse
 

@@ -75,6 +75,8 @@ MEMORY_FRAMES = 100
 #: self-intersection test (seconds a call at 1 M triangles) and the naive solver.
 PAIRS_PER_REPEAT = 4
 SLOW_PAIRS = 3
+#: Pairs of the naive solver (a call on its sample lasts about 0.7 s) and a fish frame.
+NAIVE_PAIRS = 7
 #: Shortest side of a pair (s): a call shorter than this is repeated in a batch
 #: (:func:`paired`), so that a side spans many scheduler slices of a loaded machine.
 SIDE_SECONDS = 0.2
@@ -82,6 +84,88 @@ SIDE_SECONDS = 0.2
 #: detector's plan and libigl's arrays at once (about 3.2 GB at 1 M triangles,
 #: ``bench_peak_rss_bytes``), so 5 M stays well inside a 24 GB machine.
 MAX_BENCH_FACES = 5_000_000
+
+
+class Paired:
+    """One ratio timed in interleaved pairs, a pair at a time (see :func:`paired`).
+
+    The state of a ratio whose pairs are spread over a run, between the pairs of
+    other ratios (:func:`in_rounds`): its two functions, the calls per side and the
+    times so far.
+
+    Parameters
+    ----------
+    reference, method : callable
+        The two sides of the ratio, called without arguments.
+    pairs : int
+        Timed pairs wanted.
+    min_seconds : float
+        Each side of a pair calls its function ``k`` times, ``k`` set once from one
+        warm call so that the side lasts at least this long (s); the side's time is
+        the batch's over ``k``.
+    """
+
+    def __init__(self, reference: Callable[[], object], method: Callable[[], object],
+                 pairs: int, *, min_seconds: float = 0.0):
+        self.reference, self.method = reference, method
+        self.pairs = max(int(pairs), 1)
+        self.min_seconds = float(min_seconds)
+        self.calls = [1, 1]
+        self.wall: list = [[], []]  # [side] seconds per call, one entry a pair
+        self.cpu: list = [[], []]
+
+    def start(self) -> None:
+        """The untimed warm-up pair (compilation, caches, first-touch allocation); ``k``."""
+        self.reference()
+        self.method()
+        if self.min_seconds > 0:
+            self.calls = [self._calls(self.reference), self._calls(self.method)]
+
+    def _calls(self, fn) -> int:
+        t0 = time.perf_counter()
+        fn()
+        took = max(time.perf_counter() - t0, 1e-9)
+        return int(min(max(np.ceil(self.min_seconds / took), 1), 10_000))
+
+    def pair(self) -> None:
+        """Time one pair: the two sides' calls merged one by one in proportion.
+
+        The side further from its count goes next (``r m r m r r m`` …, the reference
+        first on a tie), each call timed alone, so both sides meet the same moments of
+        a machine whose speed changes within the pair.
+        """
+        k_ref, k_m = self.calls
+        spent = [[0.0, 0.0], [0.0, 0.0]]  # [side][wall, cpu]
+        done = [0, 0]
+        while done[0] < k_ref or done[1] < k_m:
+            side = 0 if done[1] >= k_m or (done[0] < k_ref
+                                            and done[0] * k_m <= done[1] * k_ref) else 1
+            w0, c0 = time.perf_counter(), time.process_time()
+            (self.reference if side == 0 else self.method)()
+            spent[side][0] += time.perf_counter() - w0
+            spent[side][1] += time.process_time() - c0
+            done[side] += 1
+        for side, k in ((0, k_ref), (1, k_m)):
+            self.wall[side].append(spent[side][0] / k)
+            self.cpu[side].append(spent[side][1] / k)
+
+    @property
+    def done(self) -> int:
+        """Pairs timed so far."""
+        return len(self.wall[0])
+
+    def result(self) -> dict:
+        """The median of the pair ratios and its spread (the keys of :func:`paired`)."""
+        ref_t, m_t = np.array(self.wall[0]), np.array(self.wall[1])
+        r = m_t / ref_t
+        rc = np.array(self.cpu[1]) / np.maximum(np.array(self.cpu[0]), 1e-12)
+        q1, med, q3 = np.percentile(r, [25, 50, 75])
+        return {"reference": float(np.median(ref_t)), "method": float(np.median(m_t)),
+                "ratio": float(med), "min": float(r.min()), "q1": float(q1),
+                "q3": float(q3), "max": float(r.max()), "pairs": len(r),
+                "calls": list(self.calls), "cpu_ratio": float(np.median(rc)),
+                "cpu_min": float(rc.min()), "cpu_max": float(rc.max()),
+                "reference_s": [float(x) for x in ref_t], "method_s": [float(x) for x in m_t]}
 
 
 def paired(reference: Callable[[], object], method: Callable[[], object],
@@ -122,55 +206,100 @@ def paired(reference: Callable[[], object], method: Callable[[], object],
     slice, so single calls are not paired fairly; sides of ``min_seconds`` spread each
     over many slices.  (Running the side's batch whole, then the other's, left each
     side's 0.2 s to a different state of the machine: on a quiet machine two runs read
-    the volume-corrected frame 1.39 and 2.10 reference passes.)
+    the volume-corrected frame 1.39 and 2.10 reference passes.)  The bench runs its
+    ratios' pairs in rounds (:func:`in_rounds`), not one ratio's pairs in a row.
     """
-    reference()
-    method()
+    p = Paired(reference, method, pairs, min_seconds=min_seconds)
+    p.start()
+    for _ in range(p.pairs):
+        p.pair()
+    return p.result()
 
-    def calls(fn):
-        if min_seconds <= 0:
-            return 1
-        t0 = time.perf_counter()
-        fn()
-        return int(min(max(np.ceil(min_seconds / max(time.perf_counter() - t0, 1e-9)), 1),
-                       10_000))
 
-    k_ref, k_m = calls(reference), calls(method)
-    ref_t, m_t, ref_c, m_c = [], [], [], []
-    clock = (time.perf_counter, time.process_time)
-    for _ in range(max(int(pairs), 1)):
-        # the two sides' calls interleaved one by one in proportion (the side further
-        # from its count goes next), each call timed alone: both sides then meet the
-        # same moments of a machine whose speed changes within the pair
-        spent = [[0.0, 0.0], [0.0, 0.0]]  # [side][wall, cpu]
-        done = [0, 0]
-        while done[0] < k_ref or done[1] < k_m:
-            side = 0 if done[1] >= k_m or (done[0] < k_ref
-                                            and done[0] * k_m <= done[1] * k_ref) else 1
-            w0, c0 = clock[0](), clock[1]()
-            (reference if side == 0 else method)()
-            spent[side][0] += clock[0]() - w0
-            spent[side][1] += clock[1]() - c0
-            done[side] += 1
-        ref_t.append(spent[0][0] / k_ref)
-        m_t.append(spent[1][0] / k_m)
-        ref_c.append(spent[0][1] / k_ref)
-        m_c.append(spent[1][1] / k_m)
-    r = np.array(m_t) / np.array(ref_t)
-    rc = np.array(m_c) / np.maximum(np.array(ref_c), 1e-12)
-    q1, med, q3 = np.percentile(r, [25, 50, 75])
-    return {"reference": float(np.median(ref_t)), "method": float(np.median(m_t)),
-            "ratio": float(med), "min": float(r.min()), "q1": float(q1), "q3": float(q3),
-            "max": float(r.max()), "pairs": len(r), "calls": [k_ref, k_m],
-            "cpu_ratio": float(np.median(rc)), "cpu_min": float(rc.min()),
-            "cpu_max": float(rc.max()),
-            "reference_s": [float(x) for x in ref_t], "method_s": [float(x) for x in m_t]}
+def round_plan(pairs: list[int]) -> list[list[int]]:
+    """Which timings run a pair in each round: timing ``i``'s ``pairs[i]`` spread evenly.
+
+    Over ``R = max(pairs)`` rounds, timing ``i`` runs in round ``r`` when
+    ``floor((r + 1) n_i / R) > floor(r n_i / R)``: every timing gets exactly its
+    pairs, the ones with fewer spaced across the whole run rather than bunched at
+    its start.
+    """
+    R = max(pairs, default=0)
+    return [[i for i, n in enumerate(pairs) if ((r + 1) * n) // R > (r * n) // R]
+            for r in range(R)]
+
+
+def in_rounds(timings: dict[str, Paired], log: Callable[[str], None] = print) -> dict:
+    """Run the pairs of every timing in rounds, one pair of each in turn; their results.
+
+    A ratio whose pairs all ran in a row had them all in one stretch of the machine's
+    state, and a slow stretch of half a minute (another process on one of two cores,
+    a neighbour on the host) moved the whole median: two back-to-back runs read the
+    measure pass 2.63 and 3.61 reference passes, its CPU-time ratio 4.45 and 4.53.
+    In rounds, such a stretch falls on one or two pairs of each ratio, which the
+    median drops.  Each timing warms up (:meth:`Paired.start`) before the first
+    round; one that raises, there or in a pair, is reported and left out.
+
+    Returns
+    -------
+    dict
+        ``name: result`` (:meth:`Paired.result`) of the timings that ran, and
+        ``name: "error: …"`` for those that raised.
+    """
+    out: dict = {}
+    live = {}
+    for name, p in timings.items():
+        try:
+            p.start()
+            live[name] = p
+        except Exception as exc:  # report, do not stop the bench
+            out[name] = f"error: {type(exc).__name__}: {exc}"
+            log(f"  {name}: {out[name]}")
+    names = list(live)
+    plan = round_plan([live[n].pairs for n in names])
+    for r, members in enumerate(plan):
+        for i in members:
+            name = names[i]
+            if name in out:
+                continue
+            try:
+                live[name].pair()
+            except Exception as exc:
+                out[name] = f"error: {type(exc).__name__}: {exc}"
+                log(f"  {name}: {out[name]}")
+        if (r + 1) % 5 == 0 or r + 1 == len(plan):
+            log(f"  round {r + 1}/{len(plan)}")
+    for name in names:
+        if name not in out:
+            out[name] = live[name].result()
+    return out
 
 
 def at_new_times(pose: Callable[[float], object], t0: float = 0.3) -> Callable[[], object]:
     """``pose`` as a call without arguments, at a new cycle time on every call."""
     ts = iter(t0 + 1e-3 * np.arange(1, 10**6))
     return lambda: pose(float(next(ts)))
+
+
+def cpu_counters() -> tuple[int, int, int] | None:
+    """All, idle (idle + iowait) and stolen CPU ticks of the machine (``/proc/stat``).
+
+    Stolen ticks are those in which the hypervisor ran something else on a virtual
+    CPU that had work; None where there is no ``/proc/stat``.
+    """
+    try:
+        with open("/proc/stat") as fh:
+            v = [int(x) for x in fh.readline().split()[1:]]
+    except OSError:
+        return None
+    return sum(v), v[3] + (v[4] if len(v) > 4 else 0), v[7] if len(v) > 7 else 0
+
+
+def steal_share(a, b) -> float | None:
+    """The share of CPU time stolen between two :func:`cpu_counters` readings."""
+    if not a or not b or b[0] <= a[0]:
+        return None
+    return float((b[2] - a[2]) / (b[0] - a[0]))
 
 
 def machine_load(sample: float = 1.0) -> dict:
@@ -182,25 +311,19 @@ def machine_load(sample: float = 1.0) -> dict:
         ``loadavg``: ``os.getloadavg()`` (1, 5, 15 minutes); ``cpu_busy``: the share of
         CPU time not idle (``/proc/stat``, idle and iowait counted idle) over the
         ``sample`` seconds, during which this process sleeps, so it is the other
-        processes' load (None where there is no ``/proc/stat``); ``cpus``.
+        processes' load (None where there is no ``/proc/stat``); ``cpu_steal``: the
+        share stolen by the hypervisor over those seconds; ``cpus``.
     """
-    def counters():
-        try:
-            with open("/proc/stat") as fh:
-                v = [int(x) for x in fh.readline().split()[1:]]
-        except OSError:
-            return None
-        return sum(v), v[3] + (v[4] if len(v) > 4 else 0)
-
-    a = counters()
+    a = cpu_counters()
     time.sleep(sample)
-    b = counters()
+    b = cpu_counters()
     busy = None
     if a and b and b[0] > a[0]:
         busy = 1.0 - (b[1] - a[1]) / (b[0] - a[0])
     load = os.getloadavg() if hasattr(os, "getloadavg") else None
     return {"loadavg": None if load is None else [float(x) for x in load],
-            "cpu_busy": None if busy is None else float(busy), "cpus": os.cpu_count()}
+            "cpu_busy": None if busy is None else float(busy),
+            "cpu_steal": steal_share(a, b), "cpus": os.cpu_count()}
 
 
 def median_time(fn: Callable[[], object], repeats: int) -> float:
@@ -249,9 +372,9 @@ def _spread_of(r: np.ndarray, reference: float, method: float) -> dict:
             "pairs": len(r)}
 
 
-def intersection_figures(swimmer: Body, trout: Body, V_skin: np.ndarray, V_rigid: np.ndarray,
-                         V_fish: np.ndarray, reference: Callable[[], object], pairs: int,
-                         spread: dict) -> dict:
+def intersection_timings(swimmer: Body, trout: Body, V_skin: np.ndarray, V_rigid: np.ndarray,
+                         V_fish: np.ndarray, reference: Callable[[], object],
+                         pairs: int) -> tuple[dict, dict]:
     """The self-intersection detector against the reference pass and against libigl.
 
     The detector runs as a run does: its plan of the faces built once (the one-time
@@ -262,6 +385,13 @@ def intersection_figures(swimmer: Body, trout: Body, V_skin: np.ndarray, V_rigid
     libigl's ``find_self_intersections`` on the same coordinates
     (``self_intersections_over_igl``).  The pair sets of the two are compared on that
     frame, on the rigid swimmer (whose parts cross at the joints) and on the trout.
+
+    Returns
+    -------
+    fig : dict
+        The plan's seconds and the pair-set comparison.
+    timings : dict
+        The two ratios' :class:`Paired`, to run in rounds.
     """
     import igl.predicates
 
@@ -281,13 +411,6 @@ def intersection_figures(swimmer: Body, trout: Body, V_skin: np.ndarray, V_rigid
         P = np.unique(np.sort(P, axis=1), axis=0) if len(P) else np.empty((0, 2), np.int64)
         return P
 
-    p = paired(reference, fast, pairs // 2 + 1, min_seconds=SIDE_SECONDS)
-    fig["self_intersections"] = p["method"]
-    spread["self_intersections_over_reference"] = p
-    p = paired(lambda: igl.predicates.find_self_intersections(W, F64, False), fast,
-               SLOW_PAIRS)
-    fig["self_intersections_igl"] = p["reference"]
-    spread["self_intersections_over_igl"] = p
     checks = {}
     for name, body, V in (("swimmer_skin", swimmer, V_skin), ("swimmer_rigid", swimmer, V_rigid),
                           ("trout", trout, V_fish)):
@@ -298,7 +421,12 @@ def intersection_figures(swimmer: Body, trout: Body, V_skin: np.ndarray, V_rigid
         checks[name] = {"pairs": int(len(ref)), "identical": bool(np.array_equal(mine, ref))}
     fig["self_intersections_pair_sets"] = checks
     fig["self_intersections_identical"] = all(c["identical"] for c in checks.values())
-    return fig
+    timings = {
+        "self_intersections_over_reference": Paired(reference, fast, pairs // 2 + 1,
+                                                    min_seconds=SIDE_SECONDS),
+        "self_intersections_over_igl": Paired(
+            lambda: igl.predicates.find_self_intersections(W, F64, False), fast, SLOW_PAIRS)}
+    return fig, timings
 
 
 def naive_fish_vertex_seconds(deformation, t: float, sample: int, *, seed: int = 0) -> float:
@@ -485,9 +613,22 @@ def start_peak_memory(faces: int, frames: int, folder: Path) -> subprocess.Popen
                             stderr=subprocess.PIPE, text=True)
 
 
+def _scaled(result: dict, factor: float) -> dict:
+    """A :class:`Paired` result with the method side (and so the ratio) times ``factor``."""
+    out = dict(result)
+    for k in ("method", "ratio", "min", "q1", "q3", "max", "cpu_ratio", "cpu_min", "cpu_max"):
+        out[k] = result[k] * factor
+    out["method_s"] = [x * factor for x in result["method_s"]]
+    return out
+
+
 def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
                  heavy: bool = True, folder: Path | None = None) -> dict:
-    """All per-frame figures at one mesh size (see the module docstring)."""
+    """All per-frame figures at one mesh size (see the module docstring).
+
+    Every timing is set up first, then all run in rounds (:func:`in_rounds`); the
+    STL writers, which need a quiet disk, run after them.
+    """
     t = 0.3
     fig: dict = {"faces_requested": int(faces)}
     trout_in, swimmer_in = bench_bodies(faces)
@@ -502,113 +643,123 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
                swimmer_faces=swimmer.n_faces, swimmer_vertices=swimmer.n_vertices)
     log(f"  bodies: trout {trout.n_faces} faces, swimmer {swimmer.n_faces} faces")
     pairs = PAIRS_PER_REPEAT * max(int(repeats), 1) + 1
-    spread: dict = {}
-    fig["spread"] = spread
     ref_trout, ref_swimmer = reference_fn(trout.V), reference_fn(swimmer.V)
-    fig["reference_pass_trout"] = paired(ref_trout, ref_trout, pairs,
-                                         min_seconds=SIDE_SECONDS)["reference"]
-    fig["reference_pass"] = fig["reference_pass_swimmer"] = paired(
-        ref_swimmer, ref_swimmer, pairs, min_seconds=SIDE_SECONDS)["reference"]
+    #: ratio name -> figure name of its method side (None: a ratio only)
+    figure_of: dict = {}
+    timings: dict = {}
 
-    def over(name: str, ratio: str, reference, method, n=pairs) -> dict:
-        """Time ``method`` against ``reference`` in pairs: figure ``name``, ratio ``ratio``."""
-        p = paired(reference, method, n, min_seconds=SIDE_SECONDS)
-        fig[name] = p["method"]
-        spread[ratio] = p
-        return p
+    def timed(ratio: str, figure: str | None, reference, method, n=pairs) -> None:
+        timings[ratio] = Paired(reference, method, n, min_seconds=SIDE_SECONDS)
+        figure_of[ratio] = figure
 
+    timed("reference_pass_trout", None, ref_trout, ref_trout)
+    timed("reference_pass_swimmer", None, ref_swimmer, ref_swimmer)
     # every method at a new cycle time per call, as in a cycle: no state kept per
     # time (the fish's frame table, the hybrid's spine) is reused
     fd = fish_deformation(trout)
     for name in ("shift", "simple"):
         d = fish_deformation(trout, method=name)
-        over(f"fish_{name}", f"fish_{name}_over_reference", ref_trout, at_new_times(d.pose))
-    over("fish_length_corrected", "fish_over_reference", ref_trout, at_new_times(fd.pose))
+        timed(f"fish_{name}_over_reference", f"fish_{name}", ref_trout, at_new_times(d.pose))
+    timed("fish_over_reference", "fish_length_corrected", ref_trout, at_new_times(fd.pose))
     trout_k = renumbered(trout, axial_order(trout.V))
     fdk = fish_deformation(trout_k)
-    over("fish_length_corrected_kernel", "fish_kernel_over_reference", ref_trout,
-         at_new_times(fdk.pose))
-    log("  fish done")
-
+    timed("fish_kernel_over_reference", "fish_length_corrected_kernel", ref_trout,
+          at_new_times(fdk.pose))
     rd = rigid_deformation(swimmer)
-    over("rigid", "rigid_over_reference", ref_swimmer, at_new_times(rd.pose))
+    timed("rigid_over_reference", "rigid", ref_swimmer, at_new_times(rd.pose))
     sd = skin_stretched_deformation(swimmer)
-    over("skin_stretched", "skin_over_reference", ref_swimmer, at_new_times(sd.pose))
+    timed("skin_over_reference", "skin_stretched", ref_swimmer, at_new_times(sd.pose))
     order = part_order(sd.weights, swimmer.V[:, 0])
     swimmer_k = renumbered(swimmer, order)
     sdk = skin_stretched_deformation(swimmer_k)
     ck = ChainKernel.build(sdk)
-    over("skin_stretched_kernel", "skin_kernel_over_reference", ref_swimmer,
-         at_new_times(ck.pose))
+    timed("skin_kernel_over_reference", "skin_stretched_kernel", ref_swimmer,
+          at_new_times(ck.pose))
+    fig["volume_corrected"] = fig["hybrid"] = None
     try:
         vd = volume_corrected_deformation(swimmer)
-        over("volume_corrected", "volume_corrected_over_reference", ref_swimmer,
-             at_new_times(vd.pose))
+        timed("volume_corrected_over_reference", "volume_corrected", ref_swimmer,
+              at_new_times(vd.pose))
     except Exception as exc:  # report, do not stop the bench
-        fig["volume_corrected"] = None
         log(f"  volume-corrected: {type(exc).__name__}: {exc}")
     try:
         hd = hybrid_deformation(swimmer, sd.kick)
-        over("hybrid", "hybrid_over_reference", ref_swimmer, at_new_times(hd.pose))
+        timed("hybrid_over_reference", "hybrid", ref_swimmer, at_new_times(hd.pose))
         # the spine alone at a new time: u_H, lengths and the backbone tables
-        fig["hybrid_spine"] = paired(ref_swimmer, at_new_times(lambda tt: hd.state(tt).table,
-                                                               t0=0.6), pairs,
-                                     min_seconds=SIDE_SECONDS)["method"]
+        timed("hybrid_spine_over_reference", "hybrid_spine", ref_swimmer,
+              at_new_times(lambda tt: hd.state(tt).table, t0=0.6))
     except ImportError:
-        fig["hybrid"] = None
         fig["hybrid_status"] = "missing"
     except Exception as exc:
-        fig["hybrid"] = None
         fig["hybrid_status"] = f"error: {type(exc).__name__}: {exc}"
-    log("  human methods done")
 
     pose = sd.pose(t)
     ref = ProneReference.of(swimmer, prone_skeleton(sd, swimmer))
-    over("measures", "measures_over_reference", ref_swimmer,
-         lambda: measure_pose(ref, swimmer, pose, intersections=False))
+    timed("measures_over_reference", "measures", ref_swimmer,
+          lambda: measure_pose(ref, swimmer, pose, intersections=False))
     pose_k = ck.pose(t)
     ref_k = ProneReference.of(swimmer_k, prone_skeleton(sdk, swimmer_k))
     mk = MeasureKernel.build(ref_k, swimmer_k)
-    over("measures_kernel", "measures_kernel_over_reference", ref_swimmer,
-         lambda: mk.measure(pose_k))
+    timed("measures_kernel_over_reference", "measures_kernel", ref_swimmer,
+          lambda: mk.measure(pose_k))
     fpose = fd.pose(t)
     fref = ProneReference.of(trout, prone_skeleton(fd, trout))
-    over("measures_fish", "measures_fish_over_reference", ref_trout,
-         lambda: measure_pose(fref, trout, fpose, intersections=False))
-    log("  measures done")
+    timed("measures_fish_over_reference", "measures_fish", ref_trout,
+          lambda: measure_pose(fref, trout, fpose, intersections=False))
+    if heavy:
+        fig_si, si = intersection_timings(swimmer, trout, pose.V, rd.pose(t).V, fpose.V,
+                                          ref_swimmer, pairs)
+        fig.update(fig_si)
+        timings.update(si)
+        figure_of["self_intersections_over_reference"] = "self_intersections"
+        figure_of["self_intersections_over_igl"] = None
+        # the naive solver on its vertex sample against the fish frame it replaces (the
+        # method's and the kernel's); the ratio scales the sample to all vertices
+        def naive():
+            return naive_fish_vertex_seconds(fd, t, NAIVE_SAMPLE)
+
+        timed("naive_over_fish", None, at_new_times(fd.pose), naive, NAIVE_PAIRS)
+        timed("naive_over_fish_kernel", None, at_new_times(fdk.pose, t0=0.5), naive,
+              NAIVE_PAIRS)
+        M, transforms = lbs_setup(sd)
+        T = transforms(t)
+        timed("skin_over_igl_lbs", None, lambda: M @ transforms(t), at_new_times(sd.pose))
+        timed("skin_kernel_over_igl_lbs", None, lambda: M @ transforms(t),
+              at_new_times(ck.pose))
+        fig["igl_lbs_vs_skin_max_m"] = float(np.abs(M @ T - pose.V).max())
+    log(f"  {len(timings)} timings set up; their pairs in rounds")
+    counters = cpu_counters()
+    t0 = time.perf_counter()
+    results = in_rounds(timings, log)
+    fig["rounds_seconds"] = time.perf_counter() - t0
+    fig["rounds_cpu_steal"] = steal_share(counters, cpu_counters())
+    spread: dict = {}
+    fig["spread"] = spread
+    for ratio, res in results.items():
+        if isinstance(res, str):
+            fig.setdefault("errors", {})[ratio] = res
+            if ratio == "hybrid_over_reference":
+                fig["hybrid_status"] = res
+            continue
+        if ratio.startswith("naive_over"):
+            res = _scaled(res, trout.n_vertices / min(NAIVE_SAMPLE, trout.n_vertices))
+        if ratio.startswith("reference_pass"):
+            fig[ratio] = res["method"]
+        elif figure_of[ratio] is not None:
+            fig[figure_of[ratio]] = res["method"]
+        if ratio.startswith(("reference_pass", "hybrid_spine")):
+            continue
+        spread[ratio] = res
+    fig["reference_pass"] = fig.get("reference_pass_swimmer")
+    if "self_intersections_over_igl" in spread:
+        fig["self_intersections_igl"] = spread["self_intersections_over_igl"]["reference"]
+    if "naive_over_fish" in spread:
+        fig["naive_fish"] = spread["naive_over_fish"]["method"]
+        fig["naive_fish_per_vertex"] = fig["naive_fish"] / trout.n_vertices
+    if "skin_over_igl_lbs" in spread:
+        fig["igl_lbs"] = spread["skin_over_igl_lbs"]["reference"]
     if not heavy:
         return fig
-
-    fig.update(intersection_figures(swimmer, trout, pose.V, rd.pose(t).V, fpose.V,
-                                    ref_swimmer, pairs, spread))
-    log("  self-intersections done")
-    # the naive solver on its vertex sample, in triples with the fish frame it replaces
-    # (the method's and the kernel's, SIDE_SECONDS each); each ratio scales the
-    # sample's seconds per vertex to all vertices
-    fish_at, kernel_at = at_new_times(fd.pose), at_new_times(fdk.pose, t0=0.5)
-    naive_fish_vertex_seconds(fd, t, NAIVE_SAMPLE)  # warm-up: scipy's first calls
-    per_vertex, fish_s, kernel_s = [], [], []
-    for _ in range(SLOW_PAIRS):
-        fish_s.append(paired(fish_at, fish_at, 1, min_seconds=SIDE_SECONDS)["method"])
-        kernel_s.append(paired(kernel_at, kernel_at, 1, min_seconds=SIDE_SECONDS)["method"])
-        per_vertex.append(naive_fish_vertex_seconds(fd, t, NAIVE_SAMPLE))
-    per_vertex = np.array(per_vertex)
-    fig["naive_fish_per_vertex"] = float(np.median(per_vertex))
-    fig["naive_fish"] = fig["naive_fish_per_vertex"] * trout.n_vertices
-    for name, side in (("naive_over_fish", fish_s), ("naive_over_fish_kernel", kernel_s)):
-        spread[name] = _spread_of(per_vertex * trout.n_vertices / np.array(side),
-                                  float(np.median(side)), fig["naive_fish"])
-    M, transforms = lbs_setup(sd)
-    T = transforms(t)
-    p = paired(lambda: M @ transforms(t), at_new_times(sd.pose), pairs,
-               min_seconds=SIDE_SECONDS)
-    fig["igl_lbs"] = p["reference"]
-    spread["skin_over_igl_lbs"] = p
-    p = paired(lambda: M @ transforms(t), at_new_times(ck.pose), pairs,
-               min_seconds=SIDE_SECONDS)
-    spread["skin_kernel_over_igl_lbs"] = p
-    fig["igl_lbs_vs_skin_max_m"] = float(np.abs(M @ T - pose.V).max())
-    log("  naive and libigl done")
     stl = stl_figures(pose.V, swimmer.F, folder, pairs)
     spread.update(stl.pop("spread_stl"))
     fig.update(stl)
@@ -791,7 +942,7 @@ def bench_table(result: dict) -> str:
     rows = [("figure", "value", "target", "met?")]
     for k, v in result["figures"].items():
         if isinstance(v, float):
-            plain = (k == "naive_fish_per_vertex" or "bytes" in k or k.endswith("_m")
+            plain = (k == "naive_fish_per_vertex" or "bytes" in k or k.endswith(("_m", "_steal"))
                      or "_over_" in k)
             rows.append((k, f"{v:.4g}" if plain else f"{v * 1e3:.3f} ms", "", ""))
         elif isinstance(v, int):

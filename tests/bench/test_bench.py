@@ -276,6 +276,33 @@ def test_paired_interleaves_and_takes_the_median_of_the_pair_ratios():
     assert p["cpu_min"] <= p["cpu_ratio"] <= p["cpu_max"]
 
 
+def test_naive_solver_in_chunks_is_the_fish_pose_and_covers_its_sample_once(trout):
+    from undulate.bench.run import naive_fish_vertices, naive_in_chunks, naive_sample
+
+    fd = fish_deformation(trout)
+    idx = naive_sample(trout.n_vertices, 10, seed=3)
+    whole = naive_fish_vertices(fd, 0.3, idx)
+    # the direct port of (M3) and the solver along the backbone: two independent paths
+    assert np.abs(whole - fd.pose(0.3).V[idx]).max() < 1e-9
+    chunked = naive_in_chunks(fd, 0.3, idx, 4)
+    assert np.array_equal(np.concatenate([chunked() for _ in range(4)]), whole)
+    assert np.array_equal(np.concatenate([chunked() for _ in range(4)]), whole)
+
+
+def test_paired_with_fixed_method_calls_makes_both_sides_as_long():
+    from undulate.bench.run import Paired
+
+    calls = []
+    p = Paired(lambda: calls.append("r"), lambda: (calls.append("m"), time.sleep(2e-3)), 2,
+               method_calls=3)
+    p.start()
+    k_r, k_m = p.calls
+    assert k_m == 3 and k_r > 3 * k_m      # the reference side as long as 3 slow calls
+    calls.clear()
+    p.pair()
+    assert calls.count("m") == 3 and calls.count("r") == k_r
+
+
 def test_round_plan_gives_each_timing_its_pairs_spread_over_the_run():
     from undulate.bench.run import round_plan
 

@@ -75,8 +75,10 @@ MEMORY_FRAMES = 100
 #: self-intersection test (seconds a call at 1 M triangles) and the naive solver.
 PAIRS_PER_REPEAT = 4
 SLOW_PAIRS = 3
-#: Pairs of the naive solver (a call on its sample lasts about 0.7 s) and a fish frame.
-NAIVE_PAIRS = 7
+#: Pairs of the naive solver and a fish frame (a naive side, the whole sample, lasts
+#: about 0.6 s at 1 M triangles), and the calls its sample is split into.
+NAIVE_PAIRS = 11
+NAIVE_CHUNKS = 16
 #: Shortest side of a pair (s): a call shorter than this is repeated in a batch
 #: (:func:`paired`), so that a side spans many scheduler slices of a loaded machine.
 SIDE_SECONDS = 0.2
@@ -103,13 +105,18 @@ class Paired:
         Each side of a pair calls its function ``k`` times, ``k`` set once from one
         warm call so that the side lasts at least this long (s); the side's time is
         the batch's over ``k``.
+    method_calls : int, optional
+        Calls of ``method`` per pair, fixed (a method that does one share of its work
+        per call, :func:`naive_in_chunks`); the reference's ``k`` is then set so that
+        its side lasts as long as one warm batch of them.
     """
 
     def __init__(self, reference: Callable[[], object], method: Callable[[], object],
-                 pairs: int, *, min_seconds: float = 0.0):
+                 pairs: int, *, min_seconds: float = 0.0, method_calls: int | None = None):
         self.reference, self.method = reference, method
         self.pairs = max(int(pairs), 1)
         self.min_seconds = float(min_seconds)
+        self.method_calls = method_calls
         self.calls = [1, 1]
         self.wall: list = [[], []]  # [side] seconds per call, one entry a pair
         self.cpu: list = [[], []]
@@ -118,14 +125,22 @@ class Paired:
         """The untimed warm-up pair (compilation, caches, first-touch allocation); ``k``."""
         self.reference()
         self.method()
-        if self.min_seconds > 0:
-            self.calls = [self._calls(self.reference), self._calls(self.method)]
+        if self.method_calls is not None:
+            k = max(int(self.method_calls), 1)
+            t0 = time.perf_counter()
+            for _ in range(k):
+                self.method()
+            self.calls = [self._calls(self.reference, time.perf_counter() - t0), k]
+        elif self.min_seconds > 0:
+            self.calls = [self._calls(self.reference, self.min_seconds),
+                          self._calls(self.method, self.min_seconds)]
 
-    def _calls(self, fn) -> int:
+    @staticmethod
+    def _calls(fn, seconds: float) -> int:
         t0 = time.perf_counter()
         fn()
         took = max(time.perf_counter() - t0, 1e-9)
-        return int(min(max(np.ceil(self.min_seconds / took), 1), 10_000))
+        return int(min(max(np.ceil(seconds / took), 1), 10_000))
 
     def pair(self) -> None:
         """Time one pair: the two sides' calls merged one by one in proportion.
@@ -429,13 +444,26 @@ def intersection_timings(swimmer: Body, trout: Body, V_skin: np.ndarray, V_rigid
     return fig, timings
 
 
-def naive_fish_vertex_seconds(deformation, t: float, sample: int, *, seed: int = 0) -> float:
-    """Seconds per vertex of a direct port of (M3): Newton on ``quad`` of ``g`` for each vertex.
+def naive_sample(n: int, sample: int, *, seed: int = 0) -> np.ndarray:
+    """The vertices the naive solver is timed on: ``sample`` of ``n`` drawn without repeats."""
+    rng = np.random.default_rng(seed)
+    return rng.choice(n, size=min(sample, n), replace=False)
+
+
+def naive_fish_vertices(deformation, t: float, idx: np.ndarray) -> np.ndarray:
+    """A direct port of (M3) on the vertices ``idx``: Newton on ``quad`` of ``g`` for each.
+
+    Returns
+    -------
+    ndarray, shape (len(idx), 3)
+        Their posed positions (m).
 
     Notes
     -----
     ``X ← X − (∫_0^X g − X0)/g(X)`` with the integral by ``scipy.integrate.quad`` at
-    every step, to ``1e-12`` relative, then (P6) for the one point.
+    every step, to ``1e-12`` relative, then (P6) for the one point.  Its cost grows
+    with the vertex's distance from the head (quad subdivides more): on the 1 M
+    trout from 1.4 to 28 ms a vertex.
     """
     from scipy.integrate import quad
 
@@ -445,10 +473,8 @@ def naive_fish_vertex_seconds(deformation, t: float, sample: int, *, seed: int =
     def g(x):
         return float(np.sqrt(1.0 + fx(np.float64(x), t) ** 2))
 
-    rng = np.random.default_rng(seed)
-    idx = rng.choice(len(deformation.V0), size=min(sample, len(deformation.V0)), replace=False)
-    t0 = time.perf_counter()
-    for k in idx:
+    out = np.empty((len(idx), 3))
+    for row, k in enumerate(idx):
         p = deformation.V0[k]
         X0 = p[0] - deformation.x_f
         X = X0
@@ -459,8 +485,20 @@ def naive_fish_vertex_seconds(deformation, t: float, sample: int, *, seed: int =
                 break
         s = float(fx(np.float64(X), t))
         gg = np.sqrt(1.0 + s * s)
-        _ = (deformation.x_f + X - p[1] * s / gg, float(f(np.float64(X), t)) + p[1] / gg, p[2])
-    return (time.perf_counter() - t0) / len(idx)
+        out[row] = (deformation.x_f + X - p[1] * s / gg, float(f(np.float64(X), t)) + p[1] / gg,
+                    p[2])
+    return out
+
+
+def naive_in_chunks(deformation, t: float, idx: np.ndarray, chunks: int) -> Callable[[], object]:
+    """:func:`naive_fish_vertices` on the next of ``chunks`` slices of ``idx`` at each call.
+
+    ``chunks`` calls in a row cover ``idx`` once, so a side of that many calls does the
+    same work whichever call it starts on.
+    """
+    parts = np.array_split(np.asarray(idx), chunks)
+    turn = iter(range(10**12))
+    return lambda: naive_fish_vertices(deformation, t, parts[next(turn) % len(parts)])
 
 
 def lbs_setup(deformation):
@@ -714,13 +752,16 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
         figure_of["self_intersections_over_reference"] = "self_intersections"
         figure_of["self_intersections_over_igl"] = None
         # the naive solver on its vertex sample against the fish frame it replaces (the
-        # method's and the kernel's); the ratio scales the sample to all vertices
-        def naive():
-            return naive_fish_vertex_seconds(fd, t, NAIVE_SAMPLE)
-
-        timed("naive_over_fish", None, at_new_times(fd.pose), naive, NAIVE_PAIRS)
-        timed("naive_over_fish_kernel", None, at_new_times(fdk.pose, t0=0.5), naive,
-              NAIVE_PAIRS)
+        # method's and the kernel's): each pair's naive side is the whole sample in
+        # NAIVE_CHUNKS calls, merged one by one with as long a side of fish frames (the
+        # machine's speed for such compute-bound Python code swings by up to 2x from
+        # one second to the next); the ratio scales the sample to all vertices
+        sample = naive_sample(trout.n_vertices, NAIVE_SAMPLE)
+        for ratio, pose_at in (("naive_over_fish", at_new_times(fd.pose)),
+                               ("naive_over_fish_kernel", at_new_times(fdk.pose, t0=0.5))):
+            timings[ratio] = Paired(pose_at, naive_in_chunks(fd, t, sample, NAIVE_CHUNKS),
+                                    NAIVE_PAIRS, method_calls=NAIVE_CHUNKS)
+            figure_of[ratio] = None
         M, transforms = lbs_setup(sd)
         T = transforms(t)
         timed("skin_over_igl_lbs", None, lambda: M @ transforms(t), at_new_times(sd.pose))
@@ -741,8 +782,8 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
             if ratio == "hybrid_over_reference":
                 fig["hybrid_status"] = res
             continue
-        if ratio.startswith("naive_over"):
-            res = _scaled(res, trout.n_vertices / min(NAIVE_SAMPLE, trout.n_vertices))
+        if ratio.startswith("naive_over"):  # a call: one chunk of the sample
+            res = _scaled(res, NAIVE_CHUNKS * trout.n_vertices / len(sample))
         if ratio.startswith("reference_pass"):
             fig[ratio] = res["method"]
         elif figure_of[ratio] is not None:

@@ -185,6 +185,46 @@ def test_certificates_settle_most_of_a_smooth_body():
     assert looked.mean() < 0.05
 
 
+def _cone(apex_height, ring_angles, radius=5e-4, depth=4e-4):
+    """A closed cone: apex 0 over a ring in z = 0, closed by a second apex below."""
+    a = np.asarray(ring_angles)
+    ring = np.stack([radius * np.cos(a), radius * np.sin(a), np.zeros_like(a)], axis=1)
+    V = np.vstack([[0.0, 0.0, apex_height], ring, [0.0, 0.0, -depth]])
+    k = len(a)
+    top = [(0, 1 + j, 1 + (j + 1) % k) for j in range(k)]
+    bottom = [(k + 1, 1 + (j + 1) % k, 1 + j) for j in range(k)]
+    return V, np.array(top + bottom, np.int64)
+
+
+def _fan_certified(V, k):
+    ring = np.arange(1, k + 1, dtype=np.int64)
+    W, Nf = np.empty((k, 3)), np.empty((k, 3))
+    return nbk.fan_certificate(V, 0, ring, np.zeros(k, np.bool_), W, Nf, np.empty(k),
+                               np.empty(k))
+
+
+def test_fan_with_a_sliver_is_certified_by_the_parallel_branch_condition():
+    """The fan certificate's last resort: libigl's parallel branch cannot report a pair.
+
+    A wedge whose outer edge is 1 micrometre long (ring angles 300 degrees and 0.002 rad
+    more, radius 0.5 mm) has so small an area that the distance libigl's parallel
+    branch may be off by (``rho_flat``, docs/self_intersections.md) exceeds the room
+    between the fan's faces: the certificate then holds only if every ring vertex is
+    off the plane of every face not next to it.  On a cone it is; on the same fan laid
+    flat it is not, and the fan is handed to the full test, while the flat fan without
+    the sliver is certified by the room alone.  libigl, the detector and the reference
+    agree on all four closed meshes.
+    """
+    regular = np.radians(np.arange(0, 360, 60))
+    sliver = np.append(regular, regular[-1] + 2e-3)
+    cases = {("cone", "regular"): (3e-4, regular, True), ("cone", "sliver"): (3e-4, sliver, True),
+             ("flat", "regular"): (0.0, regular, True), ("flat", "sliver"): (0.0, sliver, False)}
+    for name, (height, angles, certified) in cases.items():
+        V, F = _cone(height, angles)
+        assert _fan_certified(V, len(angles)) is certified, name
+        assert_three_agree(V, F)
+
+
 def test_emulation_runs_the_same_on_arrays_and_scalars():
     rng = np.random.default_rng(3)
     P = rng.normal(size=(10, 500, 3))

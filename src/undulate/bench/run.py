@@ -75,9 +75,8 @@ MEMORY_FRAMES = 100
 #: self-intersection test (seconds a call at 1 M triangles) and the naive solver.
 PAIRS_PER_REPEAT = 4
 SLOW_PAIRS = 3
-#: Pairs of the naive solver and a fish frame (a naive side, the whole sample, lasts
-#: about 0.6 s at 1 M triangles), and the calls its sample is split into.
-NAIVE_PAIRS = 11
+#: Calls the naive solver's sample is split into (a naive side, the whole sample,
+#: lasts about 0.6 s at 1 M triangles).
 NAIVE_CHUNKS = 16
 #: Shortest side of a pair (s): a call shorter than this is repeated in a batch
 #: (:func:`paired`), so that a side spans many scheduler slices of a loaded machine.
@@ -760,7 +759,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
         for ratio, pose_at in (("naive_over_fish", at_new_times(fd.pose)),
                                ("naive_over_fish_kernel", at_new_times(fdk.pose, t0=0.5))):
             timings[ratio] = Paired(pose_at, naive_in_chunks(fd, t, sample, NAIVE_CHUNKS),
-                                    NAIVE_PAIRS, method_calls=NAIVE_CHUNKS)
+                                    pairs, method_calls=NAIVE_CHUNKS)
             figure_of[ratio] = None
         M, transforms = lbs_setup(sd)
         T = transforms(t)

@@ -212,7 +212,7 @@ def test_bench_smoke(tmp_path):
         assert result["ratios"][name] == sp["ratio"], name
         assert sp["min"] <= sp["q1"] <= sp["ratio"] <= sp["q3"] <= sp["max"], name
     assert {k for k in result["ratios"] if k.endswith("_over_reference")} <= set(result["spread"])
-    assert result["spread"]["self_intersections_over_igl"]["pairs"] == 3
+    assert result["spread"]["self_intersections_over_igl"]["pairs"] == 3  # at least SLOW_PAIRS
     for when in ("before", "after"):
         load = result["load"][when]
         assert len(load["loadavg"]) == 3 and 0.0 <= load["cpu_busy"] <= 1.0

@@ -70,10 +70,14 @@ TARGETS = {
 }
 NAIVE_SAMPLE = 64
 MEMORY_FRAMES = 100
-#: Pairs per ratio: ``PAIRS_PER_REPEAT * repeats + 1`` (21 at the default 5 repeats; odd,
-#: so the median is one pair's ratio).  Pairs of the slow figures: libigl's
-#: self-intersection test (seconds a call at 1 M triangles) and the naive solver.
+#: Pairs per ratio: ``PAIRS_PER_REPEAT * repeats + 1`` (49 at the default 12 repeats;
+#: odd, so the median is one pair's ratio).  A pair's ratio spreads by 5 to 17 % (one
+#: standard deviation) on this 2-vCPU machine; with 21 pairs, three pairs of back-to-back
+#: runs had 2, 0 and 4 ratios of 21 more than 10 % apart.  libigl's
+#: self-intersection test (seconds a call at 1 M triangles) takes ``pairs // 7`` pairs,
+#: at least ``SLOW_PAIRS``.
 PAIRS_PER_REPEAT = 4
+DEFAULT_REPEATS = 12
 SLOW_PAIRS = 3
 #: Calls the naive solver's sample is split into (a naive side, the whole sample,
 #: lasts about 0.6 s at 1 M triangles).
@@ -82,7 +86,7 @@ NAIVE_CHUNKS = 16
 #: (:func:`paired`), so that a side spans many scheduler slices of a loaded machine.
 SIDE_SECONDS = 0.2
 #: Largest ``--faces``: the bench holds both bodies, their reference structures, the
-#: detector's plan and libigl's arrays at once (about 3.2 GB at 1 M triangles,
+#: detector's plan and libigl's arrays at once (about 1.7 GB at 1 M triangles,
 #: ``bench_peak_rss_bytes``), so 5 M stays well inside a 24 GB machine.
 MAX_BENCH_FACES = 5_000_000
 
@@ -395,7 +399,8 @@ def intersection_timings(swimmer: Body, trout: Body, V_skin: np.ndarray, V_rigid
     ``self_intersections_plan``), then each frame on its float32 coordinates (the STL
     frames').  It is timed on the skin-stretched swimmer in ``pairs // 2 + 1`` pairs
     with the reference pass (``self_intersections_over_reference``; each of its calls
-    lasts hundreds of reference passes) and in :data:`SLOW_PAIRS` pairs with
+    lasts hundreds of reference passes) and in ``pairs // 7`` pairs (at least
+    :data:`SLOW_PAIRS`) with
     libigl's ``find_self_intersections`` on the same coordinates
     (``self_intersections_over_igl``).  The pair sets of the two are compared on that
     frame, on the rigid swimmer (whose parts cross at the joints) and on the trout.
@@ -439,7 +444,8 @@ def intersection_timings(swimmer: Body, trout: Body, V_skin: np.ndarray, V_rigid
         "self_intersections_over_reference": Paired(reference, fast, pairs // 2 + 1,
                                                     min_seconds=SIDE_SECONDS),
         "self_intersections_over_igl": Paired(
-            lambda: igl.predicates.find_self_intersections(W, F64, False), fast, SLOW_PAIRS)}
+            lambda: igl.predicates.find_self_intersections(W, F64, False), fast,
+            max(SLOW_PAIRS, pairs // 7))}
     return fig, timings
 
 
@@ -807,8 +813,9 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     return fig
 
 
-def run_bench(faces: int = 1_000_000, *, repeats: int = 5, scaling: bool = False,
-              memory: bool = True, log: Callable[[str], None] = print) -> dict:
+def run_bench(faces: int = 1_000_000, *, repeats: int = DEFAULT_REPEATS,
+              scaling: bool = False, memory: bool = True,
+              log: Callable[[str], None] = print) -> dict:
     """Measure everything of ``undulate bench`` and return the figures and ratios.
 
     Parameters
@@ -836,7 +843,7 @@ def run_bench(faces: int = 1_000_000, *, repeats: int = 5, scaling: bool = False
     if faces > MAX_BENCH_FACES:
         raise ConfigError(
             f"--faces {faces:,}: at most {MAX_BENCH_FACES:,} triangles (the bench holds "
-            "two bodies of that size and their working arrays at once, about 3.2 GB per "
+            "two bodies of that size and their working arrays at once, about 1.7 GB per "
             "million triangles); give fewer")
     load_before = machine_load()
     with tempfile.TemporaryDirectory(prefix="undulate-bench-") as tmp:

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from undulate.atomic import atomic_write_bytes, output_named
-from undulate.bench.run import MAX_BENCH_FACES, bench_table, run_bench
+from undulate.bench.run import DEFAULT_REPEATS, MAX_BENCH_FACES, bench_table, run_bench
 from undulate.errors import ConfigError, UndulateError
 from undulate.outputs.plots import plot_bench
 
@@ -31,9 +31,10 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", type=Path, default=None, help="write every figure to this file")
     parser.add_argument("--plot", type=Path, default=None,
                         help="write a PNG of the ratios against their targets (and the scaling)")
-    parser.add_argument("--repeats", type=int, default=5,
-                        help="repeats (default 5): each ratio takes 4 x repeats + 1 "
-                        "interleaved pairs, libigl's and the naive solver's 3")
+    parser.add_argument("--repeats", type=int, default=DEFAULT_REPEATS,
+                        help=f"repeats (default {DEFAULT_REPEATS}): each ratio takes "
+                        "4 x repeats + 1 interleaved pairs, the detector's half of them, "
+                        "libigl's a seventh (at least 3)")
     parser.add_argument("--scaling", action="store_true",
                         help="also measure at 10 k and 100 k triangles")
     parser.add_argument("--no-memory", dest="memory", action="store_false",

@@ -79,6 +79,10 @@ MEMORY_FRAMES = 100
 PAIRS_PER_REPEAT = 4
 DEFAULT_REPEATS = 12
 SLOW_PAIRS = 3
+#: Pairs of the STL writers at most: each pair writes two new frame files, kept until
+#: the end as a run keeps its frames; 49 pairs at 1 M triangles (4.9 GB) met the
+#: kernel's write-back throttling (the writer 135 ms a frame against 86 ms with 21).
+STL_PAIRS = 21
 #: Calls the naive solver's sample is split into (a naive side, the whole sample,
 #: lasts about 0.6 s at 1 M triangles).
 NAIVE_CHUNKS = 16
@@ -806,7 +810,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
         fig["igl_lbs"] = spread["skin_over_igl_lbs"]["reference"]
     if not heavy:
         return fig
-    stl = stl_figures(pose.V, swimmer.F, folder, pairs)
+    stl = stl_figures(pose.V, swimmer.F, folder, min(pairs, STL_PAIRS))
     spread.update(stl.pop("spread_stl"))
     fig.update(stl)
     fig["mesh_bytes_swimmer"] = int(swimmer.V.nbytes + swimmer.F.nbytes)

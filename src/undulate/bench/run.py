@@ -6,7 +6,9 @@ in numpy, the least work any deformation must do per frame.  Every ratio of two
 timings is measured in interleaved pairs (reference, method, reference, method …,
 after one warm-up pair): the ratio is the median of the pairs' ratios, and its
 spread (min, quartiles, max over the pairs) is reported beside it, so that a load
-that comes and goes falls on both sides of each pair (:func:`paired`).  The figures
+that comes and goes falls on both sides of each pair (:func:`paired`); the ratios'
+pairs run in rounds, one pair of each in turn (:func:`in_rounds`), so that a slow
+stretch of the machine meets a few pairs of every ratio rather than all of one.  The figures
 are the medians of each side, in seconds per frame unless their name says otherwise.
 The machine's load (:func:`machine_load`) is recorded before and after.
 

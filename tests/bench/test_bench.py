@@ -216,6 +216,8 @@ def test_bench_smoke(tmp_path):
     for when in ("before", "after"):
         load = result["load"][when]
         assert len(load["loadavg"]) == 3 and 0.0 <= load["cpu_busy"] <= 1.0
+        assert 0.0 <= load["cpu_steal"] <= 1.0
+    assert 0.0 <= result["figures"]["rounds_cpu_steal"] <= 1.0
     json.dumps(result)
     # the command: argument parsing and the JSON written
     import argparse
@@ -248,11 +250,15 @@ def test_bench_smoke(tmp_path):
     assert red2 > 1000 and green2 < green // 10 and red2 > red
 
 
-def test_paired_interleaves_and_takes_the_median_of_the_pair_ratios():
-    from undulate.bench.run import paired
+def _one_ratio(reference, method, pairs, **kw):
+    from undulate.bench.run import Paired, in_rounds
 
+    return in_rounds({"x": Paired(reference, method, pairs, **kw)}, lambda s: None)["x"]
+
+
+def test_paired_interleaves_and_takes_the_median_of_the_pair_ratios():
     calls = []
-    p = paired(lambda: calls.append("r"), lambda: calls.append("m"), 5)
+    p = _one_ratio(lambda: calls.append("r"), lambda: calls.append("m"), 5)
     assert calls == ["r", "m"] * 6                       # one warm-up pair, then 5 pairs
     r = np.array(p["method_s"]) / np.array(p["reference_s"])
     assert p["pairs"] == len(r) == 5
@@ -265,8 +271,8 @@ def test_paired_interleaves_and_takes_the_median_of_the_pair_ratios():
     # and the calls of a pair merged by the share of its count each side has done
     # (the reference first on a tie), not one side's batch then the other's
     calls.clear()
-    p = paired(lambda: calls.append("r"), lambda: (calls.append("m"), time.sleep(2e-5)), 3,
-               min_seconds=1e-3)
+    p = _one_ratio(lambda: calls.append("r"), lambda: (calls.append("m"), time.sleep(2e-5)),
+                   3, min_seconds=1e-3)
     k_r, k_m = p["calls"]
     assert k_r > k_m >= 2  # the method's calls are the slower
     pair = [side for _, _, side in sorted([(i / k_r, 0, "r") for i in range(k_r)]

@@ -6,10 +6,10 @@ in numpy, the least work any deformation must do per frame.  Every ratio of two
 timings is measured in interleaved pairs (reference, method, reference, method …,
 after one warm-up pair): the ratio is the median of the pairs' ratios, and its
 spread (min, quartiles, max over the pairs) is reported beside it, so that a load
-that comes and goes falls on both sides of each pair (:func:`paired`); the ratios'
+that comes and goes falls on both sides of each pair (:class:`Paired`); the ratios'
 pairs run in rounds, one pair of each in turn (:func:`in_rounds`), so that a slow
-stretch of the machine meets a few pairs of every ratio rather than all of one.  The figures
-are the medians of each side, in seconds per frame unless their name says otherwise.
+stretch of the machine meets a few pairs of every ratio rather than all of one.  The
+figures are the medians of each side, in seconds per frame unless their name says otherwise.
 The machine's load (:func:`machine_load`) is recorded before and after.
 
 Bodies: the built-in trout at ``faces`` triangles and the built-in swimmer
@@ -89,7 +89,7 @@ STL_PAIRS = 21
 #: lasts about 0.6 s at 1 M triangles).
 NAIVE_CHUNKS = 16
 #: Shortest side of a pair (s): a call shorter than this is repeated in a batch
-#: (:func:`paired`), so that a side spans many scheduler slices of a loaded machine.
+#: (:class:`Paired`), so that a side spans many scheduler slices of a loaded machine.
 SIDE_SECONDS = 0.2
 #: Largest ``--faces``: the bench holds both bodies, their reference structures, the
 #: detector's plan and libigl's arrays at once (about 1.7 GB at 1 M triangles,
@@ -98,11 +98,12 @@ MAX_BENCH_FACES = 5_000_000
 
 
 class Paired:
-    """One ratio timed in interleaved pairs, a pair at a time (see :func:`paired`).
+    """One ratio timed in interleaved pairs, a pair at a time.
 
     The state of a ratio whose pairs are spread over a run, between the pairs of
     other ratios (:func:`in_rounds`): its two functions, the calls per side and the
-    times so far.
+    times so far.  :meth:`start` runs one untimed warm-up pair, :meth:`pair` one
+    timed pair, :meth:`result` gives the median of the pairs' ratios.
 
     Parameters
     ----------
@@ -118,6 +119,19 @@ class Paired:
         Calls of ``method`` per pair, fixed (a method that does one share of its work
         per call, :func:`naive_in_chunks`); the reference's ``k`` is then set so that
         its side lasts as long as one warm batch of them.
+
+    Notes
+    -----
+    Within a pair the calls of the two sides alternate one by one, in proportion to
+    their counts (``r m r m r r m`` …), and each call is timed alone, so a load that
+    comes and goes, or a machine whose speed changes from one call to the next, slows
+    both sides of the pair alike; the median of the pairs' ratios drops the pairs it
+    distorted most.  On a machine with more runnable processes than cores a call of a
+    few milliseconds either gets a core for its whole length or waits a scheduler
+    slice, so single calls are not paired fairly; sides of ``min_seconds`` spread each
+    over many slices.  (Running the side's batch whole, then the other's, left each
+    side's 0.2 s to a different state of the machine: on a quiet machine two runs read
+    the volume-corrected frame 1.39 and 2.10 reference passes.)
     """
 
     def __init__(self, reference: Callable[[], object], method: Callable[[], object],
@@ -173,13 +187,20 @@ class Paired:
             self.wall[side].append(spent[side][0] / k)
             self.cpu[side].append(spent[side][1] / k)
 
-    @property
-    def done(self) -> int:
-        """Pairs timed so far."""
-        return len(self.wall[0])
-
     def result(self) -> dict:
-        """The median of the pair ratios and its spread (the keys of :func:`paired`)."""
+        """The median of the pair ratios and its spread.
+
+        Returns
+        -------
+        dict
+            ``reference`` and ``method``: the median seconds per call of each side;
+            ``ratio``: the median of ``method_i / reference_i`` over the pairs ``i``;
+            ``min``, ``q1``, ``q3``, ``max``: their spread; ``pairs``; ``calls``: ``k``
+            of each side; ``cpu_ratio``, ``cpu_min``, ``cpu_max``: the same on the
+            process's CPU time (``time.process_time``, all its threads), which does not
+            count the time the process waited for a core; ``reference_s`` and
+            ``method_s``: every pair's wall seconds per call.
+        """
         ref_t, m_t = np.array(self.wall[0]), np.array(self.wall[1])
         r = m_t / ref_t
         rc = np.array(self.cpu[1]) / np.maximum(np.array(self.cpu[0]), 1e-12)
@@ -190,54 +211,6 @@ class Paired:
                 "calls": list(self.calls), "cpu_ratio": float(np.median(rc)),
                 "cpu_min": float(rc.min()), "cpu_max": float(rc.max()),
                 "reference_s": [float(x) for x in ref_t], "method_s": [float(x) for x in m_t]}
-
-
-def paired(reference: Callable[[], object], method: Callable[[], object],
-           pairs: int, *, min_seconds: float = 0.0) -> dict:
-    """Time ``reference`` and ``method`` in interleaved pairs; the median of the pair ratios.
-
-    Parameters
-    ----------
-    reference, method : callable
-        The two sides of the ratio, called without arguments.
-    pairs : int
-        Timed pairs (one more, untimed, warms both up first: compilation, caches,
-        first-touch allocation).
-    min_seconds : float
-        Each side of a pair calls its function ``k`` times in a row, ``k`` set once
-        from one warm call so that the side lasts at least this long (s); the side's
-        time is the batch's over ``k``.
-
-    Returns
-    -------
-    dict
-        ``reference`` and ``method``: the median seconds per call of each side;
-        ``ratio``: the median of ``method_i / reference_i`` over the pairs ``i``;
-        ``min``, ``q1``, ``q3``, ``max``: their spread; ``pairs``; ``calls``: ``k`` of
-        each side; ``cpu_ratio``, ``cpu_min``, ``cpu_max``: the same on the process's
-        CPU time (``time.process_time``, all its threads), which does not count the
-        time the process waited for a core; ``reference_s`` and ``method_s``: every
-        pair's wall seconds per call.
-
-    Notes
-    -----
-    Within a pair the calls of the two sides alternate one by one, in proportion to
-    their counts (``r m r m r r m`` …), and each call is timed alone, so a load that
-    comes and goes, or a machine whose speed changes from one call to the next, slows
-    both sides of the pair alike; the median of the pairs' ratios drops the pairs it
-    distorted most.  On a machine with more runnable processes than cores a call of a
-    few milliseconds either gets a core for its whole length or waits a scheduler
-    slice, so single calls are not paired fairly; sides of ``min_seconds`` spread each
-    over many slices.  (Running the side's batch whole, then the other's, left each
-    side's 0.2 s to a different state of the machine: on a quiet machine two runs read
-    the volume-corrected frame 1.39 and 2.10 reference passes.)  The bench runs its
-    ratios' pairs in rounds (:func:`in_rounds`), not one ratio's pairs in a row.
-    """
-    p = Paired(reference, method, pairs, min_seconds=min_seconds)
-    p.start()
-    for _ in range(p.pairs):
-        p.pair()
-    return p.result()
 
 
 def round_plan(pairs: list[int]) -> list[list[int]]:
@@ -350,17 +323,6 @@ def machine_load(sample: float = 1.0) -> dict:
             "cpu_steal": steal_share(a, b), "cpus": os.cpu_count()}
 
 
-def median_time(fn: Callable[[], object], repeats: int) -> float:
-    """Median wall time (s) of ``repeats`` calls of ``fn``, after one warm-up call."""
-    fn()
-    ts = []
-    for _ in range(max(int(repeats), 1)):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return float(np.median(ts))
-
-
 def shuffled_trout(faces: int, *, seed: int = 0):
     """The built-in trout at ``faces`` triangles with its vertices in a random order."""
     tr = trout_body(triangles=int(faces))
@@ -382,11 +344,6 @@ def reference_fn(V: np.ndarray) -> Callable[[], np.ndarray]:
     R = np.array([[np.cos(a), 0.0, -np.sin(a)], [0.0, 1.0, 0.0], [np.sin(a), 0.0, np.cos(a)]])
     tv = np.array([0.01, 0.0, 0.02])
     return lambda: V @ R.T + tv
-
-
-def reference_pass(V: np.ndarray, repeats: int) -> float:
-    """Median time of the reference pass :func:`reference_fn` on ``V``."""
-    return median_time(reference_fn(V), repeats)
 
 
 def _spread_of(r: np.ndarray, reference: float, method: float) -> dict:
@@ -693,16 +650,20 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     log(f"  bodies: trout {trout.n_faces} faces, swimmer {swimmer.n_faces} faces")
     pairs = PAIRS_PER_REPEAT * max(int(repeats), 1) + 1
     ref_trout, ref_swimmer = reference_fn(trout.V), reference_fn(swimmer.V)
-    #: ratio name -> figure name of its method side (None: a ratio only)
-    figure_of: dict = {}
     timings: dict = {}
+    #: timing name -> (figure its method side gives or None, kept as a ratio under
+    #: "spread", factor on its method side)
+    use: dict = {}
 
-    def timed(ratio: str, figure: str | None, reference, method, n=pairs) -> None:
-        timings[ratio] = Paired(reference, method, n, min_seconds=SIDE_SECONDS)
-        figure_of[ratio] = figure
+    def timed(name: str, figure: str | None, reference, method, n=pairs, *,
+              ratio: bool = True, scale: float = 1.0, method_calls: int | None = None):
+        timings[name] = Paired(reference, method, n, min_seconds=SIDE_SECONDS,
+                               method_calls=method_calls)
+        use[name] = (figure, ratio, scale)
 
-    timed("reference_pass_trout", None, ref_trout, ref_trout)
-    timed("reference_pass_swimmer", None, ref_swimmer, ref_swimmer)
+    for name, ref_fn in (("reference_pass_trout", ref_trout),
+                         ("reference_pass_swimmer", ref_swimmer)):
+        timed(name, name, ref_fn, ref_fn, ratio=False)
     # every method at a new cycle time per call, as in a cycle: no state kept per
     # time (the fish's frame table, the hybrid's spine) is reused
     fd = fish_deformation(trout)
@@ -736,7 +697,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
         timed("hybrid_over_reference", "hybrid", ref_swimmer, at_new_times(hd.pose))
         # the spine alone at a new time: u_H, lengths and the backbone tables
         timed("hybrid_spine_over_reference", "hybrid_spine", ref_swimmer,
-              at_new_times(lambda tt: hd.state(tt).table, t0=0.6))
+              at_new_times(lambda tt: hd.state(tt).table, t0=0.6), ratio=False)
     except ImportError:
         fig["hybrid_status"] = "missing"
     except Exception as exc:
@@ -760,19 +721,19 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
                                           ref_swimmer, pairs)
         fig.update(fig_si)
         timings.update(si)
-        figure_of["self_intersections_over_reference"] = "self_intersections"
-        figure_of["self_intersections_over_igl"] = None
+        use["self_intersections_over_reference"] = ("self_intersections", True, 1.0)
+        use["self_intersections_over_igl"] = (None, True, 1.0)
         # the naive solver on its vertex sample against the fish frame it replaces (the
         # method's and the kernel's): each pair's naive side is the whole sample in
         # NAIVE_CHUNKS calls, merged one by one with as long a side of fish frames (the
         # machine's speed for such compute-bound Python code swings by up to 2x from
         # one second to the next); the ratio scales the sample to all vertices
         sample = naive_sample(trout.n_vertices, NAIVE_SAMPLE)
-        for ratio, pose_at in (("naive_over_fish", at_new_times(fd.pose)),
-                               ("naive_over_fish_kernel", at_new_times(fdk.pose, t0=0.5))):
-            timings[ratio] = Paired(pose_at, naive_in_chunks(fd, t, sample, NAIVE_CHUNKS),
-                                    pairs, method_calls=NAIVE_CHUNKS)
-            figure_of[ratio] = None
+        for name, pose_at in (("naive_over_fish", at_new_times(fd.pose)),
+                              ("naive_over_fish_kernel", at_new_times(fdk.pose, t0=0.5))):
+            timed(name, None, pose_at, naive_in_chunks(fd, t, sample, NAIVE_CHUNKS),
+                  method_calls=NAIVE_CHUNKS,  # a call: one chunk of the sample
+                  scale=NAIVE_CHUNKS * trout.n_vertices / len(sample))
         M, transforms = lbs_setup(sd)
         T = transforms(t)
         timed("skin_over_igl_lbs", None, lambda: M @ transforms(t), at_new_times(sd.pose))
@@ -787,21 +748,19 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     fig["rounds_cpu_steal"] = steal_share(counters, cpu_counters())
     spread: dict = {}
     fig["spread"] = spread
-    for ratio, res in results.items():
+    for name, res in results.items():
         if isinstance(res, str):
-            fig.setdefault("errors", {})[ratio] = res
-            if ratio == "hybrid_over_reference":
+            fig.setdefault("errors", {})[name] = res
+            if name == "hybrid_over_reference":
                 fig["hybrid_status"] = res
             continue
-        if ratio.startswith("naive_over"):  # a call: one chunk of the sample
-            res = _scaled(res, NAIVE_CHUNKS * trout.n_vertices / len(sample))
-        if ratio.startswith("reference_pass"):
-            fig[ratio] = res["method"]
-        elif figure_of[ratio] is not None:
-            fig[figure_of[ratio]] = res["method"]
-        if ratio.startswith(("reference_pass", "hybrid_spine")):
-            continue
-        spread[ratio] = res
+        figure, ratio, scale = use[name]
+        if scale != 1.0:
+            res = _scaled(res, scale)
+        if figure is not None:
+            fig[figure] = res["method"]
+        if ratio:
+            spread[name] = res
     fig["reference_pass"] = fig.get("reference_pass_swimmer")
     if "self_intersections_over_igl" in spread:
         fig["self_intersections_igl"] = spread["self_intersections_over_igl"]["reference"]

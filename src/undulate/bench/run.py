@@ -204,13 +204,11 @@ class Paired:
         ref_t, m_t = np.array(self.wall[0]), np.array(self.wall[1])
         r = m_t / ref_t
         rc = np.array(self.cpu[1]) / np.maximum(np.array(self.cpu[0]), 1e-12)
-        q1, med, q3 = np.percentile(r, [25, 50, 75])
-        return {"reference": float(np.median(ref_t)), "method": float(np.median(m_t)),
-                "ratio": float(med), "min": float(r.min()), "q1": float(q1),
-                "q3": float(q3), "max": float(r.max()), "pairs": len(r),
-                "calls": list(self.calls), "cpu_ratio": float(np.median(rc)),
-                "cpu_min": float(rc.min()), "cpu_max": float(rc.max()),
-                "reference_s": [float(x) for x in ref_t], "method_s": [float(x) for x in m_t]}
+        out = _spread_of(r, float(np.median(ref_t)), float(np.median(m_t)))
+        out.update(calls=list(self.calls), cpu_ratio=float(np.median(rc)),
+                   cpu_min=float(rc.min()), cpu_max=float(rc.max()),
+                   reference_s=[float(x) for x in ref_t], method_s=[float(x) for x in m_t])
+        return out
 
 
 def round_plan(pairs: list[int]) -> list[list[int]]:
@@ -347,6 +345,7 @@ def reference_fn(V: np.ndarray) -> Callable[[], np.ndarray]:
 
 
 def _spread_of(r: np.ndarray, reference: float, method: float) -> dict:
+    """The median of the pair ratios ``r``, their spread and count, and each side's median."""
     q1, med, q3 = np.percentile(r, [25, 50, 75])
     return {"reference": float(reference), "method": float(method), "ratio": float(med),
             "min": float(r.min()), "q1": float(q1), "q3": float(q3), "max": float(r.max()),

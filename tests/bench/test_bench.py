@@ -271,8 +271,10 @@ def test_paired_interleaves_and_takes_the_median_of_the_pair_ratios():
     # and the calls of a pair merged by the share of its count each side has done
     # (the reference first on a tie), not one side's batch then the other's
     calls.clear()
-    p = _one_ratio(lambda: calls.append("r"), lambda: (calls.append("m"), time.sleep(2e-5)),
-                   3, min_seconds=1e-3)
+    # (a 5 ms call against sides of 0.2 s: k_m >= 2 unless one sleep overruns by 95 ms;
+    # a 20 us sleep against 1 ms sides overran on a loaded test machine)
+    p = _one_ratio(lambda: calls.append("r"), lambda: (calls.append("m"), time.sleep(5e-3)),
+                   3, min_seconds=0.2)
     k_r, k_m = p["calls"]
     assert k_r > k_m >= 2  # the method's calls are the slower
     pair = [side for _, _, side in sorted([(i / k_r, 0, "r") for i in range(k_r)]

@@ -152,7 +152,7 @@ class Work:
         return trout_mesh(triangles=TRIANGLES)
 
     def mesh(self, name="fish.stl", V=None, F=None) -> Path:
-        from undulate.mesh.stl import write_stl
+        from undulate.mesh.io.stl import write_stl
 
         if V is None:
             V, F = self.trout()

@@ -25,7 +25,7 @@ import pytest
 from undulate.body.swimmer import bundled_swimmer_dir
 from undulate.body.trout import trout_mesh
 from undulate.cli import main
-from undulate.mesh.stl import HEADER_BYTES, deduplicate, read_stl, write_stl
+from undulate.mesh.io.stl import HEADER_BYTES, deduplicate, read_stl, write_stl
 
 TRIANGLES = 2000
 SWIMMER = "female_streamline"

@@ -9,8 +9,8 @@ import pytest
 
 from undulate.body.trout import trout_mesh
 from undulate.cli import EXIT_FOLDED, main
+from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.measures import volume
-from undulate.mesh.stl import deduplicate, read_stl, write_stl
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARY_KEYS = {

@@ -13,7 +13,7 @@ from undulate.body.cetacean import cetacean_mesh
 from undulate.cli import main
 from undulate.config import validate
 from undulate.errors import ConfigError
-from undulate.mesh.stl import write_stl
+from undulate.mesh.io.stl import write_stl
 from undulate.motion.wave import trout_wave
 from undulate.pipeline import bend_plane, fish_wave, read_body
 

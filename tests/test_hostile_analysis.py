@@ -277,7 +277,7 @@ def _every_position(suffix):
 
 # ------------------------------------------------------------------------ landmarks
 def _stl(w, name, V, F):
-    from undulate.mesh.stl import write_stl
+    from undulate.mesh.io.stl import write_stl
 
     return write_stl(w.root / name, np.asarray(V, float), np.asarray(F, np.int64))
 

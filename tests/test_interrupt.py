@@ -12,7 +12,7 @@ import undulate.pipeline as pipeline
 from undulate.atomic import atomic_path
 from undulate.cli import EXIT_INTERRUPTED, main
 from undulate.deform.pose import Deformation
-from undulate.mesh.stl import RECORD_DTYPE, read_stl
+from undulate.mesh.io.stl import RECORD_DTYPE, read_stl
 
 FRAMES = 6
 STOP = 3  # the interrupt arrives while frame 3 is made

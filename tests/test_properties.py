@@ -20,8 +20,8 @@ from undulate.config import validate
 from undulate.deform.fish.fish import fish_deformation
 from undulate.deform.human.chain import prone_pivots
 from undulate.errors import MeshReadError
+from undulate.mesh.io.stl import StlData, read_stl, write_stl
 from undulate.mesh.measures import polyline_length
-from undulate.mesh.stl import StlData, read_stl, write_stl
 from undulate.motion.kick import DolphinKick
 from undulate.motion.wave import Wave
 from undulate.pipeline import human_deformation

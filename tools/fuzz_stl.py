@@ -1,6 +1,6 @@
 """Coverage-guided fuzzing of the STL reader with atheris.
 
-``read_stl`` must either return a well-formed :class:`~undulate.mesh.stl.StlData` or raise
+``read_stl`` must either return a well-formed :class:`~undulate.mesh.io.stl.StlData` or raise
 :class:`~undulate.errors.MeshReadError`; any other exception is a crash.
 
 Usage (not part of the test suite)::
@@ -25,7 +25,7 @@ import numpy  # noqa: F401, E402  (imported before instrumentation: only undulat
 
 with atheris.instrument_imports(include=["undulate"]):
     from undulate.errors import MeshReadError
-    from undulate.mesh.stl import StlData, read_stl
+    from undulate.mesh.io.stl import StlData, read_stl
 
 _DIR = Path("/dev/shm") if Path("/dev/shm").is_dir() else Path(tempfile.gettempdir())
 _FILE = _DIR / f"undulate-fuzz-{os.getpid()}.stl"
@@ -34,7 +34,7 @@ _FILE = _DIR / f"undulate-fuzz-{os.getpid()}.stl"
 def write_seeds(folder: Path) -> None:
     """A small closed mesh as binary and ASCII STL in ``folder``."""
     from undulate.body.trout import trout_mesh
-    from undulate.mesh.stl import write_stl
+    from undulate.mesh.io.stl import write_stl
 
     folder.mkdir(parents=True, exist_ok=True)
     V, F = trout_mesh(n_axial=3, n_around=8)

@@ -32,7 +32,7 @@ import undulate  # noqa: E402
 from undulate.body import straighten as S  # noqa: E402
 from undulate.config import validate  # noqa: E402
 from undulate.errors import MeshDefectError  # noqa: E402
-from undulate.mesh.io import load_mesh  # noqa: E402
+from undulate.mesh.io.read import load_mesh  # noqa: E402
 from undulate.mesh.measures import volume  # noqa: E402
 from undulate.pipeline import fish_wave  # noqa: E402
 

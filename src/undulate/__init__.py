@@ -33,7 +33,7 @@ _API = {
     "volume_corrected_deformation": "undulate.deform.human.volume",
     "hybrid_deformation": "undulate.deform.human.hybrid",
     "run_cycle": "undulate.cycle",
-    "load_mesh": "undulate.mesh.io",
+    "load_mesh": "undulate.mesh.io.read",
     "load_config": "undulate.config",
 }
 

@@ -20,7 +20,7 @@ from undulate.deform.pose import Deformation, Pose
 from undulate.measure.defects import frame_defects
 from undulate.measure.metrics import FrameMetrics, measure_pose, with_intersections
 from undulate.measure.prone import ProneReference, prone_skeleton, with_prone_intersections
-from undulate.mesh.self_intersections import check_precision
+from undulate.mesh.intersect.pairs import check_precision
 from undulate.progress import progress_bar
 from undulate.vocabulary import AUTO_FACTOR, AUTO_SECONDS, SELF_INTERSECTIONS
 

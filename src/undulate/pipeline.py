@@ -22,6 +22,7 @@ from undulate.body.body import Body
 from undulate.body.fish import DEFAULT_FIX_FRACTION, fish_body
 from undulate.body.landmarks_auto import plot_landmarks
 from undulate.body.layout import laid_out
+from undulate.body.orientation import check_orientation, guess_orientation
 from undulate.body.straighten import straighten
 from undulate.body.swimmer import swimmer_body
 from undulate.body.trout import trout_body
@@ -36,8 +37,7 @@ from undulate.deform.reference_frame import momentum_free_deformation
 from undulate.errors import ConfigError, MotionError, OutputError, UndulateError
 from undulate.limits import MAX_FRAMES, check_count
 from undulate.measure.fold_report import fold_guidance, fold_places, merge_places, side_name
-from undulate.mesh.io import load_body_mesh
-from undulate.mesh.orientation import check_orientation, guess_orientation
+from undulate.mesh.io.read import load_body_mesh
 from undulate.motion.fourier import read_wave_table
 from undulate.motion.kick import kick_from_table
 from undulate.motion.presets import (
@@ -147,7 +147,7 @@ def read_body(settings: Settings, *, repair: bool = False) -> Body:
 def fish_axes(V, F, settings: Settings, notes: list) -> tuple[str, str]:
     """``mesh.axial`` and ``mesh.dorsal`` of a fish mesh: given, or found from its shape.
 
-    Missing axes are taken from :func:`undulate.mesh.orientation.guess_orientation`
+    Missing axes are taken from :func:`undulate.body.orientation.guess_orientation`
     when it is confident (and a note says so, with its reasons); otherwise the
     defaults ``+x``/``+z`` stay and the note asks for the axes.  Given axes that
     contradict the geometry add a warning note (:func:`check_orientation`).  Notes

@@ -12,7 +12,7 @@ from undulate.body.cetacean import (
     cetacean_mesh,
 )
 from undulate.errors import ConfigError, LandmarkError
-from undulate.mesh.io import surface_defects
+from undulate.mesh.io.read import surface_defects
 from undulate.mesh.measures import volume
 
 

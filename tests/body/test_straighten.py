@@ -9,7 +9,7 @@ from undulate.body.cetacean import cetacean_mesh
 from undulate.body.trout import trout_half_width
 from undulate.config import validate
 from undulate.errors import ConfigError, MeshDefectError
-from undulate.mesh.io import load_mesh
+from undulate.mesh.io.read import load_mesh
 from undulate.pipeline import fish_wave
 
 L = 0.40

@@ -15,7 +15,7 @@ import pytest
 
 from undulate import cli
 from undulate.deform.fish.fish import fish_deformation
-from undulate.mesh.stl import read_stl
+from undulate.mesh.io.stl import read_stl
 from undulate.outputs.foam import format_vector_list, read_patch_points
 from undulate.outputs.forces import read_forces
 from undulate.outputs.ramp import ramp_weight

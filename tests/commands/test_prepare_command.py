@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 import trimesh
 
+from undulate.body.orientation import guess_orientation
 from undulate.cli import main
 from undulate.errors import MeshDefectError
-from undulate.mesh.formats import read_surface
-from undulate.mesh.orientation import guess_orientation
-from undulate.mesh.stl import deduplicate, read_stl, write_stl
-from undulate.mesh.verdict import surface_defects
+from undulate.mesh.io.formats import read_surface
+from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
+from undulate.mesh.repair.verdict import surface_defects
 
 BLUB = Path(__file__).resolve().parents[2] / "examples" / "blub" / "blub_fish.obj"
 
@@ -33,7 +33,7 @@ def fish_in(tmp_path, name="fish.stl", defects=True):
                    np.stack([idx[:-1], idx[1:], nxt[1:]], -1).reshape(-1, 3),
                    np.stack([idx[:-1], nxt[1:], nxt[:-1]], -1).reshape(-1, 3),
                    np.stack([np.full(len(v), len(V) - 1), nxt[-1], idx[-1]], -1)])
-    from undulate.mesh.repair import repair_surface
+    from undulate.mesh.repair.repair import repair_surface
 
     V, F = repair_surface(V, F)[:2]
     # body x -> file -z (nose at +z), body z (back) -> file +y, body y -> file -x (a

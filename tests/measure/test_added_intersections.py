@@ -80,7 +80,7 @@ def test_cli_exit_status_only_for_added(tmp_path):
     """The same still run through the command line exits 0 and says what the input has."""
     pytest.importorskip("undulate.cli")
     from undulate.cli import main
-    from undulate.mesh.stl import write_stl
+    from undulate.mesh.io.stl import write_stl
 
     body = pierced_trout()
     mesh = tmp_path / "pierced.stl"

@@ -1,7 +1,7 @@
 """Self-intersections are counted on the frame as written: ``metrics.csv`` = libigl on the file.
 
 Each run below writes its frames, and every frame file is read back (binary or ASCII
-STL, corners welded by :func:`undulate.mesh.stl.deduplicate`) and checked by libigl
+STL, corners welded by :func:`undulate.mesh.io.stl.deduplicate`) and checked by libigl
 alone (:func:`undulate.mesh.integrity.libigl_self_intersections`, the independent
 reference): its count of non-adjacent intersecting pairs must be the one in
 ``metrics.csv``, and its pairs those the run's detector finds on the same frame.
@@ -24,7 +24,7 @@ from undulate.deform.fish.fish import fish_deformation
 from undulate.measure.metrics import frame_intersections
 from undulate.measure.prone import written_vertices
 from undulate.mesh.integrity import libigl_self_intersections, self_intersections
-from undulate.mesh.stl import deduplicate, read_stl
+from undulate.mesh.io.stl import deduplicate, read_stl
 from undulate.motion.wave import trout_wave
 from undulate.pipeline import build_body, build_deformation, job_options, run_job
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS

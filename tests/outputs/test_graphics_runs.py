@@ -12,7 +12,7 @@ from graphics_tools import blender_frames, validate
 
 from undulate.body.trout import trout_mesh
 from undulate.cli import EXIT_FOLDED, main
-from undulate.mesh.stl import read_stl, write_stl
+from undulate.mesh.io.stl import read_stl, write_stl
 from undulate.outputs.gltf import up_rotation
 from undulate.outputs.usd import axis_rotation
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS, PART_NAMES

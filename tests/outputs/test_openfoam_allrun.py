@@ -44,7 +44,7 @@ def _done(case: Path) -> list[str]:
 
 def test_a_lost_body_stops_allrun_and_the_rerun_meshes_again(tmp_path):
     from undulate import cli
-    from undulate.mesh.stl import read_stl, write_stl
+    from undulate.mesh.io.stl import read_stl, write_stl
     from undulate.outputs.forces import read_forces
 
     cfg = tmp_path / "trout.toml"

@@ -41,7 +41,7 @@ def trout():
 
 @pytest.fixture(scope="module")
 def moved_case(tmp_path_factory, trout):
-    from undulate.mesh.stl import write_stl
+    from undulate.mesh.io.stl import write_stl
 
     start = time.perf_counter()
     root = tmp_path_factory.mktemp("trout")

@@ -6,7 +6,7 @@ import pytest
 from undulate.body.swimmer import swimmer_body
 from undulate.cli import main
 from undulate.deform.human.skin import skin_stretched_deformation
-from undulate.mesh.stl import read_stl
+from undulate.mesh.io.stl import read_stl
 
 vtk = pytest.importorskip("vtk")
 from vtk.util.numpy_support import vtk_to_numpy  # noqa: E402

@@ -51,9 +51,9 @@ from undulate.deform.human.volume import volume_corrected_deformation
 from undulate.errors import ConfigError
 from undulate.measure.metrics import MeasureKernel, measure_pose
 from undulate.measure.prone import ProneReference, prone_skeleton
-from undulate.mesh.self_intersections import SelfIntersectionPlan, as_written
-from undulate.mesh.self_intersections import self_intersections as find_self_intersections
-from undulate.mesh.stl import write_stl
+from undulate.mesh.intersect.pairs import SelfIntersectionPlan, as_written
+from undulate.mesh.intersect.pairs import self_intersections as find_self_intersections
+from undulate.mesh.io.stl import write_stl
 from undulate.vocabulary import ANKLE, HIP, KNEE, SHOULDER
 
 #: ``ratio: (comparison, bound)`` at 1 M triangles.

@@ -50,7 +50,7 @@ from undulate.limits import (
     check_point,
     check_speed,
 )
-from undulate.mesh.stl import write_stl
+from undulate.mesh.io.stl import write_stl
 from undulate.outputs import foam
 from undulate.outputs.case import (
     DIFFUSIVITIES,

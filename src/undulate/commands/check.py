@@ -4,8 +4,8 @@ The report says whether a mesh can be used as it is: size (and, for STL, how
 much deduplication shrank the triangle soup), topology (closed, manifold,
 oriented, components, genus), measures (volume, area, bounding box; in metres with
 ``--unit``, otherwise in the file's "model units"), the axes found from the shape
-(:func:`undulate.mesh.orientation.guess_orientation`), the defects of the one verdict
-(:mod:`undulate.mesh.verdict`, the same list and words ``prepare`` and ``run`` use,
+(:func:`undulate.body.orientation.guess_orientation`), the defects of the one verdict
+(:mod:`undulate.mesh.repair.verdict`, the same list and words ``prepare`` and ``run`` use,
 each with the fix that removes it), then ``CFD-clean: yes`` or ``CFD-clean: no``.
 """
 
@@ -18,14 +18,14 @@ from pathlib import Path
 import numpy as np
 
 from undulate.body.frame import parse_unit
+from undulate.body.orientation import guess_orientation
 from undulate.errors import MeshDefectError, OutputError
-from undulate.mesh.io import load_mesh
+from undulate.mesh.io.read import load_mesh
+from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.measures import area, volume
-from undulate.mesh.orientation import guess_orientation
-from undulate.mesh.repair import repair_surface
-from undulate.mesh.stl import deduplicate, read_stl, write_stl
+from undulate.mesh.repair.repair import repair_surface
+from undulate.mesh.repair.verdict import count_self_intersections, degenerate_faces, surface_defects
 from undulate.mesh.topology import face_components, half_edge_counts
-from undulate.mesh.verdict import count_self_intersections, degenerate_faces, surface_defects
 from undulate.signals import exit_at_once, hold_sigterm
 from undulate.vocabulary import BODY_KINDS
 
@@ -88,7 +88,7 @@ def report_lines(
     lines : list of str
         The report, without the verdict line.
     clean : bool
-        True when the one verdict (:func:`undulate.mesh.verdict.surface_defects`)
+        True when the one verdict (:func:`undulate.mesh.repair.verdict.surface_defects`)
         finds no defect (METHODS §1).
     """
     lines = []

@@ -1,8 +1,8 @@
 """``undulate prepare MESH --out FIXED.stl``: a mesh as found made into one clean body.
 
-Reads any format :func:`undulate.mesh.io.load_mesh` reads, reports the defects found
-(the one verdict of :mod:`undulate.mesh.verdict`), runs the steps of
-:func:`undulate.mesh.prepare.prepare` saying what each changed, puts the body into the
+Reads any format :func:`undulate.mesh.io.read.load_mesh` reads, reports the defects found
+(the one verdict of :mod:`undulate.mesh.repair.verdict`), runs the steps of
+:func:`undulate.mesh.repair.prepare.prepare` saying what each changed, puts the body into the
 body frame (``x`` head → tail, ``z`` back; the configuration's default axes, so the
 written file needs no ``axial``/``dorsal``) in metres when ``--unit`` is given, and
 writes a binary STL only when the result is CFD-clean -- checked again on the file as
@@ -20,14 +20,14 @@ from pathlib import Path
 import numpy as np
 
 from undulate.body.frame import BodyFrame, parse_unit
+from undulate.body.orientation import check_orientation, guess_orientation
 from undulate.body.straighten import straighten_mesh
 from undulate.errors import MeshDefectError, OutputError
 from undulate.limits import MAX_PREPARE_FACES, check_count
-from undulate.mesh.io import load_mesh
-from undulate.mesh.orientation import check_orientation, guess_orientation
-from undulate.mesh.prepare import Step, prepare
-from undulate.mesh.stl import deduplicate, read_stl, write_stl
-from undulate.mesh.verdict import surface_defects
+from undulate.mesh.io.read import load_mesh
+from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
+from undulate.mesh.repair.prepare import Step, prepare
+from undulate.mesh.repair.verdict import surface_defects
 from undulate.signals import exit_at_once, hold_sigterm
 from undulate.vocabulary import BEND_PLANES, BODY_KINDS, PREPARE_KEEP
 

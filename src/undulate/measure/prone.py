@@ -16,8 +16,8 @@ from undulate.body.layout import axial_order
 from undulate.deform.pose import Deformation
 from undulate.measure.folds import CREASE_ANGLE
 from undulate.mesh.integrity import dihedral_angles, face_normals, self_intersections
+from undulate.mesh.intersect.pairs import SelfIntersectionPlan, as_written, check_precision
 from undulate.mesh.measures import area, blocks, polyline_length, volume
-from undulate.mesh.self_intersections import SelfIntersectionPlan, as_written, check_precision
 from undulate.mesh.topology import edge_face_table
 from undulate.vocabulary import PIVOT_NAMES
 

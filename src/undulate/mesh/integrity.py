@@ -2,7 +2,7 @@
 
 METHODS §1 "Mesh integrity" (paper Figs 11/12, "overlapping" and "over-stretching"):
 ``self_intersections`` counts intersecting pairs of non-adjacent faces (libigl's pair
-set, found by :mod:`undulate.mesh.self_intersections`) and ``stretch``
+set, found by :mod:`undulate.mesh.intersect.pairs`) and ``stretch``
 is the min and max over edges of ``|e_t| / |e_0|``; the folds of a moving body, which
 need its prone state, are measured in :mod:`undulate.measure.folds`.
 """
@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from undulate.errors import MeshDefectError
+from undulate.mesh.intersect.pairs import SelfIntersectionPlan, as_written
+from undulate.mesh.intersect.pairs import self_intersections as find_self_intersections
 from undulate.mesh.measures import blocks, face_cross
-from undulate.mesh.self_intersections import SelfIntersectionPlan, as_written
-from undulate.mesh.self_intersections import self_intersections as find_self_intersections
 from undulate.mesh.topology import unique_rows
 
 
@@ -105,7 +105,7 @@ def self_intersections(
     Notes
     -----
     The pairs are those of ``igl.predicates.find_self_intersections`` (libigl 2.6) on
-    the same coordinates, found by :func:`undulate.mesh.self_intersections.self_intersections`
+    the same coordinates, found by :func:`undulate.mesh.intersect.pairs.self_intersections`
     (a bounded floating-point test, libigl's predicates only where the bound cannot
     decide; docs/self_intersections.md).  libigl does not report two faces whose only
     contact is their shared vertex or edge, but it does report faces sharing a vertex

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from undulate.body.body import Body
-from undulate.mesh.stl import write_stl
+from undulate.mesh.io.stl import write_stl
 
 
 def frame_name(k: int, frames: int, ext: str = "stl") -> str:

@@ -7,7 +7,7 @@ import pytest
 import trimesh
 
 from undulate.errors import MeshReadError
-from undulate.mesh.formats import read_surface
+from undulate.mesh.io.formats import read_surface
 
 vtk = pytest.importorskip("vtk")
 from vtk.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy  # noqa: E402
@@ -299,7 +299,7 @@ def test_compressed_blocks_inflate_to_their_stated_size_at_most(tmp_path, compre
 def test_stated_inflated_sizes_are_capped_before_inflating(tmp_path, monkeypatch):
     import zlib
 
-    from undulate.mesh import formats
+    from undulate.mesh.io import formats
 
     z = zlib.compress(bytes(32768))
     p = _vtp_points(tmp_path, "vtkZLibDataCompressor", [z] * 4, 32768, 32768)

@@ -7,7 +7,7 @@ integer cell array such as ``part``, ``RegionId`` or ``material``).
 
 - OFF is read by the small reader below (the counts of its header checked against the
   file before anything is allocated); glTF and GLB through trimesh after
-  :func:`undulate.mesh.gltf_input.checked_gltf` has read and checked their buffers, so
+  :func:`undulate.mesh.io.gltf_input.checked_gltf` has read and checked their buffers, so
   that trimesh opens no file itself (glTF node transforms applied, one group per node
   that draws a mesh; images are not read).
 - VTK XML (``.vtp`` PolyData, ``.vtu`` UnstructuredGrid) and VTK legacy ``.vtk``
@@ -42,7 +42,7 @@ import numpy as np
 
 from undulate.errors import MeshReadError
 from undulate.inputs import MAX_INFLATED_BYTES, check_input_file, read_input_bytes
-from undulate.mesh.gltf_input import checked_gltf
+from undulate.mesh.io.gltf_input import checked_gltf
 
 FORMATS = {
     ".off": "OFF",

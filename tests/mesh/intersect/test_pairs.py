@@ -16,8 +16,8 @@ from undulate.body.trout import trout_body  # noqa: E402
 from undulate.deform.fish.fish import fish_deformation  # noqa: E402
 from undulate.deform.human.chain import rigid_deformation  # noqa: E402
 from undulate.errors import MeshDefectError  # noqa: E402
-from undulate.mesh import self_intersections_nb as nbk  # noqa: E402
-from undulate.mesh.self_intersections import (  # noqa: E402
+from undulate.mesh.intersect import self_intersections_nb as nbk  # noqa: E402
+from undulate.mesh.intersect.pairs import (  # noqa: E402
     SelfIntersectionPlan,
     as_written,
     self_intersections,

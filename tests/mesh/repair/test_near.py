@@ -3,7 +3,7 @@
 import numpy as np
 
 from undulate.body.trout import trout_mesh
-from undulate.mesh.near import nearly_coincident
+from undulate.mesh.repair.near import nearly_coincident
 
 
 def test_a_split_vertex_is_found_with_its_distance():

@@ -10,7 +10,7 @@ import pytest
 import trimesh
 
 from undulate.errors import MeshReadError
-from undulate.mesh.io import check_ply_header, load_mesh
+from undulate.mesh.io.read import check_ply_header, load_mesh
 
 HEADER = ("ply\nformat {fmt} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\n"
           "property float z\nelement face {nf}\nproperty list uchar int vertex_indices\n"

@@ -1,6 +1,6 @@
 """undulate prepare on generated defective meshes: each step, then the integrity checks.
 
-Every repaired surface is judged twice: by the one verdict (`mesh.verdict`, which
+Every repaired surface is judged twice: by the one verdict (`mesh.repair.verdict`, which
 includes libigl's exact self-intersection predicates) and independently by trimesh
 (watertight, consistent winding, one body, positive volume).
 """
@@ -11,16 +11,16 @@ import numpy as np
 import pytest
 import trimesh
 
+from undulate.body.orientation import check_orientation, guess_orientation
 from undulate.errors import MeshDefectError
-from undulate.mesh import prepare as P
-from undulate.mesh.io import face_components, load_mesh, repair_surface
-from undulate.mesh.io import surface_defects as io_defects
+from undulate.mesh.io.read import face_components, load_mesh, repair_surface
+from undulate.mesh.io.read import surface_defects as io_defects
 from undulate.mesh.measures import volume
-from undulate.mesh.orientation import check_orientation, guess_orientation
+from undulate.mesh.repair import prepare as P
+from undulate.mesh.repair.verdict import count_self_intersections, defect_message, surface_defects
 from undulate.mesh.sampling import hausdorff, sample_surface
-from undulate.mesh.verdict import count_self_intersections, defect_message, surface_defects
 
-SWIMMER = (Path(__file__).resolve().parents[2] / "src" / "undulate" / "data" / "swimmer-female"
+SWIMMER = (Path(__file__).resolve().parents[3] / "src" / "undulate" / "data" / "swimmer-female"
            / "female_streamline.stl")
 
 

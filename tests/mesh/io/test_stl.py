@@ -9,9 +9,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from undulate.errors import MeshReadError, OutputError
-from undulate.mesh.stl import RECORD_DTYPE, deduplicate, read_stl, write_stl
+from undulate.mesh.io.stl import RECORD_DTYPE, deduplicate, read_stl, write_stl
 
-SWIMMER = (Path(__file__).resolve().parents[2] / "src" / "undulate" / "data" / "swimmer-female"
+SWIMMER = (Path(__file__).resolve().parents[3] / "src" / "undulate" / "data" / "swimmer-female"
            / "female_streamline.stl")
 needs_swimmer = pytest.mark.skipif(not SWIMMER.exists(), reason="reference swimmer not available")
 
@@ -195,8 +195,8 @@ def test_write_refuses_protected_input_and_is_atomic(tmp_path, sphere):
                                                (np.int32, 64)])
 def test_binary_writer_bytes_equal_the_record_layout(tmp_path, monkeypatch, index_dtype, block):
     """The streamed records are the numpy record layout byte for byte, in one block or many."""
-    from undulate.mesh import stl
-    from undulate.mesh.stl import RECORD_DTYPE, stl_normals, write_stl
+    from undulate.mesh.io import stl
+    from undulate.mesh.io.stl import RECORD_DTYPE, stl_normals, write_stl
 
     if block is not None:  # 1001 faces: 15 full blocks and an odd tail of 41
         monkeypatch.setattr(stl, "RECORD_BLOCK", block)

@@ -1,4 +1,4 @@
-"""Orientation from the shape of bodies drawn bent (rule 2 of ``mesh.orientation``)."""
+"""Orientation from the shape of bodies drawn bent (rule 2 of ``body.orientation``)."""
 
 import numpy as np
 import pytest
@@ -6,8 +6,8 @@ from scipy.spatial.transform import Rotation
 
 import undulate
 from undulate.body import straighten as S
-from undulate.mesh.io import load_mesh
-from undulate.mesh.orientation import _midline, axis_vector, guess_orientation
+from undulate.body.orientation import _midline, axis_vector, guess_orientation
+from undulate.mesh.io.read import load_mesh
 
 # A file's frame: one proper rotation of the axes, tilted by 6° so that no
 # axis lies exactly on a coordinate axis.

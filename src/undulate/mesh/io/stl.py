@@ -23,7 +23,7 @@ import numpy as np
 from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.errors import MeshReadError, OutputError
 from undulate.inputs import read_input_bytes, sniff_format
-from undulate.mesh import stl_nb
+from undulate.mesh.io import stl_nb
 
 HEADER_BYTES = 80
 COUNT_BYTES = 4

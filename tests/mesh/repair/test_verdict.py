@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import trimesh
 
+from undulate.mesh.repair.verdict import PREPARE, REPAIR, defect_message, surface_defects
 from undulate.mesh.sampling import hausdorff
-from undulate.mesh.verdict import PREPARE, REPAIR, defect_message, surface_defects
 
 
 def sphere(subdivisions=2, center=(0.0, 0.0, 0.0)):

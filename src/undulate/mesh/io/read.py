@@ -2,8 +2,8 @@
 
 :func:`load_mesh` returns the deduplicated ``(V, F)`` of METHODS §0 of any readable
 format; :func:`check_surface` raises on the defects of the one verdict
-(:mod:`undulate.mesh.verdict`), :func:`load_body_mesh` does both for a run, after the
-safe repairs of ``--repair`` (:func:`undulate.mesh.repair.repair_surface`) if asked.
+(:mod:`undulate.mesh.repair.verdict`), :func:`load_body_mesh` does both for a run, after the
+safe repairs of ``--repair`` (:func:`undulate.mesh.repair.repair.repair_surface`) if asked.
 """
 
 from __future__ import annotations
@@ -17,12 +17,12 @@ import numpy as np
 
 from undulate.errors import MeshDefectError, MeshReadError
 from undulate.inputs import check_input_file, read_input_bytes
-from undulate.mesh import verdict
-from undulate.mesh.formats import FORMATS, read_surface
-from undulate.mesh.repair import repair_surface
-from undulate.mesh.stl import deduplicate, read_stl
+from undulate.mesh.io.formats import FORMATS, read_surface
+from undulate.mesh.io.stl import deduplicate, read_stl
+from undulate.mesh.repair import verdict
+from undulate.mesh.repair.repair import repair_surface
+from undulate.mesh.repair.verdict import DEGENERATE_SINE, degenerate_faces
 from undulate.mesh.topology import face_adjacency, face_components, half_edge_counts
-from undulate.mesh.verdict import DEGENERATE_SINE, degenerate_faces
 
 # Names that lived here before the verdict, the topology and the repairs had their modules.
 __all__ = [
@@ -42,7 +42,7 @@ def load_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     ----------
     path : str or path-like
         ``.stl`` (binary or ASCII, own reader), ``.obj`` or ``.ply`` (through trimesh),
-        or any format of :func:`undulate.mesh.formats.read_surface` (OFF, glTF, GLB,
+        or any format of :func:`undulate.mesh.io.formats.read_surface` (OFF, glTF, GLB,
         VTP, VTU, legacy VTK).
 
     Returns
@@ -151,7 +151,7 @@ def check_ply_header(path: str | os.PathLike, data: bytes) -> None:
 
 
 def surface_defects(V: np.ndarray, F: np.ndarray) -> list[str]:
-    """The surface part of the one verdict (:func:`undulate.mesh.verdict.surface_defects`).
+    """The surface part of the one verdict (:func:`undulate.mesh.repair.verdict.surface_defects`).
 
     Parameters
     ----------
@@ -190,7 +190,7 @@ def check_surface(V: np.ndarray, F: np.ndarray, *, path: str | os.PathLike | Non
     Raises
     ------
     MeshDefectError
-        Listing every defect of :func:`undulate.mesh.verdict.surface_defects`, with the
+        Listing every defect of :func:`undulate.mesh.repair.verdict.surface_defects`, with the
         fix that removes them (``--repair`` or ``undulate prepare``) only when it does.
     """
     found = verdict.surface_defects(V, F, intersections=intersections)
@@ -230,7 +230,7 @@ def load_body_mesh(
         The file cannot be read.
     MeshDefectError
         The surface is not CFD-clean by the one verdict
-        (:func:`undulate.mesh.verdict.surface_defects`: finite, no degenerate or
+        (:func:`undulate.mesh.repair.verdict.surface_defects`: finite, no degenerate or
         duplicate faces, closed, manifold, outward, one piece, no self-intersections);
         the message suggests ``--repair`` or ``undulate prepare`` only for what they fix.
     """

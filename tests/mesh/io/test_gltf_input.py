@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from undulate.errors import MeshReadError
-from undulate.mesh import gltf_input
-from undulate.mesh.formats import read_surface
-from undulate.mesh.gltf_input import checked_gltf, data_uri_bytes, glb_chunks
+from undulate.mesh.io import gltf_input
+from undulate.mesh.io.formats import read_surface
+from undulate.mesh.io.gltf_input import checked_gltf, data_uri_bytes, glb_chunks
 
 # a tetrahedron: indices (uint32) then positions (float32)
 V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], "<f4")

@@ -3,8 +3,8 @@
 ``undulate check``, ``undulate prepare`` and the loading of a body for a run all judge a
 surface with :func:`surface_defects` and say what they found with the same sentences.
 Each :class:`Defect` names the tools that actually remove it (``--repair`` for what
-:func:`undulate.mesh.io.repair_surface` fixes, ``undulate prepare`` for everything
-:mod:`undulate.mesh.prepare` fixes), so an error suggests only a fix that works.
+:func:`undulate.mesh.io.read.repair_surface` fixes, ``undulate prepare`` for everything
+:mod:`undulate.mesh.repair.prepare` fixes), so an error suggests only a fix that works.
 
 A surface is **CFD-clean** when it has none of these defects (METHODS §1): finite,
 no degenerate or duplicate faces, closed, manifold, consistently and outward
@@ -23,10 +23,10 @@ from undulate.mesh.integrity import (
     pairs_share_vertex,
     self_intersections,
 )
+from undulate.mesh.io.stl import mesh_arrays
 from undulate.mesh.measures import face_cross, volume
-from undulate.mesh.near import WELD_TOLERANCE, nearly_coincident
-from undulate.mesh.repair import repair_surface
-from undulate.mesh.stl import mesh_arrays
+from undulate.mesh.repair.near import WELD_TOLERANCE, nearly_coincident
+from undulate.mesh.repair.repair import repair_surface
 from undulate.mesh.topology import face_components, half_edge_counts, unique_rows
 
 REPAIR = "--repair"
@@ -221,7 +221,7 @@ def count_self_intersections(V: np.ndarray, F: np.ndarray) -> tuple[int, int]:
     count : int
         Face pairs that intersect other than along a shared edge or at a shared vertex:
         the pair set of ``igl.predicates.find_self_intersections`` (exact predicates),
-        found by :func:`undulate.mesh.self_intersections.self_intersections` (libigl
+        found by :func:`undulate.mesh.intersect.pairs.self_intersections` (libigl
         itself when a coordinate is not finite).
     adjacent : int
         Of these, the pairs that share a vertex and also cross elsewhere.

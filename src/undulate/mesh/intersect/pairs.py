@@ -15,7 +15,7 @@ bounding boxes overlap:
   test on Shewchuk's exact predicates).
 
 Each test is evaluated in floating point with a bound on its rounding error
-(:mod:`undulate.mesh.self_intersections_nb`); the few pairs the bound cannot decide
+(:mod:`undulate.mesh.intersect.self_intersections_nb`); the few pairs the bound cannot decide
 go to libigl itself.  The method, its certificates and their bounds are in
 ``docs/self_intersections.md``.
 
@@ -37,7 +37,7 @@ import numba as nb
 import numpy as np
 
 from undulate.errors import MeshDefectError
-from undulate.mesh import self_intersections_nb as nbk
+from undulate.mesh.intersect import self_intersections_nb as nbk
 from undulate.mesh.topology import unique_rows
 
 __all__ = [

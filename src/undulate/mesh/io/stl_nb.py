@@ -1,7 +1,7 @@
-"""Compiled binary STL records (arrays only): the bytes of :func:`undulate.mesh.stl.write_stl`.
+"""Compiled binary STL records (arrays only): the bytes of :func:`undulate.mesh.io.stl.write_stl`.
 
-Reproduces :func:`undulate.mesh.stl.stl_normals` and the record layout of
-:data:`undulate.mesh.stl.RECORD_DTYPE` (tested byte for byte).
+Reproduces :func:`undulate.mesh.io.stl.stl_normals` and the record layout of
+:data:`undulate.mesh.io.stl.RECORD_DTYPE` (tested byte for byte).
 """
 
 import math
@@ -10,7 +10,7 @@ import numba as nb
 import numpy as np
 
 #: Binary STL record (50 bytes, no padding) as twelve float32 scalars and the attribute:
-#: the byte layout of :data:`undulate.mesh.stl.RECORD_DTYPE`, in a form the compiled
+#: the byte layout of :data:`undulate.mesh.io.stl.RECORD_DTYPE`, in a form the compiled
 #: pass can store into field by field.
 STL_RECORD_FLAT = np.dtype({
     "names": [f"v{i}" for i in range(12)] + ["attr"],
@@ -26,7 +26,7 @@ def stl_records(V, F, out):  # pragma: no cover - compiled
 
     Per face: the corners rounded to float32, the unit normal (float64 cross product
     of those float32 corners over its norm, rounded to float32; zero for a zero-area
-    face) and attribute 0, exactly as :func:`undulate.mesh.stl.stl_normals`.  Faces
+    face) and attribute 0, exactly as :func:`undulate.mesh.io.stl.stl_normals`.  Faces
     are independent, so the pass runs in parallel.  Returns the number of faces with
     a vertex index outside ``0..n-1`` (left unwritten).
     """

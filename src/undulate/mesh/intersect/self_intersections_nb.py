@@ -1,4 +1,4 @@
-"""Compiled kernels of :mod:`undulate.mesh.self_intersections` (plain arrays in and out).
+"""Compiled kernels of :mod:`undulate.mesh.intersect.pairs` (plain arrays in and out).
 
 The pair set to reproduce is libigl's ``igl.predicates.find_self_intersections(V, F)``
 (libigl 2.6, ``find_intersections.cpp``): for every pair ``f1 < f2`` of faces whose

@@ -22,7 +22,7 @@ passes through unchanged.
 8. :func:`resample` -- about ``faces`` triangles (decimate, or refine at edge midpoints
    and decimate), reporting the volume change and the Hausdorff distance.
 
-The result's :attr:`Prepared.defects` is :func:`undulate.mesh.verdict.surface_defects`
+The result's :attr:`Prepared.defects` is :func:`undulate.mesh.repair.verdict.surface_defects`
 of the output: empty means CFD-clean.
 """
 
@@ -37,18 +37,18 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from undulate.errors import MeshDefectError
-from undulate.mesh import repair
+from undulate.mesh.io.stl import mesh_arrays
 from undulate.mesh.measures import volume
-from undulate.mesh.repair import repair_surface
-from undulate.mesh.sampling import hausdorff
-from undulate.mesh.stl import mesh_arrays
-from undulate.mesh.topology import face_components, half_edge_counts, unique_rows
-from undulate.mesh.verdict import (
+from undulate.mesh.repair import repair
+from undulate.mesh.repair.repair import repair_surface
+from undulate.mesh.repair.verdict import (
     Defect,
     count_self_intersections,
     degenerate_faces,
     surface_defects,
 )
+from undulate.mesh.sampling import hausdorff
+from undulate.mesh.topology import face_components, half_edge_counts, unique_rows
 from undulate.vocabulary import PREPARE_KEEP
 
 # Vertices closer than this fraction of the bounding-box diagonal are one vertex.  About
@@ -98,7 +98,7 @@ class Prepared:
     steps : tuple of Step
         Every step in order, changed or not.
     defects : tuple of Defect
-        :func:`~undulate.mesh.verdict.surface_defects` of the result (empty: CFD-clean).
+        :func:`~undulate.mesh.repair.verdict.surface_defects` of the result (empty: CFD-clean).
     volume_in : float or None
         Enclosed volume of the kept body as found (file units³), None when it was not a
         closed, consistently wound surface.
@@ -424,7 +424,7 @@ def resample(V: np.ndarray, F: np.ndarray, faces: int) -> tuple[np.ndarray, np.n
     Returns
     -------
     V, F : ndarray
-        The resampled surface (:func:`undulate.mesh.repair.resample`).
+        The resampled surface (:func:`undulate.mesh.repair.repair.resample`).
     step : Step
         Faces before and after, the volume change in % and the two one-sided sampled
         Hausdorff distances relative to the longest extent.

@@ -26,7 +26,7 @@ from undulate.deform.human.chain import rigid_deformation
 from undulate.deform.human.hybrid import hybrid_deformation
 from undulate.deform.human.skin import skin_stretched_deformation
 from undulate.measure.metrics import measure_pose
-from undulate.mesh.io.read import load_body_mesh
+from undulate.mesh.repair.load import load_body_mesh
 from undulate.motion.wave import trout_wave
 from undulate.outputs import plots
 from undulate.outputs.figures import time_steps

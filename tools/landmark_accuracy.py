@@ -16,7 +16,7 @@ import numpy as np
 from undulate.body.frame import BodyFrame
 from undulate.body.landmarks_auto import PAIRS, SINGLES, find_landmarks
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks
-from undulate.mesh.io.read import load_body_mesh
+from undulate.mesh.repair.load import load_body_mesh
 
 HERE = Path(__file__).resolve().parent
 

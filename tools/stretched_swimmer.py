@@ -21,8 +21,8 @@ import numpy as np
 
 from undulate.body.frame import BodyFrame
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks
-from undulate.mesh.io.read import load_body_mesh
 from undulate.mesh.io.stl import write_stl
+from undulate.mesh.repair.load import load_body_mesh
 
 #: Body-frame ``x`` of the knots: beyond the fingertips, wrist, elbow, shoulder, hip,
 #: knee, ankle (reference landmarks), beyond the toe tips; metres.

@@ -37,7 +37,7 @@ from undulate.deform.reference_frame import momentum_free_deformation
 from undulate.errors import ConfigError, MotionError, OutputError, UndulateError
 from undulate.limits import MAX_FRAMES, check_count
 from undulate.measure.fold_report import fold_guidance, fold_places, merge_places, side_name
-from undulate.mesh.io.read import load_body_mesh
+from undulate.mesh.repair.load import load_body_mesh
 from undulate.motion.fourier import read_wave_table
 from undulate.motion.kick import kick_from_table
 from undulate.motion.presets import (

@@ -12,8 +12,8 @@ from undulate.body.cetacean import (
     cetacean_mesh,
 )
 from undulate.errors import ConfigError, LandmarkError
-from undulate.mesh.io.read import surface_defects
 from undulate.mesh.measures import volume
+from undulate.mesh.repair.load import surface_defects
 
 
 def test_profiles_pass_through_the_stations():

@@ -23,7 +23,7 @@ from undulate.body.landmarks_auto import (
 )
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks, vertex_labels
 from undulate.errors import LandmarkError
-from undulate.mesh.io.read import load_body_mesh
+from undulate.mesh.repair.load import load_body_mesh
 
 DATA = bundled_swimmer_dir()
 FRAME = BodyFrame.from_axes("-z", "+y")

@@ -11,8 +11,8 @@ import trimesh
 
 from undulate.commands import check
 from undulate.errors import ConfigError, MeshDefectError, MeshReadError, OutputError
-from undulate.mesh.io.read import surface_defects
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
+from undulate.mesh.repair.load import surface_defects
 
 SWIMMER = (Path(__file__).resolve().parents[2] / "src" / "undulate" / "data" / "swimmer-female"
            / "female_streamline.stl")

@@ -14,8 +14,8 @@ from undulate.body.landmarks_auto import find_landmarks
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks, swimmer_body
 from undulate.commands import landmarks as command
 from undulate.errors import LandmarkError, OutputError
-from undulate.mesh.io.read import load_body_mesh
 from undulate.mesh.io.stl import write_stl
+from undulate.mesh.repair.load import load_body_mesh
 
 DATA = bundled_swimmer_dir()
 STL = DATA / "female_streamline.stl"

@@ -10,9 +10,11 @@ from undulate.errors import MeshDefectError, MeshReadError
 from undulate.measure import folds
 from undulate.mesh import integrity as ig
 from undulate.mesh import topology
-from undulate.mesh.io.read import check_surface, load_mesh, repair_surface, surface_defects
+from undulate.mesh.io.read import load_mesh
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.measures import area, volume
+from undulate.mesh.repair.load import check_surface, surface_defects
+from undulate.mesh.repair.repair import repair_surface
 from undulate.planar import rotate_in_plane
 
 BLUB = Path(__file__).resolve().parents[2] / "examples" / "blub" / "blub_fish.obj"

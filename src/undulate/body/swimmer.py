@@ -35,7 +35,7 @@ from undulate.body.landmarks_auto import find_landmarks, landmarks_table
 from undulate.body.pose_check import check_pose
 from undulate.errors import ConfigError, LandmarkError
 from undulate.inputs import read_input_bytes, read_input_npy
-from undulate.mesh.io.read import load_body_mesh
+from undulate.mesh.repair.load import load_body_mesh
 from undulate.vocabulary import LANDMARKS_AUTO
 
 TORSO, ARMS, THIGHS, SHANKS, FEET = 0, 1, 2, 3, 4
@@ -531,7 +531,7 @@ def swimmer_body(
         Name for reports (default the mesh file's stem).
     repair : bool
         Repair what can be fixed safely on loading (see
-        :func:`undulate.mesh.io.read.load_body_mesh`); the notes go to ``Body.notes``.
+        :func:`undulate.mesh.repair.load.load_body_mesh`); the notes go to ``Body.notes``.
     pose_check : bool
         Refuse a body that is not in the streamline pose
         (:func:`undulate.body.pose_check.check_pose`), before the landmarks are read

@@ -24,7 +24,7 @@ from undulate.body.landmarks_auto import find_landmarks, landmarks_table, plot_l
 from undulate.body.pose_check import check_pose
 from undulate.errors import ConfigError
 from undulate.inputs import check_output_file
-from undulate.mesh.io.read import load_body_mesh
+from undulate.mesh.repair.load import load_body_mesh
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:

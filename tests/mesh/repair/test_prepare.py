@@ -13,12 +13,14 @@ import trimesh
 
 from undulate.body.orientation import check_orientation, guess_orientation
 from undulate.errors import MeshDefectError
-from undulate.mesh.io.read import face_components, load_mesh, repair_surface
-from undulate.mesh.io.read import surface_defects as io_defects
+from undulate.mesh.io.read import load_mesh
 from undulate.mesh.measures import volume
 from undulate.mesh.repair import prepare as P
+from undulate.mesh.repair.load import surface_defects as io_defects
+from undulate.mesh.repair.repair import repair_surface
 from undulate.mesh.repair.verdict import count_self_intersections, defect_message, surface_defects
 from undulate.mesh.sampling import hausdorff, sample_surface
+from undulate.mesh.topology import face_components
 
 SWIMMER = (Path(__file__).resolve().parents[3] / "src" / "undulate" / "data" / "swimmer-female"
            / "female_streamline.stl")

@@ -23,6 +23,7 @@ import numpy as np
 from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.errors import MeshReadError, OutputError
 from undulate.inputs import read_input_bytes, sniff_format
+from undulate.mesh.arrays import mesh_arrays
 from undulate.mesh.io import stl_nb
 
 HEADER_BYTES = 80
@@ -302,40 +303,6 @@ def stl_normals(V32: np.ndarray, F: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         n = np.where(norm > 0, n / norm, 0.0)
     return n.astype(np.float32)
-
-
-def mesh_arrays(V, F, *, check_indices: bool = True, cast: bool = True
-                ) -> tuple[np.ndarray, np.ndarray]:
-    """Check the shapes of a mesh at a public boundary: ``V`` (n, 3) float, ``F`` (m, 3) int.
-
-    Parameters
-    ----------
-    V, F : array_like
-        Vertices and faces.
-    check_indices : bool
-        Also check that every index of ``F`` names a vertex.
-    cast : bool
-        Return ``F`` as int64 (otherwise in its own integer type).
-
-    Returns
-    -------
-    (ndarray, ndarray)
-        ``V`` as float64 and ``F``.
-
-    Raises
-    ------
-    ValueError
-        Naming what was received.
-    """
-    V = np.asarray(V, dtype=np.float64)
-    F = np.asarray(F)
-    if V.ndim != 2 or V.shape[1] != 3:
-        raise ValueError(f"V must have shape (n, 3), got {V.shape}")
-    if F.ndim != 2 or F.shape[1] != 3 or not np.issubdtype(F.dtype, np.integer):
-        raise ValueError(f"F must be an integer array of shape (m, 3), got {F.dtype} {F.shape}")
-    if check_indices and F.size and (F.min() < 0 or F.max() >= len(V)):
-        raise ValueError(f"F indexes vertices outside 0..{len(V) - 1}")
-    return V, (F.astype(np.int64, copy=False) if cast else F)
 
 
 def write_stl(

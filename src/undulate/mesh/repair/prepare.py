@@ -37,7 +37,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from undulate.errors import MeshDefectError
-from undulate.mesh.io.stl import mesh_arrays
+from undulate.mesh.arrays import mesh_arrays
 from undulate.mesh.measures import volume
 from undulate.mesh.repair import repair
 from undulate.mesh.repair.repair import repair_surface

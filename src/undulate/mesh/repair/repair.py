@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from undulate.errors import MeshDefectError
-from undulate.mesh.io.stl import mesh_arrays
+from undulate.mesh.arrays import mesh_arrays
 from undulate.mesh.topology import (
     edge_table,
     face_adjacency,

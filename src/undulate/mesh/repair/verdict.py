@@ -3,7 +3,7 @@
 ``undulate check``, ``undulate prepare`` and the loading of a body for a run all judge a
 surface with :func:`surface_defects` and say what they found with the same sentences.
 Each :class:`Defect` names the tools that actually remove it (``--repair`` for what
-:func:`undulate.mesh.io.read.repair_surface` fixes, ``undulate prepare`` for everything
+:func:`undulate.mesh.repair.repair.repair_surface` fixes, ``undulate prepare`` for everything
 :mod:`undulate.mesh.repair.prepare` fixes), so an error suggests only a fix that works.
 
 A surface is **CFD-clean** when it has none of these defects (METHODS §1): finite,
@@ -18,12 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from undulate.mesh.arrays import mesh_arrays
 from undulate.mesh.integrity import (
     libigl_self_intersections,
     pairs_share_vertex,
     self_intersections,
 )
-from undulate.mesh.io.stl import mesh_arrays
 from undulate.mesh.measures import face_cross, volume
 from undulate.mesh.repair.near import WELD_TOLERANCE, nearly_coincident
 from undulate.mesh.repair.repair import repair_surface

@@ -16,8 +16,9 @@ import numpy as np
 
 from undulate.errors import MeshReadError
 from undulate.inputs import check_input_file, read_input_bytes
-from undulate.mesh.io.formats import FORMATS, read_surface
+from undulate.mesh.io.formats import read_surface
 from undulate.mesh.io.stl import deduplicate, read_stl
+from undulate.mesh.io.surface import FORMATS
 
 SUPPORTED_SUFFIXES = (".stl", ".obj", ".ply", *FORMATS)
 

@@ -16,13 +16,16 @@ from undulate.body.trout import trout_body  # noqa: E402
 from undulate.deform.fish.fish import fish_deformation  # noqa: E402
 from undulate.deform.human.chain import rigid_deformation  # noqa: E402
 from undulate.errors import MeshDefectError  # noqa: E402
-from undulate.mesh.intersect import self_intersections_nb as nbk  # noqa: E402
+from undulate.mesh.intersect import adjacent_nb, broad_nb, certificates_nb, emulation_nb  # noqa: E402
+from undulate.mesh.intersect.certificates_nb import ATAN_ERROR  # noqa: E402
 from undulate.mesh.intersect.pairs import (  # noqa: E402
     SelfIntersectionPlan,
     as_written,
     self_intersections,
     self_intersections_reference,
 )
+from undulate.mesh.intersect.plan_nb import MAX_LOOP  # noqa: E402
+from undulate.mesh.intersect.predicates_nb import FALSE  # noqa: E402
 
 
 def libigl(V, F):
@@ -175,11 +178,12 @@ def test_certificates_settle_most_of_a_smooth_body():
     Vr = plan.vertices(V)
     found, undecided = plan.decisions(Vr)
     assert len(undecided) < 0.01 * len(F)
-    flags, edge_done, looked = nbk.vertex_flags(Vr, plan.Fr, plan.vf_ptr, plan.vf_idx, plan.fan_ok,
-                                        plan.fan_ring, plan.slot_ptr, plan.special)
+    flags, edge_done, looked = adjacent_nb.vertex_flags(Vr, plan.Fr, plan.vf_ptr, plan.vf_idx,
+                                                        plan.fan_ok, plan.fan_ring, plan.slot_ptr,
+                                                        plan.special)
     assert plan.fan_ok.mean() > 0.99 and edge_done.mean() > 0.99
     # a vertex not looked at has every slot FALSE (decisions reads only the looked ones)
-    per_vertex = np.add.reduceat(flags != nbk.FALSE, plan.slot_ptr[:-1])
+    per_vertex = np.add.reduceat(flags != FALSE, plan.slot_ptr[:-1])
     has_slots = np.diff(plan.slot_ptr) > 0
     assert not (per_vertex[has_slots] & ~looked[has_slots]).any()
     assert looked.mean() < 0.05
@@ -199,8 +203,8 @@ def _cone(apex_height, ring_angles, radius=5e-4, depth=4e-4):
 def _fan_certified(V, k):
     ring = np.arange(1, k + 1, dtype=np.int64)
     W, Nf = np.empty((k, 3)), np.empty((k, 3))
-    return nbk.fan_certificate(V, 0, ring, np.zeros(k, np.bool_), W, Nf, np.empty(k),
-                               np.empty(k))
+    return certificates_nb.fan_certificate(V, 0, ring, np.zeros(k, np.bool_), W, Nf,
+                                           np.empty(k), np.empty(k))
 
 
 def test_fan_with_a_sliver_is_certified_by_the_parallel_branch_condition():
@@ -231,12 +235,12 @@ def test_emulation_runs_the_same_on_arrays_and_scalars():
     P[9] = P[8] + 1e-9 * rng.normal(size=(500, 3))  # nearly degenerate second edge
     pts = [tuple(P[k, :, c] for c in range(3)) for k in range(10)]
     with np.errstate(all="ignore"):
-        vec = nbk.vertex_pair_np(*pts)
-        edge = nbk.edge_pair_np(*pts[:6])
+        vec = emulation_nb.vertex_pair_np(*pts)
+        edge = emulation_nb.edge_pair_np(*pts[:6])
     for i in range(500):
         args = [tuple(float(P[k, i, c]) for c in range(3)) for k in range(10)]
-        assert nbk.vertex_pair_nb(*args) == vec[i]
-        assert nbk.edge_pair_nb(*args[:6]) == edge[i]
+        assert emulation_nb.vertex_pair_nb(*args) == vec[i]
+        assert emulation_nb.edge_pair_nb(*args[:6]) == edge[i]
 
 
 def test_bad_input():
@@ -255,10 +259,10 @@ def test_bad_input():
 
 def test_polynomial_angle_is_within_its_stated_error():
     theta = np.linspace(1e-6, np.pi - 1e-6, 20001)
-    got = np.array([nbk._atan2_upper(np.sin(a), np.cos(a)) for a in theta])
-    assert np.abs(got - theta).max() < nbk.ATAN_ERROR
+    got = np.array([certificates_nb._atan2_upper(np.sin(a), np.cos(a)) for a in theta])
+    assert np.abs(got - theta).max() < ATAN_ERROR
     # the turn of a loop of MAX_LOOP edges stays closer to 2 pi than to 4 pi
-    assert nbk.MAX_LOOP * nbk.ATAN_ERROR < 0.5 * np.pi
+    assert MAX_LOOP * ATAN_ERROR < 0.5 * np.pi
 
 
 def loop(points):
@@ -280,7 +284,7 @@ def test_loop_simplicity_certificate():
                         (collinear, True), (back, False)):
         P, idx = loop(pts)
         X, Y = np.empty(2 * len(idx)), np.empty(2 * len(idx))
-        assert nbk._loop_simple(P, 0.0, 0.0, 1.0, idx, 0, len(idx), X, Y) == simple, pts
+        assert certificates_nb._loop_simple(P, 0.0, 0.0, 1.0, idx, 0, len(idx), X, Y) == simple, pts
 
 
 def ribbon(n_theta=14, turns=1.5, cut=0.1):
@@ -307,16 +311,17 @@ def test_self_overlapping_strip_is_not_certified():
     plan = SelfIntersectionPlan.build(V, F)
     assert len(plan.patch_ptr) == 2 and plan.halo_ok[0]
     Vr = plan.vertices(V)
-    FB, FN, NB, PD = nbk.frame_faces(Vr, plan.Fo, plan.patch_ptr, plan.leaves_pow2)
+    FB, FN, NB, PD = broad_nb.frame_faces(Vr, plan.Fo, plan.patch_ptr, plan.leaves_pow2)
     assert (FN[:, :3] @ [0.0, 0.0, 1.0] > 0).all()
-    cert = nbk.patch_certificates(Vr, FN, PD, plan.halo_ok, plan.halo_ptr, plan.halo_idx,
-                                  plan.loop_ptr, plan.loop_idx)
+    cert = certificates_nb.patch_certificates(Vr, FN, PD, plan.halo_ok, plan.halo_ptr,
+                                              plan.halo_idx, plan.loop_ptr, plan.loop_idx)
     assert not cert[0]
     # less than one turn: nothing meets, and the one patch is certified
     V1, F1 = ribbon(n_theta=8, turns=0.8)
     assert len(assert_three_agree(V1, F1)) == 0
     plan1 = SelfIntersectionPlan.build(V1, F1)
     Vr1 = plan1.vertices(V1)
-    FB, FN, NB, PD = nbk.frame_faces(Vr1, plan1.Fo, plan1.patch_ptr, plan1.leaves_pow2)
-    assert nbk.patch_certificates(Vr1, FN, PD, plan1.halo_ok, plan1.halo_ptr, plan1.halo_idx,
-                                  plan1.loop_ptr, plan1.loop_idx).all()
+    FB, FN, NB, PD = broad_nb.frame_faces(Vr1, plan1.Fo, plan1.patch_ptr, plan1.leaves_pow2)
+    assert certificates_nb.patch_certificates(Vr1, FN, PD, plan1.halo_ok, plan1.halo_ptr,
+                                              plan1.halo_idx, plan1.loop_ptr,
+                                              plan1.loop_idx).all()

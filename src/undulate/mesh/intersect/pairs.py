@@ -15,7 +15,7 @@ bounding boxes overlap:
   test on Shewchuk's exact predicates).
 
 Each test is evaluated in floating point with a bound on its rounding error
-(:mod:`undulate.mesh.intersect.self_intersections_nb`); the few pairs the bound cannot decide
+(the compiled kernels beside this module); the few pairs the bound cannot decide
 go to libigl itself.  The method, its certificates and their bounds are in
 ``docs/self_intersections.md``.
 
@@ -37,7 +37,16 @@ import numba as nb
 import numpy as np
 
 from undulate.errors import MeshDefectError
-from undulate.mesh.intersect import self_intersections_nb as nbk
+from undulate.mesh.intersect import adjacent_nb, broad_nb, certificates_nb, emulation_nb, plan_nb
+from undulate.mesh.intersect.plan_nb import HALO_RINGS, MAX_LOOP, PATCH
+from undulate.mesh.intersect.predicates_nb import (
+    FALSE,
+    O3D_BOUND,
+    TRUE,
+    UNIT,
+    UNKNOWN,
+    UNKNOWN_SIGN,
+)
 from undulate.mesh.topology import unique_rows
 
 __all__ = [
@@ -188,7 +197,7 @@ class SelfIntersectionPlan:
     special : ndarray of bool, shape (m,)
         Faces with a repeated vertex index (every pair with them goes to libigl).
     order : ndarray of int64, shape (m,)
-        Faces in hierarchy order: patch by patch (:func:`~self_intersections_nb.plan_patches`,
+        Faces in hierarchy order: patch by patch (:func:`~plan_nb.plan_patches`,
         breadth first from seeds in Morton order of the centroids the plan was built on).
     Fo : ndarray of int32, shape (m, 3)
         ``F[order]``.
@@ -197,7 +206,7 @@ class SelfIntersectionPlan:
     leaves_pow2 : int
         Leaf count of the hierarchy over the patches, a power of two.
     halo_ok, halo_ptr, halo_idx, loop_ptr, loop_idx, near_ptr, near_patch, near_mask : ndarray
-        Each patch's halo (:func:`~self_intersections_nb.plan_halos`): whether it is a
+        Each patch's halo (:func:`~plan_nb.plan_halos`): whether it is a
         disk, its faces, its boundary loop and the faces of other patches in it.
     """
 
@@ -238,24 +247,24 @@ class SelfIntersectionPlan:
         V, F = _checked(V, F)
         n = len(V)
         if len(F):
-            seeds = np.argsort(nbk.morton_codes(V[F].mean(axis=1)), kind="stable")
+            seeds = np.argsort(plan_nb.morton_codes(V[F].mean(axis=1)), kind="stable")
         else:
             seeds = np.zeros(0, np.int64)
         seeds = seeds.astype(np.int64)
-        ptr, idx, _ = nbk.plan_vertex_faces(F, n)
-        twin = nbk.plan_twins(F, ptr, idx)  # faces across each edge: numbering-free
-        order, pptr, fpatch = nbk.plan_patches(seeds, twin, nbk.PATCH)
-        perm = nbk.plan_vertex_order(F, order, n)
+        ptr, idx, _ = plan_nb.plan_vertex_faces(F, n)
+        twin = plan_nb.plan_twins(F, ptr, idx)  # faces across each edge: numbering-free
+        order, pptr, fpatch = plan_nb.plan_patches(seeds, twin, PATCH)
+        perm = plan_nb.plan_vertex_order(F, order, n)
         inv = np.empty(n, np.int64)
         inv[perm] = np.arange(n)
         Fr = np.ascontiguousarray(inv[F])
-        ptr, idx, slot = nbk.plan_vertex_faces(Fr, n)
-        ok, ring, _ = nbk.plan_fans(Fr, ptr, idx)
-        ef, eg, ec = nbk.plan_edge_pairs(Fr, ptr, idx)
-        eslot = nbk.plan_edge_slots(Fr, ptr, ef, eg, ok, ring)
+        ptr, idx, slot = plan_nb.plan_vertex_faces(Fr, n)
+        ok, ring, _ = plan_nb.plan_fans(Fr, ptr, idx)
+        ef, eg, ec = plan_nb.plan_edge_pairs(Fr, ptr, idx)
+        eslot = plan_nb.plan_edge_slots(Fr, ptr, ef, eg, ok, ring)
         special = ((F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2]))
-        halos = nbk.plan_halos(Fr, order, pptr, fpatch, twin, ptr, idx, nbk.HALO_RINGS,
-                               nbk.MAX_LOOP)
+        halos = plan_nb.plan_halos(Fr, order, pptr, fpatch, twin, ptr, idx, HALO_RINGS,
+                                   MAX_LOOP)
         leaves = max(1, len(pptr) - 1)
         P = 1 << int(np.ceil(np.log2(leaves)))
         return cls(F=F, n_vertices=n, perm=perm, Fr=Fr, vf_ptr=ptr, vf_idx=idx,
@@ -290,7 +299,7 @@ class SelfIntersectionPlan:
             raise ValueError(f"V must have shape ({self.n_vertices}, 3), got {V.shape}")
         if V.dtype != np.float64 and V.dtype != np.float32:
             V = V.astype(np.float64)
-        Vr, bad = nbk.gather_vertices(V, self.perm, precision == "float32")
+        Vr, bad = broad_nb.gather_vertices(V, self.perm, precision == "float32")
         if bad:
             _checked_vertices(as_written(V, precision))  # raises, naming the vertex
         return Vr
@@ -317,26 +326,27 @@ class SelfIntersectionPlan:
         if len(F) == 0:
             e = np.empty((0, 2), np.int64)
             return e, e
-        vf, edge_done, looked = nbk.vertex_flags(V, F, self.vf_ptr, self.vf_idx, self.fan_ok,
-                                         self.fan_ring, self.slot_ptr, self.special)
-        ef = nbk.edge_flags(V, F, self.edge_f, self.edge_g, self.edge_c, self.edge_slot,
-                            edge_done, self.special)
-        FB, FN, NB, PD = nbk.frame_faces(V, self.Fo, self.patch_ptr, self.leaves_pow2)
-        cert = nbk.patch_certificates(V, FN, PD, self.halo_ok, self.halo_ptr, self.halo_idx,
-                                      self.loop_ptr, self.loop_idx)
+        vf, edge_done, looked = adjacent_nb.vertex_flags(
+            V, F, self.vf_ptr, self.vf_idx, self.fan_ok, self.fan_ring, self.slot_ptr,
+            self.special)
+        ef = adjacent_nb.edge_flags(V, F, self.edge_f, self.edge_g, self.edge_c, self.edge_slot,
+                                    edge_done, self.special)
+        FB, FN, NB, PD = broad_nb.frame_faces(V, self.Fo, self.patch_ptr, self.leaves_pow2)
+        cert = certificates_nb.patch_certificates(V, FN, PD, self.halo_ok, self.halo_ptr,
+                                                  self.halo_idx, self.loop_ptr, self.loop_idx)
         depth = min(TASK_DEPTH, int(np.log2(self.leaves_pow2)))
-        far = nbk.far_pairs(V, self.Fo, FB, NB, self.patch_ptr, self.order, self.special,
-                            cert, self.near_ptr, self.near_patch, self.near_mask,
-                            nbk.tasks(NB, depth))
+        far = broad_nb.far_pairs(V, self.Fo, FB, NB, self.patch_ptr, self.order, self.special,
+                                 cert, self.near_ptr, self.near_patch, self.near_mask,
+                                 broad_nb.tasks(NB, depth))
         def edge_rows(value):
             k = np.flatnonzero(ef == value)
             return np.stack([self.edge_f[k], self.edge_g[k]], axis=1)
 
-        found = [edge_rows(nbk.TRUE), far[far[:, 2] == nbk.TRUE, :2]]
-        undecided = [edge_rows(nbk.UNKNOWN), far[far[:, 2] == nbk.UNKNOWN, :2]]
-        for value, into in ((nbk.TRUE, found), (nbk.UNKNOWN, undecided)):
-            slots = nbk.slots_of(vf, looked, self.slot_ptr, value)
-            into.append(nbk.decode_slots(slots, self.slot_ptr, self.vf_ptr, self.vf_idx))
+        found = [edge_rows(TRUE), far[far[:, 2] == TRUE, :2]]
+        undecided = [edge_rows(UNKNOWN), far[far[:, 2] == UNKNOWN, :2]]
+        for value, into in ((TRUE, found), (UNKNOWN, undecided)):
+            slots = adjacent_nb.slots_of(vf, looked, self.slot_ptr, value)
+            into.append(adjacent_nb.decode_slots(slots, self.slot_ptr, self.vf_ptr, self.vf_idx))
         return _sorted_pairs(np.concatenate(found)), _sorted_pairs(np.concatenate(undecided))
 
     def pairs(self, V: np.ndarray, precision: str = "float64") -> np.ndarray:
@@ -447,8 +457,8 @@ def _o3_sign(a, b, c, d):
     perm = ((np.abs(bdxcdy) + np.abs(cdxbdy)) * np.abs(adz)
             + (np.abs(cdxady) + np.abs(adxcdy)) * np.abs(bdz)
             + (np.abs(adxbdy) + np.abs(bdxady)) * np.abs(cdz))
-    bound = nbk.O3D_BOUND * perm
-    out = np.full(det.shape, nbk.UNKNOWN_SIGN, np.int64)
+    bound = O3D_BOUND * perm
+    out = np.full(det.shape, UNKNOWN_SIGN, np.int64)
     out[perm == 0] = 0
     out[det > bound] = 1
     out[-det > bound] = -1
@@ -460,7 +470,7 @@ def _nondegenerate(P0, P1, P2):
     b = [P2[k] - P0[k] for k in range(3)]
     ok = np.zeros(a[0].shape, bool)
     for i, j in ((1, 2), (2, 0), (0, 1)):
-        ok |= np.abs(a[i] * b[j] - a[j] * b[i]) > 8 * nbk.UNIT * (np.abs(a[i] * b[j])
+        ok |= np.abs(a[i] * b[j] - a[j] * b[i]) > 8 * UNIT * (np.abs(a[i] * b[j])
                                                                   + np.abs(a[j] * b[i]))
     return ok
 
@@ -483,7 +493,7 @@ def _separated(A, B):
             for Q in pts:
                 d = [Q[k] - A[0][k] for k in range(3)]
                 s = ax[0] * d[0] + ax[1] * d[1] + ax[2] * d[2]
-                e = 8 * nbk.UNIT * sum(np.abs(ax[k]) * np.abs(d[k]) for k in range(3))
+                e = 8 * UNIT * sum(np.abs(ax[k]) * np.abs(d[k]) for k in range(3))
                 lo_hi.append((s - e, s + e))
             lo_a = np.minimum.reduce([x[0] for x in lo_hi[:3]])
             hi_a = np.maximum.reduce([x[1] for x in lo_hi[:3]])
@@ -553,7 +563,7 @@ def self_intersections_reference(V: np.ndarray, F: np.ndarray, *,
     special = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2])
     odd = special[f] | special[g]
     kleene = np.zeros(len(cand), np.int64)
-    kleene[odd] = nbk.UNKNOWN
+    kleene[odd] = UNKNOWN
     with np.errstate(all="ignore"):
         # sharing an edge: libigl's corner c of f opposite an edge of g (either direction)
         e = np.flatnonzero((shared >= 2) & ~odd)
@@ -567,7 +577,7 @@ def self_intersections_reference(V: np.ndarray, F: np.ndarray, *,
                 hit |= ((a == d) & (b == s)) | ((a == s) & (b == d))
             c[hit] = cc
         rows = np.arange(len(e))
-        kleene[e] = nbk.edge_pair_np(
+        kleene[e] = emulation_nb.edge_pair_np(
             _points(V, Fe[rows, c]), _points(V, Fe[rows, (c + 1) % 3]),
             _points(V, Fe[rows, (c + 2) % 3]),
             _points(V, Ge[:, 0]), _points(V, Ge[:, 1]), _points(V, Ge[:, 2]))
@@ -577,7 +587,7 @@ def self_intersections_reference(V: np.ndarray, F: np.ndarray, *,
         sf, sg = pos // 3, pos % 3
         Fw, Gw = F[f[w]], F[g[w]]
         rows = np.arange(len(w))
-        kleene[w] = nbk.vertex_pair_np(
+        kleene[w] = emulation_nb.vertex_pair_np(
             _points(V, Fw[:, 0]), _points(V, Fw[:, 1]), _points(V, Fw[:, 2]),
             _points(V, Gw[:, 0]), _points(V, Gw[:, 1]), _points(V, Gw[:, 2]),
             _points(V, Fw[rows, (sf + 1) % 3]), _points(V, Fw[rows, (sf + 2) % 3]),
@@ -589,9 +599,9 @@ def self_intersections_reference(V: np.ndarray, F: np.ndarray, *,
         ok = _nondegenerate(*A) & _nondegenerate(*B)
         sep = ok & _separated(A, B)
         pier = ok & ~sep & _pierced(A, B)
-        kleene[z] = np.where(sep, nbk.FALSE, np.where(pier, nbk.TRUE, nbk.UNKNOWN))
-    found = cand[kleene == nbk.TRUE]
-    undecided = cand[kleene == nbk.UNKNOWN]
+        kleene[z] = np.where(sep, FALSE, np.where(pier, TRUE, UNKNOWN))
+    found = cand[kleene == TRUE]
+    undecided = cand[kleene == UNKNOWN]
     return _sorted_pairs(np.concatenate([found, libigl_decide(V, F, undecided)]))
 
 

@@ -29,7 +29,14 @@ EPS_VERTEX = 1e-14
 EPS_EDGE = 1e-8
 
 
-def _emulation(jit):  # noqa: C901 - one closure per test, built for numpy or numba
+def _comparisons(jit):
+    """Three-valued comparisons of a computed value with a threshold, and a bounded quotient.
+
+    ``gt(x, e, thr)`` (and ``ge``, ``lt``, ``le``) is TRUE (2) or FALSE (0) when ``x``,
+    computed within ``e`` of its exact value, is certainly on one side of ``thr`` for
+    libigl's evaluation too, else UNKNOWN (1); ``k_if`` is the three-valued ``if``;
+    ``quotient`` divides two bounded values and bounds the result.
+    """
     U = UNIT
 
     def margin(e, thr):
@@ -71,6 +78,12 @@ def _emulation(jit):  # noqa: C901 - one closure per test, built for numpy or nu
 
     gt, ge, lt, le, k_if, quotient = (jit(gt), jit(ge), jit(lt), jit(le), jit(k_if),
                                       jit(quotient))
+    return gt, ge, lt, le, k_if, quotient
+
+
+def _barycentric(jit, quotient):
+    """The sign test and the barycentric coordinates of libigl's shared-vertex test, bounded."""
+    U = UNIT
 
     def opposite_signs(a, ea, b, eb):
         # libigl's open_interval_contains_zero: false at an exact zero, else signs differ
@@ -110,6 +123,12 @@ def _emulation(jit):  # noqa: C901 - one closure per test, built for numpy or nu
         return u, eu, v, ev
 
     opposite_signs, bary = jit(opposite_signs), jit(bary)
+    return opposite_signs, bary
+
+
+def _segment(jit, ge, le, quotient, opposite_signs):
+    """Whether a segment in barycentric coordinates meets the unit triangle, three-valued."""
+    U = UNIT
 
     def inside_unit(x, ex, y, ey):
         s = x + y
@@ -160,6 +179,12 @@ def _emulation(jit):  # noqa: C901 - one closure per test, built for numpy or nu
                                         in_unit_interval(y, ey)))
 
     segment_unit = jit(segment_unit)
+    return segment_unit
+
+
+def _ray(jit, gt, lt, k_if, quotient, bary, segment_unit):
+    """The ray test libigl applies to an edge and a triangle (both branches), three-valued."""
+    U = UNIT
 
     def ray(S, Q, T0, T1, T2):
         # libigl's ray_triangle_intersect(S, Q - S, T, 1e-14) and what
@@ -210,6 +235,12 @@ def _emulation(jit):  # noqa: C901 - one closure per test, built for numpy or nu
         return k_if(parallel, found_flat, found_ray)
 
     ray = jit(ray)
+    return ray
+
+
+def _pairs(jit, ge, ray):
+    """The shared-vertex and shared-edge decisions themselves."""
+    U = UNIT
 
     def vertex_pair(F0, F1, F2, G0, G1, G2, FS, FD, GS, GD):
         """Libigl's shared-vertex decision for faces F (the smaller index) and G.
@@ -258,6 +289,19 @@ def _emulation(jit):  # noqa: C901 - one closure per test, built for numpy or nu
         return ge(theta, etheta, math.pi - EPS_EDGE)
 
     return jit(vertex_pair), jit(edge_pair)
+
+
+def _emulation(jit):
+    """The decisions libigl makes for faces sharing a vertex or an edge, for numpy or numba.
+
+    ``jit`` is applied to every function (the identity for numpy arrays, numba's
+    ``njit`` for scalars); returns ``(vertex_pair, edge_pair)``.
+    """
+    gt, ge, lt, le, k_if, quotient = _comparisons(jit)
+    opposite_signs, bary = _barycentric(jit, quotient)
+    segment_unit = _segment(jit, ge, le, quotient, opposite_signs)
+    ray = _ray(jit, gt, lt, k_if, quotient, bary, segment_unit)
+    return _pairs(jit, ge, ray)
 
 
 def _identity(f):

@@ -19,24 +19,17 @@ from undulate.mesh.intersect.emulation_nb import EPS_VERTEX
 from undulate.mesh.intersect.predicates_nb import UNIT, UNKNOWN_SIGN
 
 
-@nb.njit(nogil=True, inline="always")  # a call passes every array field: ~25 % of the pass
-def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - written out
-    """Certify the fan around ``s``: True when no two non-consecutive faces can meet for libigl.
-
-    Face ``j`` of the fan is ``(s, ring[j], ring[j + 1])`` (cyclic, the faces'
-    orientation).  Also marks ``edge_done[j]`` when faces ``j - 1`` and ``j`` (sharing
-    the edge ``s, ring[j]``) have normals certainly less than 90 degrees apart, which
-    libigl's shared-edge test cannot report.  ``W``, ``Nf`` (k, 3), ``M``, ``base2``
-    (k,) are scratch.  See ``docs/self_intersections.md``.
-    """
-    k = ring.shape[0]
+@nb.njit(nogil=True, inline="always")
+def _fan_faces(V, s, ring, W, Nf, M, base2, k):
+    # ring vertices relative to s (W), each face's normal (Nf) and squared base (base2),
+    # M: twice the squared longest edge of each face, a bound on its normal's permanent;
+    # returns the sum of the normals and the largest squared edge from s or of a base
     sx, sy, sz = V[s, 0], V[s, 1], V[s, 2]
     for j in range(k):
         r = ring[j]
         W[j, 0] = V[r, 0] - sx
         W[j, 1] = V[r, 1] - sy
         W[j, 2] = V[r, 2] - sz
-    # M: twice the squared longest edge of each face, a bound on its normal's permanent
     nx = ny = nz = 0.0
     big2 = 0.0
     for j in range(k):
@@ -55,16 +48,27 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
         base2[j] = lc
         M[j] = 2.0 * max(la, max(lb, lc))
         big2 = max(big2, max(la, lc))
+    return nx, ny, nz, big2
+
+
+@nb.njit(nogil=True, inline="always")
+def _mark_flat_edges(Nf, M, edge_done, k):
+    # the edge between faces j - 1 and j: normals certainly less than 90 degrees apart
     bound = 2.0 * 48.0 * UNIT
     for j in range(k):
         h = j - 1 if j > 0 else k - 1
         x = Nf[h, 0] * Nf[j, 0] + Nf[h, 1] * Nf[j, 1] + Nf[h, 2] * Nf[j, 2]
         edge_done[j] = x > bound * M[h] * M[j]
-    if k < 4:  # every pair of faces shares an edge: no vertex pair here
-        return True
+
+
+@nb.njit(nogil=True, inline="always")
+def _fan_heights(Nf, base2, nx, ny, nz, k):
+    # the fan's unit normal n (from the sum of the faces'), every face within acos(1/4)
+    # of it, the least (height * cos beta)^2 and the least squared face normal;
+    # (False, ...) when a face turns too far from n
     nn = math.sqrt(nx * nx + ny * ny + nz * nz)
     if not nn > 0.0:
-        return False
+        return False, nx, ny, nz, 0.0, 0.0
     rn = 1.0 / nn
     nx, ny, nz = nx * rn, ny * rn, nz * rn
     # least (height * cos beta)^2 = d^2 / base2, kept as a fraction (no division a face)
@@ -74,18 +78,25 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
         a2 = Nf[j, 0] ** 2 + Nf[j, 1] ** 2 + Nf[j, 2] ** 2
         d = Nf[j, 0] * nx + Nf[j, 1] * ny + Nf[j, 2] * nz
         if not (d > 0.0 and 16.0 * d * d >= a2):  # cos(beta) >= 1/4
-            return False
+            return False, nx, ny, nz, 0.0, 0.0
         if d * d * h2_den < h2_num * base2[j]:
             h2_num, h2_den = d * d, base2[j]
         a2_min = min(a2_min, a2)
     h2_min = h2_num / h2_den
+    return True, nx, ny, nz, h2_min, a2_min
+
+
+@nb.njit(nogil=True, inline="always")
+def _fan_wedges(W, nx, ny, nz, k):
+    # seen on the tangent plane, the ring turns once about s, each wedge certainly
+    # opening: (True, least sin^2 of a wedge), else (False, 0)
     # tangent basis: t1 along the first ring vertex, t2 = n x t1
     wx, wy, wz = W[0, 0], W[0, 1], W[0, 2]
     d = wx * nx + wy * ny + wz * nz
     t1x, t1y, t1z = wx - d * nx, wy - d * ny, wz - d * nz
     tl = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
     if not 16.0 * tl * tl > wx * wx + wy * wy + wz * wz:
-        return False
+        return False, 0.0
     rt = 1.0 / tl
     t1x, t1y, t1z = t1x * rt, t1y * rt, t1z * rt
     t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
@@ -98,23 +109,25 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
             y = W[j, 0] * t2x + W[j, 1] * t2y + W[j, 2] * t2z
             l2 = x * x + y * y
             if x > 0.0 and not y * y > 1e-18 * l2:  # too near the first ray to count turns
-                return False
+                return False, 0.0
             if yp < 0.0 and y > 0.0:  # wound round a second time
-                return False
+                return False, 0.0
         else:
             x, y, l2 = tl, 0.0, tl * tl
         cr = xp * y - yp * x
         if not (cr > 0.0 and cr * cr > 1e-12 * lp2 * l2):
-            return False
+            return False, 0.0
         if xp * x + yp * y > 0.0 and cr * cr * sin2_den < sin2_num * (lp2 * l2):
             sin2_num, sin2_den = cr * cr, lp2 * l2
         xp, yp, lp2 = x, y, l2
     sin2_min = sin2_num / sin2_den
-    # libigl's tolerances and rounding, as distances (docs/self_intersections.md)
-    big = math.sqrt(big2)
-    L3 = big * big2
-    if 16.0 * 48.0 * UNIT * 8.0 * L3 > 0.5 * EPS_VERTEX:
-        return False
+    return True, sin2_min
+
+
+@nb.njit(nogil=True, inline="always")
+def _fan_room(big, big2, L3, a2_min, h2_min, sin2_min):
+    # the room between the fan's wedges and what libigl's ray and parallel branches may
+    # be off by, as distances (docs/self_intersections.md)
     a_min = math.sqrt(a2_min)
     h_min = math.sqrt(h2_min)
     e_uv = 1e4 * UNIT * L3 / EPS_VERTEX
@@ -124,11 +137,12 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
                 + 2.0 * big * e_flat)
     slack = 8.0 * (EPS_VERTEX + e_uv) * big / h_min
     room = (math.sqrt(sin2_min) - slack) * h_min
-    if not room > 4.0 * rho_ray:
-        return False
-    if room > 4.0 * rho_flat:
-        return True
-    # else libigl's parallel branch must report nothing: it needs the start of the
+    return room, rho_ray, rho_flat
+
+
+@nb.njit(nogil=True, inline="always")
+def _off_planes(W, Nf, L3, k):
+    # libigl's parallel branch must report nothing: it needs the start of the
     # outer edge (ring[j], the corner after s) within 1e-14 of the other face's plane,
     # |n . (S - T0)| < 1e-14 |n|; certainly not when every ring vertex is farther from
     # the plane of every face not next to it (our value and libigl's each within
@@ -143,6 +157,40 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):  # noqa: C901 - wri
             if not abs(Nf[q, 0] * W[j, 0] + Nf[q, 1] * W[j, 1] + Nf[q, 2] * W[j, 2]) > lim:
                 return False
     return True
+
+
+@nb.njit(nogil=True, inline="always")  # a call passes every array field: ~25 % of the pass
+def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):
+    """Certify the fan around ``s``: True when no two non-consecutive faces can meet for libigl.
+
+    Face ``j`` of the fan is ``(s, ring[j], ring[j + 1])`` (cyclic, the faces'
+    orientation).  Also marks ``edge_done[j]`` when faces ``j - 1`` and ``j`` (sharing
+    the edge ``s, ring[j]``) have normals certainly less than 90 degrees apart, which
+    libigl's shared-edge test cannot report.  ``W``, ``Nf`` (k, 3), ``M``, ``base2``
+    (k,) are scratch.  See ``docs/self_intersections.md``.
+    """
+    k = ring.shape[0]
+    nx, ny, nz, big2 = _fan_faces(V, s, ring, W, Nf, M, base2, k)
+    _mark_flat_edges(Nf, M, edge_done, k)
+    if k < 4:  # every pair of faces shares an edge: no vertex pair here
+        return True
+    good, nx, ny, nz, h2_min, a2_min = _fan_heights(Nf, base2, nx, ny, nz, k)
+    if not good:
+        return False
+    good, sin2_min = _fan_wedges(W, nx, ny, nz, k)
+    if not good:
+        return False
+    # libigl's tolerances and rounding, as distances (docs/self_intersections.md)
+    big = math.sqrt(big2)
+    L3 = big * big2
+    if 16.0 * 48.0 * UNIT * 8.0 * L3 > 0.5 * EPS_VERTEX:
+        return False
+    room, rho_ray, rho_flat = _fan_room(big, big2, L3, a2_min, h2_min, sin2_min)
+    if not room > 4.0 * rho_ray:
+        return False
+    if room > 4.0 * rho_flat:
+        return True
+    return _off_planes(W, Nf, L3, k)
 
 
 @nb.njit(nogil=True, inline="always")

@@ -140,8 +140,135 @@ def _one_fan(F, twin, vf_ptr, vf_idx, stamp_f, i, v, f):
     return reached == k
 
 
+@nb.njit(nogil=True)
+def _gather_halo(F, order, pptr, twin, vf_ptr, vf_idx, stamp_f, cur, i, rings):
+    # the faces of patch i, then those within ``rings`` vertex rings, stamped i and
+    # listed in ``cur``; returns their count
+    cnt = 0
+    for p in range(pptr[i], pptr[i + 1]):
+        f = order[p]
+        stamp_f[f] = i
+        cur[cnt] = f
+        cnt += 1
+    lo = 0
+    for _ in range(rings):
+        hi = cnt
+        for t in range(lo, hi):
+            f = cur[t]
+            for c in range(3):
+                v = F[f, c]
+                for s in range(vf_ptr[v], vf_ptr[v + 1]):
+                    g = vf_idx[s]
+                    if stamp_f[g] != i:
+                        stamp_f[g] = i
+                        cur[cnt] = g
+                        cnt += 1
+        lo = hi
+    # close notches: add outside faces with two or more edges on the halo, twice
+    for _ in range(2):
+        hi = cnt
+        for t in range(hi):
+            f = cur[t]
+            for e in range(3):
+                g = twin[f, e]
+                if g < 0 or stamp_f[g] == i:
+                    continue
+                inside = 0
+                for q in range(3):
+                    h = twin[g, q]
+                    if h >= 0 and stamp_f[h] == i:
+                        inside += 1
+                if inside >= 2:
+                    stamp_f[g] = i
+                    cur[cnt] = g
+                    cnt += 1
+    return cnt
+
+
+@nb.njit(nogil=True)
+def _list_halo(pos, pptr, fpatch, cur, cnt, i, h_idx, nh, n_ptr, n_q, n_mask, nn):
+    # append halo i's faces (hierarchy positions) and, per patch they belong to, the bit
+    # mask of those faces; returns the arrays (grown if need be) and their new lengths
+    for t in range(cnt):
+        f = cur[t]
+        h_idx = _grow(h_idx, nh)
+        h_idx[nh] = pos[f]
+        nh += 1
+        j = fpatch[f]
+        bit = np.int64(1) << (pos[f] - pptr[j])
+        hit = False
+        for u in range(n_ptr[i], nn):
+            if n_q[u] == j:
+                n_mask[u] |= bit
+                hit = True
+                break
+        if not hit:
+            n_q = _grow(n_q, nn)
+            n_mask = _grow(n_mask, nn)
+            n_q[nn] = j
+            n_mask[nn] = bit
+            nn += 1
+    return h_idx, nh, n_q, n_mask, nn
+
+
+@nb.njit(nogil=True)
+def _halo_boundary(F, twin, vf_ptr, vf_idx, stamp_f, stamp_v, nextb, cur, cnt, i, max_loop):
+    # whether halo i is a topological disk (its boundary edges in ``nextb``); returns
+    # (good, a vertex of the boundary, the number of boundary edges)
+    good = True
+    nv = 0
+    for t in range(cnt):
+        f = cur[t]
+        for c in range(3):
+            v = F[f, c]
+            if stamp_v[v] != i:
+                stamp_v[v] = i
+                nextb[v] = -1
+                nv += 1
+                if good and not _one_fan(F, twin, vf_ptr, vf_idx, stamp_f, i, v, f):
+                    good = False
+    nbe = 0
+    start = -1
+    if good:
+        for t in range(cnt):
+            f = cur[t]
+            for e in range(3):
+                g = twin[f, e]
+                if g < 0 or stamp_f[g] != i:
+                    a, b = F[f, e], F[f, (e + 1) % 3]
+                    if nextb[a] != -1:
+                        good = False
+                    nextb[a] = b
+                    start = a
+                    nbe += 1
+    if good:
+        twice = 3 * cnt + nbe
+        if twice % 2 != 0 or nv - twice // 2 + cnt != 1 or nbe < 3 or nbe > max_loop:
+            good = False
+    return good, start, nbe
+
+
+@nb.njit(nogil=True)
+def _boundary_loop(nextb, start, nbe, b_idx, nbd):
+    # the boundary from ``start`` into ``b_idx[nbd:]``: good when it is one loop of
+    # ``nbe`` edges; returns (good, b_idx grown if need be)
+    good = True
+    v = start
+    steps = 0
+    while True:
+        b_idx = _grow(b_idx, nbd + steps)
+        b_idx[nbd + steps] = v
+        steps += 1
+        v = nextb[v]
+        if v < 0 or v == start or steps > nbe:
+            break
+    if v != start or steps != nbe:
+        good = False
+    return good, b_idx
+
+
 @nb.njit(cache=True, nogil=True)
-def plan_halos(F, order, pptr, fpatch, twin, vf_ptr, vf_idx, rings, max_loop):  # noqa: C901
+def plan_halos(F, order, pptr, fpatch, twin, vf_ptr, vf_idx, rings, max_loop):
     """The halo of each patch: its faces and those within ``rings`` vertex rings.
 
     Returns ``ok`` (the halo is a topological disk: the halo's faces around each of
@@ -174,109 +301,15 @@ def plan_halos(F, order, pptr, fpatch, twin, vf_ptr, vf_idx, rings, max_loop):  
     nbd = 0
     nn = 0
     for i in range(npch):
-        cnt = 0
-        for p in range(pptr[i], pptr[i + 1]):
-            f = order[p]
-            stamp_f[f] = i
-            cur[cnt] = f
-            cnt += 1
-        lo = 0
-        for _ in range(rings):
-            hi = cnt
-            for t in range(lo, hi):
-                f = cur[t]
-                for c in range(3):
-                    v = F[f, c]
-                    for s in range(vf_ptr[v], vf_ptr[v + 1]):
-                        g = vf_idx[s]
-                        if stamp_f[g] != i:
-                            stamp_f[g] = i
-                            cur[cnt] = g
-                            cnt += 1
-            lo = hi
-        # close notches: add outside faces with two or more edges on the halo, twice
-        for _ in range(2):
-            hi = cnt
-            for t in range(hi):
-                f = cur[t]
-                for e in range(3):
-                    g = twin[f, e]
-                    if g < 0 or stamp_f[g] == i:
-                        continue
-                    inside = 0
-                    for q in range(3):
-                        h = twin[g, q]
-                        if h >= 0 and stamp_f[h] == i:
-                            inside += 1
-                    if inside >= 2:
-                        stamp_f[g] = i
-                        cur[cnt] = g
-                        cnt += 1
-        # the halo's faces and the patches they belong to
-        for t in range(cnt):
-            f = cur[t]
-            h_idx = _grow(h_idx, nh)
-            h_idx[nh] = pos[f]
-            nh += 1
-            j = fpatch[f]
-            bit = np.int64(1) << (pos[f] - pptr[j])
-            hit = False
-            for u in range(n_ptr[i], nn):
-                if n_q[u] == j:
-                    n_mask[u] |= bit
-                    hit = True
-                    break
-            if not hit:
-                n_q = _grow(n_q, nn)
-                n_mask = _grow(n_mask, nn)
-                n_q[nn] = j
-                n_mask[nn] = bit
-                nn += 1
+        cnt = _gather_halo(F, order, pptr, twin, vf_ptr, vf_idx, stamp_f, cur, i, rings)
+        h_idx, nh, n_q, n_mask, nn = _list_halo(pos, pptr, fpatch, cur, cnt, i, h_idx, nh,
+                                                n_ptr, n_q, n_mask, nn)
         h_ptr[i + 1] = nh
         n_ptr[i + 1] = nn
-        # is it a disk?
-        good = True
-        nv = 0
-        for t in range(cnt):
-            f = cur[t]
-            for c in range(3):
-                v = F[f, c]
-                if stamp_v[v] != i:
-                    stamp_v[v] = i
-                    nextb[v] = -1
-                    nv += 1
-                    if good and not _one_fan(F, twin, vf_ptr, vf_idx, stamp_f, i, v, f):
-                        good = False
-        nbe = 0
-        start = -1
+        good, start, nbe = _halo_boundary(F, twin, vf_ptr, vf_idx, stamp_f, stamp_v, nextb,
+                                          cur, cnt, i, max_loop)
         if good:
-            for t in range(cnt):
-                f = cur[t]
-                for e in range(3):
-                    g = twin[f, e]
-                    if g < 0 or stamp_f[g] != i:
-                        a, b = F[f, e], F[f, (e + 1) % 3]
-                        if nextb[a] != -1:
-                            good = False
-                        nextb[a] = b
-                        start = a
-                        nbe += 1
-        if good:
-            twice = 3 * cnt + nbe
-            if twice % 2 != 0 or nv - twice // 2 + cnt != 1 or nbe < 3 or nbe > max_loop:
-                good = False
-        if good:
-            v = start
-            steps = 0
-            while True:
-                b_idx = _grow(b_idx, nbd + steps)
-                b_idx[nbd + steps] = v
-                steps += 1
-                v = nextb[v]
-                if v < 0 or v == start or steps > nbe:
-                    break
-            if v != start or steps != nbe:
-                good = False
+            good, b_idx = _boundary_loop(nextb, start, nbe, b_idx, nbd)
         if good:
             nbd += nbe
         b_ptr[i + 1] = nbd

@@ -265,6 +265,151 @@ def _symmetry_normal(P, sub, tree, mid: _Midline, L: float) -> tuple[np.ndarray,
     return n, low, score(best + np.pi / 2.0)
 
 
+def _body_axis(P: np.ndarray, c: np.ndarray, ext: np.ndarray) -> tuple:
+    """Rule 1: the input axis nearest the direction of largest spread.
+
+    Returns that axis's index, the direction ``e1``, its tilt from the axis (degrees),
+    the reason and whether the rule was decided by its margin.
+    """
+    w, U = np.linalg.eigh(np.cov((P - c).T))
+    e1 = U[:, -1]
+    ax = int(np.argmax(np.abs(e1)))
+    tilt = float(np.degrees(np.arccos(min(1.0, abs(e1[ax])))))
+    spread = w[-1] / max(w[-2], 1e-300)
+    longest = int(np.argmax(ext))
+    note = "" if longest == ax else (
+        f", although {AXES[longest]} is the longest extent ({ext[longest]:.4g} against "
+        f"{ext[ax]:.4g})"
+    )
+    reason = (f"body axis {AXES[ax]}: the surface spreads {spread:.1f}× more along it than "
+              f"across{note}" + (f"; it lies {tilt:.0f}° off {AXES[ax]}" if tilt > 10 else ""))
+    return ax, e1, tilt, reason, spread >= SPREAD_RATIO
+
+
+def _plane_of_symmetry(P, c, e1, L, tree) -> tuple[_Midline, np.ndarray, float, float, bool, bool]:
+    """Rule 2, first part: the dorsal direction ``n`` in the flat or curved plane of symmetry.
+
+    Returns the midline the plane goes through (straight unless the body is bent), ``n``,
+    the asymmetries across the plane and across the perpendicular one, whether the body
+    is bent, and whether it is symmetric across two planes and was taken along its bend.
+    """
+    mid = _midline(P, c, e1, L)
+    sub = P[:: max(1, len(P) // SEARCH_SAMPLES)]
+    # Flat mirror planes through c (a straight body) and curved ones through the midline
+    # (a bent body): the lower asymmetry wins, so that a straight body is judged as before
+    # and fins that pull the slice centroids up do not bend its mirror.
+    flat = replace(mid, coef=np.zeros_like(mid.coef))
+    n, asym_d, asym_l = _symmetry_normal(P, sub, tree, flat, L)
+    nb, bd, bl = _symmetry_normal(P, sub, tree, mid, L)
+    turned = np.cross(mid.a, nb)
+    both = bl < SYMMETRY_RATIO * bd and mid.sagitta(turned) >= max(BENT_SAGITTA,
+                                                                   mid.sagitta(nb))
+    if both:
+        # A body symmetric across two planes (an elliptic trout) bent sideways stays
+        # symmetric across its flat bend plane: of the two curved mirrors, the one that
+        # follows the bend (through a midline straying BENT_SAGITTA from its chord) is the
+        # plane of symmetry.
+        nb, bd, bl = turned, bl, bd
+    bent = both or bd < asym_d
+    if bent:
+        n, asym_d, asym_l = nb, bd, bl
+    else:
+        mid = flat
+    return mid, n, asym_d, asym_l, bent, both
+
+
+def _dorsal_and_lateral(P, c, tree, mid, n, asym_d, asym_l, ax, bent, L) -> tuple:
+    """Rule 2, second part: the input axes nearest the dorsal and the lateral direction.
+
+    Returns ``n`` (the deeper direction when the body is nearly as symmetric both ways;
+    the coordinate axis for a straight body), the dorsal and lateral axis indices, the
+    ratio of the two asymmetries and how much deeper than wide the body is.
+    """
+    depth_ratio = 1.0
+    if asym_l < SYMMETRY_RATIO * asym_d:
+        # Symmetric (nearly) both ways, as an elliptic trout: a fish is deeper than wide.
+        other = np.cross(mid.a, n)
+        deep, wide = np.std(mid.across(P, other)), np.std(mid.across(P, n))
+        depth_ratio = deep / max(wide, 1e-300)
+        if depth_ratio < 1.0:
+            n, asym_d, asym_l, depth_ratio = other, asym_l, asym_d, 1.0 / depth_ratio
+    others = [k for k in range(3) if k != ax]
+    dor = max(others, key=lambda k: abs(n[k]))
+    lat = next(k for k in others if k != dor)
+    ratio = asym_l / max(asym_d, 1e-300)
+    if not bent:
+        # A straight body: mirrored across the coordinate planes through c, as measured on
+        # the public meshes (a cartoon fish whose largest spread lies 10° off its axis is
+        # told apart there, not by planes through that spread).
+        asym = {}
+        for k in others:
+            Q = P.copy()
+            Q[:, k] = 2.0 * c[k] - Q[:, k]
+            asym[k] = float(tree.query(Q)[0].mean() / L)
+        lat = min(others, key=lambda k: asym[k])
+        dor = next(k for k in others if k != lat)
+        ratio = asym[dor] / max(asym[lat], 1e-300)
+        n = np.eye(3)[dor]
+    return n, dor, lat, ratio, depth_ratio
+
+
+def _symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both) -> str:
+    """The sentence of rule 2: the lateral axis, the plane it was found across, its margin."""
+    off = float(np.degrees(np.arccos(min(1.0, abs(n[dor])))))
+    how = ("mirror symmetric across the plane through the curved midline " if bent
+           else "mirror symmetric across ")
+    return (
+        f"lateral axis {AXES[lat]}: the body is {how}normal to it "
+        + (f"({ratio:.1f}× less asymmetric than across the plane normal to {AXES[dor]})"
+           if not both else "(and across its bend plane: that one is flat)")
+        + (f"; a bent body: its midline strays {mid.sagitta(n):.0%} of the length from its chord"
+           if bent else "")
+        + (f"; the dorsal direction lies {off:.0f}° off {AXES[dor]}" if off > 10 else "")
+        + ("" if ratio >= SYMMETRY_RATIO else
+           f"; ambiguous: the body is nearly as symmetric across both planes, so the deeper "
+           f"direction was taken as dorsal ({depth_ratio:.2f}× deeper than wide; a fish is "
+           "compressed sideways): check it, or give the axes (--axial/--dorsal or "
+           "mesh.axial/mesh.dorsal)"))
+
+
+def _fish_back(P, c, mid, n, dor, lat, ext, bent) -> tuple:
+    """Rule 4 for a fish: the back reaches further from the body than the belly.
+
+    Returns the sign of the back along the dorsal axis, the dorsal vector, the reason and
+    whether the rule was decided by its margin.
+    """
+    if bent:
+        m = mid.across(P, n)  # lateral coordinate from the curved plane of symmetry
+        h = mid.height(P, n)  # along n from the midline's (smoothed) bend
+        band = np.abs(m) < 0.05 * np.ptp(m)
+    else:  # the earlier rule, unchanged
+        h = P[:, dor] - c[dor]
+        band = np.abs(P[:, lat] - c[lat]) < 0.05 * ext[lat]
+    if band.sum() < 10:
+        band = np.ones(len(P), dtype=bool)
+    up, down = float(h[band].max()), float(-h[band].min())
+    sign = 1.0 if up >= down else -1.0
+    back = sign * np.sign(n[dor])
+    dorsal_vector = sign * n
+    r = max(up, down) / max(min(up, down), 1e-300)
+    reason = (f"back at {_name(dor, back)}: in the plane of symmetry the surface reaches "
+              f"{r:.2f}× further that way than the other (the dorsal fin)")
+    return back, dorsal_vector, reason, r >= BACK_RATIO
+
+
+def _human_back(P, n, dor, ax, head, lo, hi, L) -> tuple:
+    """Rule 4 for a human: the toes point forward, to the belly; returns as :func:`_fish_back`."""
+    s = (P[:, ax] - (lo[ax] if head > 0 else hi[ax])) * head  # distance from the foot end
+    u = np.abs(s) / L
+    toes, shank = P[u < 0.04, dor], P[(u > 0.08) & (u < 0.2), dor]
+    toe = float((toes.mean() - shank.mean()) / L) if len(toes) and len(shank) else 0.0
+    back = -1.0 if toe > 0 else 1.0
+    dorsal_vector = back * np.sign(n[dor]) * n
+    reason = (f"back at {_name(dor, back)}: the toes point the other way, "
+              f"{abs(toe):.1%} of the length in front of the shanks")
+    return back, dorsal_vector, reason, abs(toe) >= TOE_OFFSET
+
+
 def guess_orientation(
     V: np.ndarray, F: np.ndarray, *, kind: str = "fish", samples: int = SAMPLES, seed: int = 0
 ) -> Orientation:
@@ -301,85 +446,17 @@ def guess_orientation(
     reasons, sure = [], []
 
     # Rule 1: the body axis.
-    w, U = np.linalg.eigh(np.cov((P - c).T))
-    e1 = U[:, -1]
-    ax = int(np.argmax(np.abs(e1)))
-    tilt = float(np.degrees(np.arccos(min(1.0, abs(e1[ax])))))
-    spread = w[-1] / max(w[-2], 1e-300)
-    longest = int(np.argmax(ext))
-    note = "" if longest == ax else (
-        f", although {AXES[longest]} is the longest extent ({ext[longest]:.4g} against "
-        f"{ext[ax]:.4g})"
-    )
-    reasons.append(f"body axis {AXES[ax]}: the surface spreads {spread:.1f}× more along it than "
-                   f"across{note}" + (f"; it lies {tilt:.0f}° off {AXES[ax]}" if tilt > 10 else ""))
-    sure.append(spread >= SPREAD_RATIO)
+    ax, e1, tilt, reason, decided = _body_axis(P, c, ext)
+    reasons.append(reason)
+    sure.append(decided)
     L = ext[ax]
 
     # Rule 2: the dorsal direction lies in the (possibly curved) plane of symmetry.
-    mid = _midline(P, c, e1, L)
-    sub = P[:: max(1, len(P) // SEARCH_SAMPLES)]
     tree = cKDTree(P)
-    # Flat mirror planes through c (a straight body) and curved ones through the midline
-    # (a bent body): the lower asymmetry wins, so that a straight body is judged as before
-    # and fins that pull the slice centroids up do not bend its mirror.
-    flat = replace(mid, coef=np.zeros_like(mid.coef))
-    n, asym_d, asym_l = _symmetry_normal(P, sub, tree, flat, L)
-    nb, bd, bl = _symmetry_normal(P, sub, tree, mid, L)
-    turned = np.cross(mid.a, nb)
-    both = bl < SYMMETRY_RATIO * bd and mid.sagitta(turned) >= max(BENT_SAGITTA,
-                                                                   mid.sagitta(nb))
-    if both:
-        # A body symmetric across two planes (an elliptic trout) bent sideways stays
-        # symmetric across its flat bend plane: of the two curved mirrors, the one that
-        # follows the bend (through a midline straying BENT_SAGITTA from its chord) is the
-        # plane of symmetry.
-        nb, bd, bl = turned, bl, bd
-    bent = both or bd < asym_d
-    if bent:
-        n, asym_d, asym_l = nb, bd, bl
-    else:
-        mid = flat
-    depth_ratio = 1.0
-    if asym_l < SYMMETRY_RATIO * asym_d:
-        # Symmetric (nearly) both ways, as an elliptic trout: a fish is deeper than wide.
-        other = np.cross(mid.a, n)
-        deep, wide = np.std(mid.across(P, other)), np.std(mid.across(P, n))
-        depth_ratio = deep / max(wide, 1e-300)
-        if depth_ratio < 1.0:
-            n, asym_d, asym_l, depth_ratio = other, asym_l, asym_d, 1.0 / depth_ratio
-    others = [k for k in range(3) if k != ax]
-    dor = max(others, key=lambda k: abs(n[k]))
-    lat = next(k for k in others if k != dor)
-    ratio = asym_l / max(asym_d, 1e-300)
-    if not bent:
-        # A straight body: mirrored across the coordinate planes through c, as measured on
-        # the public meshes (a cartoon fish whose largest spread lies 10° off its axis is
-        # told apart there, not by planes through that spread).
-        asym = {}
-        for k in others:
-            Q = P.copy()
-            Q[:, k] = 2.0 * c[k] - Q[:, k]
-            asym[k] = float(tree.query(Q)[0].mean() / L)
-        lat = min(others, key=lambda k: asym[k])
-        dor = next(k for k in others if k != lat)
-        ratio = asym[dor] / max(asym[lat], 1e-300)
-        n = np.eye(3)[dor]
-    off = float(np.degrees(np.arccos(min(1.0, abs(n[dor])))))
-    how = ("mirror symmetric across the plane through the curved midline " if bent
-           else "mirror symmetric across ")
-    reasons.append(
-        f"lateral axis {AXES[lat]}: the body is {how}normal to it "
-        + (f"({ratio:.1f}× less asymmetric than across the plane normal to {AXES[dor]})"
-           if not both else "(and across its bend plane: that one is flat)")
-        + (f"; a bent body: its midline strays {mid.sagitta(n):.0%} of the length from its chord"
-           if bent else "")
-        + (f"; the dorsal direction lies {off:.0f}° off {AXES[dor]}" if off > 10 else "")
-        + ("" if ratio >= SYMMETRY_RATIO else
-           f"; ambiguous: the body is nearly as symmetric across both planes, so the deeper "
-           f"direction was taken as dorsal ({depth_ratio:.2f}× deeper than wide; a fish is "
-           "compressed sideways): check it, or give the axes (--axial/--dorsal or "
-           "mesh.axial/mesh.dorsal)"))
+    mid, n, asym_d, asym_l, bent, both = _plane_of_symmetry(P, c, e1, L, tree)
+    n, dor, lat, ratio, depth_ratio = _dorsal_and_lateral(P, c, tree, mid, n, asym_d, asym_l,
+                                                          ax, bent, L)
+    reasons.append(_symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both))
     sure.append(ratio >= SYMMETRY_RATIO)
 
     # Rule 3: head at the thick end.
@@ -394,33 +471,11 @@ def guess_orientation(
 
     # Rule 4: back versus belly.
     if kind == "fish":
-        if bent:
-            m = mid.across(P, n)  # lateral coordinate from the curved plane of symmetry
-            h = mid.height(P, n)  # along n from the midline's (smoothed) bend
-            band = np.abs(m) < 0.05 * np.ptp(m)
-        else:  # the earlier rule, unchanged
-            h = P[:, dor] - c[dor]
-            band = np.abs(P[:, lat] - c[lat]) < 0.05 * ext[lat]
-        if band.sum() < 10:
-            band = np.ones(len(P), dtype=bool)
-        up, down = float(h[band].max()), float(-h[band].min())
-        sign = 1.0 if up >= down else -1.0
-        back = sign * np.sign(n[dor])
-        dorsal_vector = sign * n
-        r = max(up, down) / max(min(up, down), 1e-300)
-        reasons.append(f"back at {_name(dor, back)}: in the plane of symmetry the surface reaches "
-                       f"{r:.2f}× further that way than the other (the dorsal fin)")
-        sure.append(r >= BACK_RATIO)
+        back, dorsal_vector, reason, decided = _fish_back(P, c, mid, n, dor, lat, ext, bent)
     else:
-        s = (P[:, ax] - (lo[ax] if head > 0 else hi[ax])) * head  # distance from the foot end
-        u = np.abs(s) / L
-        toes, shank = P[u < 0.04, dor], P[(u > 0.08) & (u < 0.2), dor]
-        toe = float((toes.mean() - shank.mean()) / L) if len(toes) and len(shank) else 0.0
-        back = -1.0 if toe > 0 else 1.0
-        dorsal_vector = back * np.sign(n[dor]) * n
-        reasons.append(f"back at {_name(dor, back)}: the toes point the other way, "
-                       f"{abs(toe):.1%} of the length in front of the shanks")
-        sure.append(abs(toe) >= TOE_OFFSET)
+        back, dorsal_vector, reason, decided = _human_back(P, n, dor, ax, head, lo, hi, L)
+    reasons.append(reason)
+    sure.append(decided)
     return Orientation(axial=axial, dorsal=_name(dor, back), confident=all(sure),
                        reasons=tuple(reasons), tilt=tilt, extents=ext,
                        axial_vector=axial_vector, dorsal_vector=dorsal_vector,

@@ -2,9 +2,10 @@
 
 The stages, in the order data flows (README "Shape of the code"): the shared
 vocabulary and utilities at the bottom, then mesh → body → motion → deform →
-measure → cycle → outputs → config → pipeline → bench → commands → cli.  Each test
-walks the source with ``ast`` (every ``import`` and ``from … import`` at any depth),
-so it fails as soon as someone adds an upward or circular import.
+measure → cycle → outputs → config → pipeline → bench → commands → cli; inside a stage
+split by concern, its parts in the same way (mesh: basics → io → intersect → integrity
+→ repair).  Each test walks the source with ``ast`` (every ``import`` and ``from …
+import`` at any depth), so it fails as soon as someone adds an upward or circular import.
 """
 
 from __future__ import annotations
@@ -24,6 +25,20 @@ STAGES = {
     "outputs": 8, "config": 9, "pipeline": 10, "bench": 11, "commands": 12, "cli": 13,
     "__init__": 14,
 }
+#: Rank of each part (sub-folder or module) of a stage split by concern, in the order data
+#: flows through it; a module of such a stage may import only parts of its own or a lower
+#: rank.  mesh: the array basics, reading and writing, the self-intersection detector,
+#: the integrity measures on it, then the verdict, the repairs and preparation.
+PARTS = {
+    "mesh": {"arrays": 0, "topology": 0, "measures": 0, "sampling": 0, "io": 1, "intersect": 2,
+             "integrity": 3, "repair": 4},
+    "mesh.io": {"stl_nb": 0, "surface": 0, "gltf_input": 0, "stl": 1, "vtk_input": 1,
+                "formats": 2, "read": 3},
+    # exact decision, certificates, broad phase (once per mesh, then each frame), the driver
+    "mesh.intersect": {"predicates_nb": 0, "emulation_nb": 1, "certificates_nb": 2, "plan_nb": 2,
+                       "broad_nb": 3, "adjacent_nb": 3, "pairs": 4},
+    "mesh.repair": {"near": 0, "repair": 0, "verdict": 1, "prepare": 2, "load": 2},
+}
 #: What a compiled kernel module (``*_nb.py``) may import.
 KERNEL_IMPORTS = {"numpy", "numba", "math", "undulate.errors"}
 
@@ -39,6 +54,12 @@ def module_name(path: Path) -> str:
 def stage(module: str) -> str:
     parts = module.split(".")
     return parts[1] if len(parts) > 1 else "__init__"
+
+
+def part(module: str, parent: str) -> str | None:
+    """The part of stage ``parent`` (``"mesh.io"``) that ``module`` belongs to, if any."""
+    prefix = f"undulate.{parent}."
+    return module[len(prefix):].split(".")[0] if module.startswith(prefix) else None
 
 
 def imports(path: Path):
@@ -142,6 +163,21 @@ def test_no_upward_import():
     assert upward == [], f"upward imports (importer, imported): {upward}"
 
 
+def test_every_part_is_known():
+    edges, _ = graph()
+    unknown = sorted(f"{parent}.{part(m, parent)}" for parent in PARTS for m in edges
+                     if part(m, parent) not in (None, *PARTS[parent]))
+    assert not unknown, f"modules outside the known parts: {unknown}; add them to PARTS"
+
+
+def test_no_upward_import_inside_a_stage():
+    edges, _ = graph()
+    upward = [(m, t) for m, ts in edges.items() for t in ts for parent, rank in PARTS.items()
+              if part(m, parent) in rank and part(t, parent) in rank
+              and rank[part(t, parent)] > rank[part(m, parent)]]
+    assert upward == [], f"upward imports inside a stage (importer, imported): {upward}"
+
+
 def test_no_in_function_undulate_import():
     _, records = graph()
     # the command line imports its subcommands at start-up only
@@ -163,3 +199,7 @@ def test_checker_sees_violations(tmp_path):
     (tmp_path / "m.py").write_text(src)
     assert imports(tmp_path / "m.py") == [("undulate.cli", 2, True)]
     assert cycles({"a": {"b"}, "b": {"a"}, "c": {"a"}}) == [["a", "b"]]
+    # a part is named from the module path; the stage's own package is no part of it
+    assert part("undulate.mesh.io.stl", "mesh") == "io"
+    assert part("undulate.mesh.io.stl", "mesh.io") == "stl"
+    assert part("undulate.mesh.io", "mesh.io") is None

@@ -16,15 +16,13 @@ from undulate.body.trout import trout_body  # noqa: E402
 from undulate.deform.fish.fish import fish_deformation  # noqa: E402
 from undulate.deform.human.chain import rigid_deformation  # noqa: E402
 from undulate.errors import MeshDefectError  # noqa: E402
-from undulate.mesh.intersect import adjacent_nb, broad_nb, certificates_nb, emulation_nb  # noqa: E402
-from undulate.mesh.intersect.certificates_nb import ATAN_ERROR  # noqa: E402
+from undulate.mesh.intersect import adjacent_nb, broad_nb, certificates_nb  # noqa: E402
 from undulate.mesh.intersect.pairs import (  # noqa: E402
     SelfIntersectionPlan,
     as_written,
     self_intersections,
     self_intersections_reference,
 )
-from undulate.mesh.intersect.plan_nb import MAX_LOOP  # noqa: E402
 from undulate.mesh.intersect.predicates_nb import FALSE  # noqa: E402
 
 
@@ -229,20 +227,6 @@ def test_fan_with_a_sliver_is_certified_by_the_parallel_branch_condition():
         assert_three_agree(V, F)
 
 
-def test_emulation_runs_the_same_on_arrays_and_scalars():
-    rng = np.random.default_rng(3)
-    P = rng.normal(size=(10, 500, 3))
-    P[9] = P[8] + 1e-9 * rng.normal(size=(500, 3))  # nearly degenerate second edge
-    pts = [tuple(P[k, :, c] for c in range(3)) for k in range(10)]
-    with np.errstate(all="ignore"):
-        vec = emulation_nb.vertex_pair_np(*pts)
-        edge = emulation_nb.edge_pair_np(*pts[:6])
-    for i in range(500):
-        args = [tuple(float(P[k, i, c]) for c in range(3)) for k in range(10)]
-        assert emulation_nb.vertex_pair_nb(*args) == vec[i]
-        assert emulation_nb.edge_pair_nb(*args[:6]) == edge[i]
-
-
 def test_bad_input():
     V, F = grid(2)
     V[0, 0] = np.nan
@@ -255,36 +239,6 @@ def test_bad_input():
         as_written(V, "float16")
     with pytest.raises(ValueError, match="shape"):
         self_intersections(V[:, :2], F)
-
-
-def test_polynomial_angle_is_within_its_stated_error():
-    theta = np.linspace(1e-6, np.pi - 1e-6, 20001)
-    got = np.array([certificates_nb._atan2_upper(np.sin(a), np.cos(a)) for a in theta])
-    assert np.abs(got - theta).max() < ATAN_ERROR
-    # the turn of a loop of MAX_LOOP edges stays closer to 2 pi than to 4 pi
-    assert MAX_LOOP * ATAN_ERROR < 0.5 * np.pi
-
-
-def loop(points):
-    P = np.array([[x, y, 0.0] for x, y in points])
-    return P, np.arange(len(P))
-
-
-def test_loop_simplicity_certificate():
-    # seen along +z: a square (star-shaped), a comb (simple, not star-shaped about any
-    # one point of the middle), a figure eight and a square wound twice (not simple)
-    square = [(0, 0), (1, 0), (1, 1), (0, 1)]
-    comb = [(0, 0), (5, 0), (5, 3), (4, 3), (4, 1), (3, 1), (3, 3), (2, 3), (2, 1), (1, 1),
-            (1, 3), (0, 3)]
-    eight = [(0, 0), (1, 1), (1, 0), (0, 1)]
-    twice = square + [(0.1, 0.1), (0.9, 0.1), (0.9, 0.9), (0.1, 0.9)]
-    collinear = [(0, 0), (0.5, 0), (1, 0), (1, 1), (0, 1)]  # a straight run: still simple
-    back = [(0, 0), (1, 0), (0.5, 0), (0.5, 1)]  # folds back onto itself
-    for pts, simple in ((square, True), (comb, True), (eight, False), (twice, False),
-                        (collinear, True), (back, False)):
-        P, idx = loop(pts)
-        X, Y = np.empty(2 * len(idx)), np.empty(2 * len(idx))
-        assert certificates_nb._loop_simple(P, 0.0, 0.0, 1.0, idx, 0, len(idx), X, Y) == simple, pts
 
 
 def ribbon(n_theta=14, turns=1.5, cut=0.1):

@@ -14,9 +14,12 @@ bounding boxes overlap:
 - sharing no vertex: reported when the closed triangles meet (Guigue and Devillers'
   test on Shewchuk's exact predicates).
 
-Each test is evaluated in floating point with a bound on its rounding error
-(the compiled kernels beside this module); the few pairs the bound cannot decide
-go to libigl itself.  The method, its certificates and their bounds are in
+Each test is evaluated in floating point with a bound on its rounding error by the
+compiled kernels beside this module: the broad phase (:mod:`~.plan_nb` once per mesh,
+:mod:`~.broad_nb` at each frame), the certificates (:mod:`~.certificates_nb`), the
+decisions of faces sharing a vertex or an edge (:mod:`~.adjacent_nb`) and the exact
+decision (:mod:`~.predicates_nb`, :mod:`~.emulation_nb`); the few pairs the bound cannot
+decide go to libigl itself.  The method, its certificates and their bounds are in
 ``docs/self_intersections.md``.
 
 :func:`self_intersections_reference` is the vectorised numpy path: candidate pairs by

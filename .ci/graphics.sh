@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The real consumers of the glTF and USD outputs, for tests/outputs (graphics_tools.py finds
-# them under .tools/, which git ignores):
+# The real consumers of the glTF and USD outputs, for tests/outputs/graphics (graphics_tools.py
+# finds them under .tools/, which git ignores):
 # - Blender 4.5 LTS as a Python module, in an environment of its own: bpy 4.5 pins numpy < 2
 #   (the project's environment has numpy 2) and needs Python 3.11;
 # - the Khronos glTF-Validator, npm package gltf-validator, run by node.

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Install OpenFOAM (ESI v1912, Debian package `openfoam`) for the integration test
-# tests/outputs/test_openfoam_integration.py, and print the environment it needs.
+# tests/outputs/cfd/test_openfoam_integration.py, and print the environment it needs.
 #
 # Usage (as root, Debian 12 / Ubuntu):   sh .ci/openfoam.sh
 #        then in the test shell:        export WM_PROJECT_DIR=/usr/share/openfoam

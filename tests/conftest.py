@@ -5,9 +5,11 @@ from pathlib import Path
 
 import pytest
 
-# helper modules are imported by name: ``foam_case`` from the folder of its tests,
-# ``hostile`` (the hostile-input harness) from this one, for the rows in every folder
-sys.path.insert(0, str(Path(__file__).resolve().parent / "outputs"))
+# helper modules are imported by name: ``foam_case`` and ``graphics_tools`` from the
+# folders of their tests, ``hostile`` (the hostile-input harness) from this one, for the
+# rows in every folder
+sys.path.insert(0, str(Path(__file__).resolve().parent / "outputs" / "cfd"))
+sys.path.insert(0, str(Path(__file__).resolve().parent / "outputs" / "graphics"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 

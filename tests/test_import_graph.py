@@ -2,9 +2,12 @@
 
 The stages, in the order data flows (README "Shape of the code"): the shared
 vocabulary and utilities at the bottom, then mesh → body → motion → deform →
-measure → cycle → outputs → config → pipeline → bench → commands → cli.  Each test
-walks the source with ``ast`` (every ``import`` and ``from … import`` at any depth),
-so it fails as soon as someone adds an upward or circular import.
+measure → cycle → outputs → config → pipeline → bench → commands → cli.  Inside
+``outputs/`` the same holds for its sub-folders: ``folder.py`` → ``frames/`` → ``cfd/``
+and ``graphics/`` (side by side: neither imports the other) → ``figures/`` (which
+draws the data of all of them, and is the only place that imports matplotlib).  Each
+test walks the source with ``ast`` (every ``import`` and ``from … import`` at any
+depth), so it fails as soon as someone adds an upward or circular import.
 """
 
 from __future__ import annotations
@@ -24,6 +27,9 @@ STAGES = {
     "outputs": 8, "config": 9, "pipeline": 10, "bench": 11, "commands": 12, "cli": 13,
     "__init__": 14,
 }
+#: Rank of each part of ``outputs/``; a module there may import only its own part or a
+#: lower rank (two parts of one rank, cfd and graphics, do not import each other).
+OUTPUT_STAGES = {"folder": 0, "frames": 1, "cfd": 2, "graphics": 2, "figures": 3}
 #: What a compiled kernel module (``*_nb.py``) may import.
 KERNEL_IMPORTS = {"numpy", "numba", "math", "undulate.errors"}
 
@@ -39,6 +45,12 @@ def module_name(path: Path) -> str:
 def stage(module: str) -> str:
     parts = module.split(".")
     return parts[1] if len(parts) > 1 else "__init__"
+
+
+def output_stage(module: str) -> str | None:
+    """The part of ``outputs/`` that holds a module (None outside it and for ``outputs``)."""
+    parts = module.split(".")
+    return parts[2] if len(parts) > 2 and parts[1] == "outputs" else None
 
 
 def imports(path: Path):
@@ -142,6 +154,20 @@ def test_no_upward_import():
     assert upward == [], f"upward imports (importer, imported): {upward}"
 
 
+def test_every_output_part_is_known():
+    edges, _ = graph()
+    unknown = sorted({output_stage(m) for m in edges} - set(OUTPUT_STAGES) - {None})
+    assert not unknown, f"outputs/ parts outside OUTPUT_STAGES: {unknown}; add them"
+
+
+def test_outputs_import_only_downwards():
+    edges, _ = graph()
+    wrong = [(m, t) for m, ts in edges.items() for t in ts
+             if output_stage(m) and output_stage(t) and output_stage(m) != output_stage(t)
+             and OUTPUT_STAGES[output_stage(t)] >= OUTPUT_STAGES[output_stage(m)]]
+    assert wrong == [], f"upward or sideways imports inside outputs/ (importer, imported): {wrong}"
+
+
 def test_no_in_function_undulate_import():
     _, records = graph()
     # the command line imports its subcommands at start-up only
@@ -163,3 +189,5 @@ def test_checker_sees_violations(tmp_path):
     (tmp_path / "m.py").write_text(src)
     assert imports(tmp_path / "m.py") == [("undulate.cli", 2, True)]
     assert cycles({"a": {"b"}, "b": {"a"}, "c": {"a"}}) == [["a", "b"]]
+    assert output_stage("undulate.outputs.cfd.case") == "cfd"
+    assert output_stage("undulate.outputs") is None and output_stage("undulate.mesh.io") is None

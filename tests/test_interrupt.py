@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-import undulate.outputs.frames as frames_module
+import undulate.outputs.frames.stl_frame as frames_module
 import undulate.pipeline as pipeline
 from undulate.atomic import atomic_path
 from undulate.cli import EXIT_INTERRUPTED, main

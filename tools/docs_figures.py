@@ -28,8 +28,8 @@ from undulate.deform.human.skin import skin_stretched_deformation
 from undulate.measure.metrics import measure_pose
 from undulate.mesh.io import load_body_mesh
 from undulate.motion.wave import trout_wave
-from undulate.outputs import plots
-from undulate.outputs.figures import time_steps
+from undulate.outputs.figures import plots
+from undulate.outputs.figures.run_figures import time_steps
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "figures"
 

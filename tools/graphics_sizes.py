@@ -19,8 +19,9 @@ import time
 from pathlib import Path
 
 from undulate.config import validate
-from undulate.outputs.frames import write_stl_frame
-from undulate.outputs.series import GlbSeries, UsdSeries, VtpSeries, cycle_frequency
+from undulate.outputs.frames.series import VtpSeries, cycle_frequency
+from undulate.outputs.frames.stl_frame import write_stl_frame
+from undulate.outputs.graphics.animation import GlbSeries, UsdSeries
 from undulate.pipeline import build_body, build_deformation
 
 FORMATS = ("stl", "vtp", "glb", "usd")

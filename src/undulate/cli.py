@@ -163,7 +163,7 @@ def _settings_for(args, kind: str | None):
 
 
 def _run(args, kind: str | None) -> int:
-    from undulate.outputs.report import summary_table
+    from undulate.outputs.frames.report import summary_table
     from undulate.pipeline import job_options, run_job
 
     settings = _settings_for(args, kind)

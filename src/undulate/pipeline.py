@@ -48,19 +48,15 @@ from undulate.motion.presets import (
     wave_figures,
 )
 from undulate.motion.wave import Wave, check_on_body, trout_wave
-from undulate.outputs.figures import write_run_figures
+from undulate.outputs.cfd.boundary_series import FoamSeries
+from undulate.outputs.figures.run_figures import write_run_figures
 from undulate.outputs.folder import OutputFolder, check_output_folder
-from undulate.outputs.frames import write_stl_frame
-from undulate.outputs.record import failure_record
-from undulate.outputs.report import write_metrics, write_summary
-from undulate.outputs.series import (
-    FoamSeries,
-    GlbSeries,
-    UsdSeries,
-    VtpSeries,
-    cycle_frequency,
-)
-from undulate.outputs.usd import require_usd
+from undulate.outputs.frames.record import failure_record
+from undulate.outputs.frames.report import write_metrics, write_summary
+from undulate.outputs.frames.series import VtpSeries, cycle_frequency
+from undulate.outputs.frames.stl_frame import write_stl_frame
+from undulate.outputs.graphics.animation import GlbSeries, UsdSeries
+from undulate.outputs.graphics.usd import require_usd
 from undulate.signals import hold_sigterm, raise_held_sigterm
 from undulate.vocabulary import (
     DEFAULT_METHOD,

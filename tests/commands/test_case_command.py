@@ -2,7 +2,7 @@
 
 Without OpenFOAM: the case is written and read back; the check runs on a case
 folder with hand-written boundary data and logs; the forces on a hand-written
-``force.dat``.  ``tests/outputs/test_openfoam_case.py`` runs a case in OpenFOAM.
+``force.dat``.  ``tests/outputs/cfd/test_openfoam_case.py`` runs a case in OpenFOAM.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ import pytest
 from undulate import cli
 from undulate.deform.fish.fish import fish_deformation
 from undulate.mesh.stl import read_stl
-from undulate.outputs.foam import format_vector_list, read_patch_points
-from undulate.outputs.forces import read_forces
-from undulate.outputs.ramp import ramp_weight
+from undulate.outputs.cfd.foam import format_vector_list, read_patch_points
+from undulate.outputs.cfd.forces import read_forces
+from undulate.outputs.cfd.ramp import ramp_weight
 
 HEADER = ("FoamFile\n{{\n    version 2.0;\n    format ascii;\n    class {cls};\n"
           "    object {obj};\n}}\n")

@@ -10,7 +10,7 @@ import pytest
 
 from undulate.commands import foam as foam_command
 from undulate.errors import ConfigError, MeshReadError, OutputError
-from undulate.outputs.foam import read_patch_points
+from undulate.outputs.cfd.foam import read_patch_points
 
 HEADER = """FoamFile
 {{

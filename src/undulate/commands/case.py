@@ -1,14 +1,14 @@
 """``undulate case``: a complete OpenFOAM flow case around a swimming body (METHODS §5.1).
 
 ``undulate case fish|human [--config F] --out DIR`` writes the case of
-:mod:`undulate.outputs.case`: the prone surface, the mesh dictionaries sized
+:mod:`undulate.outputs.cfd.case`: the prone surface, the mesh dictionaries sized
 from the body and the volume it sweeps, the fields, the solver and mesh-motion
 settings and an ``Allrun`` that meshes, writes the boundary data with
 ``undulate foam`` at the mesh's own body points (the ramp from the prone
 surface, then the cycles), decomposes and runs ``pimpleFoam``.
 
 ``undulate case --check DIR`` is the pre-flight check of such a case
-(:mod:`undulate.outputs.preflight`): the largest step of a body point per
+(:mod:`undulate.outputs.cfd.preflight`): the largest step of a body point per
 solver step against the near-wall cell size, the mesh-motion solve's
 iterations, ``mesh_quality.csv`` from the ``checkMesh`` of ``./Allrun
 mesh-motion`` with the first invalid time and the body region there, and the
@@ -51,8 +51,8 @@ from undulate.limits import (
     check_speed,
 )
 from undulate.mesh.stl import write_stl
-from undulate.outputs import foam
-from undulate.outputs.case import (
+from undulate.outputs.cfd import foam
+from undulate.outputs.cfd.case import (
     DIFFUSIVITIES,
     TURBULENCE,
     CaseSpec,
@@ -62,9 +62,9 @@ from undulate.outputs.case import (
     min_body_faces,
     write_case,
 )
-from undulate.outputs.case_folder import check_case_folder
-from undulate.outputs.foam_checks import PATCH_NAME
-from undulate.outputs.preflight import (
+from undulate.outputs.cfd.case_folder import check_case_folder
+from undulate.outputs.cfd.foam_checks import PATCH_NAME
+from undulate.outputs.cfd.preflight import (
     displacement_steps,
     first_invalid,
     motion_iterations,
@@ -72,8 +72,8 @@ from undulate.outputs.preflight import (
     parse_check_mesh,
     write_mesh_quality,
 )
-from undulate.outputs.ramp import ramp_weight
-from undulate.outputs.series import cycle_frequency
+from undulate.outputs.cfd.ramp import ramp_weight
+from undulate.outputs.frames.series import cycle_frequency
 from undulate.pipeline import build_body, build_deformation, run_inputs
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 
@@ -471,7 +471,7 @@ def read_case_info(path: Path) -> dict:
 
 
 def _bare_list(path: Path, n: int | None = None) -> np.ndarray:
-    """A bare boundary-data list (:func:`undulate.outputs.foam.read_vector_list`) of ``n`` rows."""
+    """A bare boundary-data list (:func:`~undulate.outputs.cfd.foam.read_vector_list`): n rows."""
     X = foam.read_vector_list(path)
     if n is not None and len(X) != n:
         raise MeshReadError(f"{path}: holds {len(X)} displacements but the points file beside "

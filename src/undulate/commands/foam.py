@@ -6,7 +6,7 @@ coordinates), moved by the method's ``map_points`` at each frame time and
 written back in the case's coordinates as
 ``constant/boundaryData/<patch>/points`` and ``…/<τ>/pointDisplacement`` with
 ``τ = t / f_Hz``, together with the dictionaries of a
-``timeVaryingMappedFixedValue`` mesh motion (:func:`undulate.outputs.foam.write_case_template`).
+``timeVaryingMappedFixedValue`` mesh motion (:func:`undulate.outputs.cfd.foam.write_case_template`).
 By default the whole cycle is written, ``t = 0, 1/K, …, 1`` (the last time
 repeats ``t = 0``); ``--times N`` writes only the first N of those.
 
@@ -39,17 +39,18 @@ from undulate.limits import (
     check_count,
     check_number,
 )
-from undulate.outputs import foam
-from undulate.outputs.foam import check_case_path, read_patch_points, time_name
-from undulate.outputs.foam_checks import (
+from undulate.outputs.cfd import foam
+from undulate.outputs.cfd.boundary_series import FoamSeries
+from undulate.outputs.cfd.foam import check_case_path, read_patch_points, time_name
+from undulate.outputs.cfd.foam_checks import (
     BOUNDARY_CLAIMS,
     check_patch_name,
     check_template_free,
     patch_distance,
 )
+from undulate.outputs.cfd.ramp import ramped_samples
 from undulate.outputs.folder import OutputFolder
-from undulate.outputs.ramp import ramped_samples
-from undulate.outputs.series import FoamSeries, cycle_frequency
+from undulate.outputs.frames.series import cycle_frequency
 from undulate.pipeline import build_body, build_deformation
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 

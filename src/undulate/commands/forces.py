@@ -1,6 +1,6 @@
 """``undulate forces CASE [--plot F]``: the force history of a flow case.
 
-Reads ``postProcessing/forces`` (:func:`undulate.outputs.forces.read_forces`)
+Reads ``postProcessing/forces`` (:func:`undulate.outputs.cfd.forces.read_forces`)
 and prints the mean drag and lateral force over the last full cycle; with
 ``--plot`` it draws drag/thrust and the lateral force over time.  The
 directions come from the case's ``undulate-case.json`` (written by
@@ -21,7 +21,7 @@ import numpy as np
 from undulate.errors import ConfigError
 from undulate.inputs import check_output_file, path_kind, read_input_bytes
 from undulate.limits import MAX_FREQUENCY, check_count, check_number
-from undulate.outputs.forces import plot_forces, read_forces
+from undulate.outputs.cfd.forces import plot_forces, read_forces
 
 #: The case's description, written by ``undulate case``.
 CASE_INFO = "undulate-case.json"

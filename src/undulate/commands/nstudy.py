@@ -18,9 +18,9 @@ from undulate.atomic import atomic_write_bytes
 from undulate.body.swimmer import swimmer_body
 from undulate.cycle import run_cycle
 from undulate.deform.human.volume import volume_corrected_deformation
-from undulate.outputs.figures import time_steps
-from undulate.outputs.plots import plot_static_n_study
-from undulate.outputs.report import summary_table
+from undulate.outputs.figures.plots import plot_static_n_study
+from undulate.outputs.figures.run_figures import time_steps
+from undulate.outputs.frames.report import summary_table
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:

@@ -14,7 +14,7 @@ from undulate.deform.human.volume import volume_corrected_deformation
 from undulate.errors import ConfigError, LandmarkError, SolverError
 from undulate.mesh.measures import polyline_length, volume
 from undulate.motion.kick import DolphinKick
-from undulate.outputs.backbones import backbone_curves, write_backbone_table
+from undulate.outputs.figures.backbones import backbone_curves, write_backbone_table
 from undulate.planar import rotate_in_plane
 from undulate.vocabulary import ANKLE, ARMS, FINGERTIPS, HIP, KNEE, SHOULDER, TOE, TORSO
 

@@ -52,7 +52,9 @@ from undulate.limits import (
 )
 from undulate.mesh.stl import write_stl
 from undulate.outputs.cfd import foam
-from undulate.outputs.cfd.case import (
+from undulate.outputs.cfd.case import write_case
+from undulate.outputs.cfd.case_folder import check_case_folder
+from undulate.outputs.cfd.case_spec import (
     DIFFUSIVITIES,
     TURBULENCE,
     CaseSpec,
@@ -60,9 +62,7 @@ from undulate.outputs.cfd.case import (
     check_case_size,
     expected_memory,
     min_body_faces,
-    write_case,
 )
-from undulate.outputs.cfd.case_folder import check_case_folder
 from undulate.outputs.cfd.foam_checks import PATCH_NAME
 from undulate.outputs.cfd.preflight import (
     displacement_steps,

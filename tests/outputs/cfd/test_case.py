@@ -16,7 +16,7 @@ import pytest
 
 from undulate.errors import ConfigError, OutputError
 from undulate.outputs.cfd import case as foam_case
-from undulate.outputs.cfd import preflight
+from undulate.outputs.cfd import case_spec, preflight
 from undulate.outputs.cfd.ramp import ramp_weight, ramped, ramped_samples, sample_times
 from undulate.outputs.folder import MARKER
 
@@ -147,20 +147,20 @@ def _spec(**kw):
                 viscosity=2.4e-4, f_hz=1.0, frames=20, cycles=2, ramp_cycles=1,
                 max_wall_speed=0.4, foam_args=("--kind", "fish"))
     args.update(kw)
-    return foam_case.CaseSpec(**args)
+    return case_spec.CaseSpec(**args)
 
 
 def test_ellipsoid_fixture_is_closed_and_outward():
     V, F = _ellipsoid()
     vol = np.einsum("ij,ij->i", V[F[:, 0]], np.cross(V[F[:, 1]], V[F[:, 2]])).sum() / 6
     assert vol == pytest.approx(4 / 3 * np.pi * 0.2 * 0.03 * 0.04, rel=0.03)
-    w = foam_case.solid_angle_winding(V, F, np.array([[0.2, 0, 0], [0.2, 0.2, 0], [-0.5, 0, 0]]))
+    w = case_spec.solid_angle_winding(V, F, np.array([[0.2, 0, 0], [0.2, 0.2, 0], [-0.5, 0, 0]]))
     np.testing.assert_allclose(w, [1, 0, 0], atol=1e-9)
 
 
 def test_layout_box_is_whole_cubes_around_the_envelope():
     spec = _spec()
-    lay = foam_case.case_layout(spec)
+    lay = case_spec.case_layout(spec)
     assert lay.h0 == pytest.approx(0.08)
     span = lay.hi - lay.lo
     np.testing.assert_allclose(span, np.array(lay.cells) * lay.h0, rtol=1e-12)
@@ -181,7 +181,7 @@ def test_layout_box_is_whole_cubes_around_the_envelope():
 
 def test_reversed_flow_puts_the_inlet_at_the_high_end():
     spec = _spec(flow_sign=-1)
-    lay = foam_case.case_layout(spec)
+    lay = case_spec.case_layout(spec)
     assert lay.inlet_face == 1 and lay.outlet_face == 0
     assert lay.hi[0] - spec.envelope[1, 0] >= 0.4 - 1e-12
     assert spec.envelope[0, 0] - lay.lo[0] >= 0.8 - 1e-12
@@ -190,26 +190,26 @@ def test_reversed_flow_puts_the_inlet_at_the_high_end():
 
 def test_time_step_divides_the_sample_interval_and_bounds_the_courant_number():
     spec = _spec()
-    lay = foam_case.case_layout(spec)
+    lay = case_spec.case_layout(spec)
     assert lay.sample_dt == pytest.approx(1 / 20)
     m = lay.steps_per_sample
     assert lay.delta_t * m == pytest.approx(lay.sample_dt, rel=1e-15)
     courant = (0.3 + 0.4) * lay.delta_t / 0.01
-    assert courant <= foam_case.MAX_COURANT
+    assert courant <= case_spec.MAX_COURANT
     # m is the smallest such integer.
-    assert (0.3 + 0.4) * lay.sample_dt / (m - 1) / 0.01 > foam_case.MAX_COURANT
+    assert (0.3 + 0.4) * lay.sample_dt / (m - 1) / 0.01 > case_spec.MAX_COURANT
     assert lay.end_time == pytest.approx(3.0) and lay.last_sample == pytest.approx(3.0)
 
 
 def test_default_samples_one_per_solver_step():
     """frames=None: K the smallest count with (U + u_wall) / (K f cell) <= 0.8, one step each."""
     spec = _spec(frames=None)
-    lay = foam_case.case_layout(spec)
-    K = int(np.ceil((0.3 + 0.4) / (foam_case.MAX_COURANT * 0.01 * 1.0)))  # 87.5 -> 88
+    lay = case_spec.case_layout(spec)
+    K = int(np.ceil((0.3 + 0.4) / (case_spec.MAX_COURANT * 0.01 * 1.0)))  # 87.5 -> 88
     assert lay.frames == K == 88 and lay.steps_per_sample == 1
     assert lay.delta_t == pytest.approx(1 / 88)
-    assert (0.3 + 0.4) * lay.delta_t / 0.01 <= foam_case.MAX_COURANT
-    assert (0.3 + 0.4) / ((K - 1) * 0.01) > foam_case.MAX_COURANT
+    assert (0.3 + 0.4) * lay.delta_t / 0.01 <= case_spec.MAX_COURANT
+    assert (0.3 + 0.4) / ((K - 1) * 0.01) > case_spec.MAX_COURANT
     allrun = foam_case.case_files(spec)["Allrun"].decode()
     assert "writeInterval 2; endTime 3;" in allrun  # mesh-motion checks every 2nd step
 
@@ -219,7 +219,7 @@ def test_location_inside_the_body_is_refused():
     V, F = _ellipsoid(a=50.0, b=50.0, c=50.0, centre=(0.0, 0.0, 0.0))
     spec = _spec(V=V, F=F)
     with pytest.raises(ConfigError, match="inside the body"):
-        foam_case.case_layout(spec)
+        case_spec.case_layout(spec)
 
 
 @pytest.mark.parametrize("change, match", [
@@ -244,7 +244,7 @@ def _entry(text: str, key: str) -> str:
 def test_dictionaries_hold_the_entries_the_run_needs():
     spec = _spec(processors=2)
     files = {k: v.decode() for k, v in foam_case.case_files(spec).items()}
-    lay = foam_case.case_layout(spec)
+    lay = case_spec.case_layout(spec)
     for name in ("system/blockMeshDict", "system/snappyHexMeshDict", "system/meshQualityDict",
                  "system/decomposeParDict", "system/controlDict", "system/fvSchemes",
                  "system/fvSolution", "constant/dynamicMeshDict", "constant/transportProperties",
@@ -359,19 +359,19 @@ def test_a_failed_write_leaves_nothing(tmp_path, monkeypatch):
 
 def test_estimate_and_body_faces_scale_with_the_cell():
     spec = _spec()
-    lay = foam_case.case_layout(spec)
+    lay = case_spec.case_layout(spec)
     a, b, c, p = 0.2, 0.03, 0.04, 1.6075  # the ellipsoid's area (Knud Thomsen's formula)
     area = 4 * np.pi * (((a * b) ** p + (a * c) ** p + (b * c) ** p) / 3) ** (1 / p)
-    assert foam_case.wetted_area(spec.V, spec.F) == pytest.approx(area, rel=0.02)
-    assert foam_case.min_body_faces(spec) == int(0.5 * foam_case.wetted_area(spec.V, spec.F)
+    assert case_spec.wetted_area(spec.V, spec.F) == pytest.approx(area, rel=0.02)
+    assert case_spec.min_body_faces(spec) == int(0.5 * case_spec.wetted_area(spec.V, spec.F)
                                                  / 0.01 ** 2)
-    n = foam_case.estimate_cells(spec, lay)
+    n = case_spec.estimate_cells(spec, lay)
     assert n > np.prod(lay.cells)
     finer = _spec(cell=0.005)
-    n_fine = foam_case.estimate_cells(finer, foam_case.case_layout(finer))
+    n_fine = case_spec.estimate_cells(finer, case_spec.case_layout(finer))
     assert 4 * n < n_fine < 9 * n  # between the surface's h^-2 and the volume's h^-3
-    assert foam_case.expected_memory(n) == pytest.approx(foam_case.BASE_BYTES
-                                                         + foam_case.BYTES_PER_CELL * n)
+    assert case_spec.expected_memory(n) == pytest.approx(case_spec.BASE_BYTES
+                                                         + case_spec.BYTES_PER_CELL * n)
 
 
 @pytest.mark.parametrize("change, needle", [
@@ -384,10 +384,10 @@ def test_estimate_and_body_faces_scale_with_the_cell():
 def test_case_size_refusals_name_the_option_and_the_fix(change, needle):
     spec = _spec(**change)
     with pytest.raises(ConfigError, match=re.escape(needle)) as info:
-        foam_case.check_case_size(spec, foam_case.case_layout(spec))
+        case_spec.check_case_size(spec, case_spec.case_layout(spec))
     assert "give" in str(info.value)
     spec = _spec()
-    assert foam_case.check_case_size(spec, foam_case.case_layout(spec)) > 0
+    assert case_spec.check_case_size(spec, case_spec.case_layout(spec)) > 0
 
 
 def test_speed_has_one_lower_bound():
@@ -439,7 +439,7 @@ def test_allrun_records_each_step_and_redoes_from_the_first_that_failed(tmp_path
     case = tmp_path / "case"
     spec = _spec()
     foam_case.write_case(case, spec, b"solid body\nendsolid body\n")
-    least = foam_case.min_body_faces(spec)
+    least = case_spec.min_body_faces(spec)
     done = lambda: sorted(p.name[4:-5] for p in case.glob("log.*.done"))  # noqa: E731
 
     # snappyHexMesh loses the body: the check stops the script before the motion.

@@ -9,6 +9,7 @@ import pytest
 
 from undulate.errors import OutputError
 from undulate.outputs.cfd import case as foam_case
+from undulate.outputs.cfd import case_spec
 from undulate.outputs.cfd.case_folder import check_case_folder, run_outputs
 
 
@@ -18,7 +19,7 @@ def _case(folder):
     V = np.vstack([[-0.2, 0, 0], ring, [0.2, 0, 0]])
     F = np.array([[0, 1 + (k + 1) % 8, 1 + k] for k in range(8)]
                  + [[9, 1 + k, 1 + (k + 1) % 8] for k in range(8)])
-    spec = foam_case.CaseSpec(patch="body", V=V, F=F,
+    spec = case_spec.CaseSpec(patch="body", V=V, F=F,
                               envelope=np.array([[-0.2, -0.05, -0.05], [0.2, 0.05, 0.05]]),
                               flow_axis=0, flow_sign=1, lift_axis=2, length=0.4,
                               centre=np.zeros(3), cell=0.02, levels=2, frames=8)

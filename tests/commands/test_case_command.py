@@ -16,7 +16,8 @@ import pytest
 from undulate import cli
 from undulate.deform.fish.fish import fish_deformation
 from undulate.mesh.stl import read_stl
-from undulate.outputs.cfd.foam import format_vector_list, read_patch_points
+from undulate.outputs.cfd.foam import format_vector_list
+from undulate.outputs.cfd.foam_read import read_patch_points
 from undulate.outputs.cfd.forces import read_forces
 from undulate.outputs.cfd.ramp import ramp_weight
 

@@ -10,7 +10,7 @@ import pytest
 
 from undulate.commands import foam as foam_command
 from undulate.errors import ConfigError, MeshReadError, OutputError
-from undulate.outputs.cfd.foam import read_patch_points
+from undulate.outputs.cfd.foam_read import read_patch_points
 
 HEADER = """FoamFile
 {{
@@ -171,7 +171,7 @@ def test_refused_numbers_create_nothing(tmp_path, trout, option, value, needle):
 
 
 def test_a_failed_write_leaves_no_boundary_data(tmp_path, trout, monkeypatch):
-    from undulate.outputs import foam as foam_output
+    from undulate.outputs.cfd import foam as foam_output
 
     case = tmp_path / "case"
     _write_case(case, trout.V, trout.F)

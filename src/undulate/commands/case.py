@@ -51,7 +51,7 @@ from undulate.limits import (
     check_speed,
 )
 from undulate.mesh.stl import write_stl
-from undulate.outputs.cfd import foam
+from undulate.outputs.cfd import foam, foam_read
 from undulate.outputs.cfd.case import write_case
 from undulate.outputs.cfd.case_folder import check_case_folder
 from undulate.outputs.cfd.case_spec import (
@@ -471,8 +471,8 @@ def read_case_info(path: Path) -> dict:
 
 
 def _bare_list(path: Path, n: int | None = None) -> np.ndarray:
-    """A bare boundary-data list (:func:`~undulate.outputs.cfd.foam.read_vector_list`): n rows."""
-    X = foam.read_vector_list(path)
+    """A bare boundary-data list of ``n`` rows (:func:`.foam_read.read_vector_list`)."""
+    X = foam_read.read_vector_list(path)
     if n is not None and len(X) != n:
         raise MeshReadError(f"{path}: holds {len(X)} displacements but the points file beside "
                             f"its folder holds {n} points; write the boundary data again "
@@ -489,24 +489,24 @@ def _bad_region(case: Path, info: dict, t: float) -> str:
         if not any(p.is_file() for p in (sets / set_name, sets / f"{set_name}.gz")):
             continue
         path = sets / set_name
-        _, text = foam._read_foam_text(path)
-        _, body, _ = foam._list_body(text, path)
-        labels = foam._parse_numbers(body, np.int64, path)
+        _, text = foam_read._read_foam_text(path)
+        _, body, _ = foam_read._list_body(text, path)
+        labels = foam_read._parse_numbers(body, np.int64, path)
         if not len(labels):
             continue
-        offsets, flat = foam._read_faces(case / "constant" / "polyMesh")
+        offsets, flat = foam_read._read_faces(case / "constant" / "polyMesh")
         if labels.min() < 0 or labels.max() >= len(offsets) - 1:
             raise MeshReadError(f"{path}: face {int(labels.max())} is not among the "
                                 f"{len(offsets) - 1} faces of the mesh; run ./Allrun "
                                 "mesh-motion again")
-        points = foam._read_points(case / name / "polyMesh")
+        points = foam_read._read_points(case / name / "polyMesh")
         if flat.size and flat.max() >= len(points):
             raise MeshReadError(f"{case / name / 'polyMesh' / 'points'}: holds {len(points)} "
                                 f"points, the faces use point {int(flat.max())}; run ./Allrun "
                                 "mesh-motion again")
         centres = np.array([points[flat[offsets[i]:offsets[i + 1]]].mean(axis=0)
                             for i in labels[:1000]])
-        _, body = foam.read_patch_points(case, info["patch"], time=name)
+        _, body = foam_read.read_patch_points(case, info["patch"], time=name)
         axis = int(info["flow_axis"])
         xi = (body[:, axis] - info["nose"][axis]) * info["flow_sign"] / info["length"]
         names = [n for n, _ in info["regions"]]

@@ -41,13 +41,14 @@ from undulate.limits import (
 )
 from undulate.outputs.cfd import foam
 from undulate.outputs.cfd.boundary_series import FoamSeries
-from undulate.outputs.cfd.foam import check_case_path, read_patch_points, time_name
+from undulate.outputs.cfd.foam import check_case_path, time_name
 from undulate.outputs.cfd.foam_checks import (
     BOUNDARY_CLAIMS,
     check_patch_name,
     check_template_free,
     patch_distance,
 )
+from undulate.outputs.cfd.foam_read import read_patch_points
 from undulate.outputs.cfd.ramp import ramped_samples
 from undulate.outputs.folder import OutputFolder
 from undulate.outputs.frames.series import cycle_frequency

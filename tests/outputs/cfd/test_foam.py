@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.errors import MeshDefectError, MeshReadError, OutputError
-from undulate.outputs.cfd import foam
+from undulate.outputs.cfd import foam, foam_read
 
 # --------------------------------------------------------------------------- helpers
 
@@ -215,7 +215,7 @@ EXPECTED = {
 @pytest.mark.parametrize("patch", sorted(EXPECTED))
 def test_read_patch_points_of_a_cube(tmp_path: Path, variant: dict, patch: str) -> None:
     _write_cube(tmp_path, **variant)
-    labels, points = foam.read_patch_points(tmp_path, patch)
+    labels, points = foam_read.read_patch_points(tmp_path, patch)
     assert labels.dtype == np.int64
     np.testing.assert_array_equal(labels, EXPECTED[patch])
     np.testing.assert_array_equal(points, CUBE[EXPECTED[patch]])
@@ -230,9 +230,9 @@ def test_read_patch_points_of_a_moved_time(tmp_path: Path) -> None:
     (moved / "points").write_text(
         HEADER.format(fmt="ascii", cls="vectorField", obj="points") + f"8\n(\n{rows}\n)\n"
     )
-    labels, points = foam.read_patch_points(tmp_path, "top", time=0.5)
+    labels, points = foam_read.read_patch_points(tmp_path, "top", time=0.5)
     np.testing.assert_array_equal(points, shifted[EXPECTED["top"]])
-    _, same = foam.read_patch_points(tmp_path, "top", time="0.5")
+    _, same = foam_read.read_patch_points(tmp_path, "top", time="0.5")
     np.testing.assert_array_equal(same, points)
 
 
@@ -242,27 +242,27 @@ def test_read_patch_points_round_trips_the_writer(tmp_path: Path) -> None:
     P = np.random.default_rng(0).normal(size=(8, 3))
     path = foam.write_boundary_points(tmp_path, "top", P)
     (tmp_path / "constant/polyMesh/points").write_bytes(path.read_bytes())
-    _, points = foam.read_patch_points(tmp_path, "top")
+    _, points = foam_read.read_patch_points(tmp_path, "top")
     np.testing.assert_array_equal(points, P[EXPECTED["top"]])
 
 
 def test_missing_patch_lists_the_patches(tmp_path: Path) -> None:
     _write_cube(tmp_path)
     with pytest.raises(MeshReadError, match="bottom, sides, top"):
-        foam.read_patch_points(tmp_path, "body")
+        foam_read.read_patch_points(tmp_path, "body")
 
 
 def test_missing_case_or_mesh(tmp_path: Path) -> None:
     with pytest.raises(MeshReadError, match="does not exist"):
-        foam.read_patch_points(tmp_path / "nope", "body")
+        foam_read.read_patch_points(tmp_path / "nope", "body")
     with pytest.raises(MeshReadError, match="blockMesh"):
-        foam.read_patch_points(tmp_path, "body")
+        foam_read.read_patch_points(tmp_path, "body")
 
 
 def test_binary_mesh_is_refused(tmp_path: Path) -> None:
     _write_cube(tmp_path, fmt="binary")
     with pytest.raises(MeshReadError, match="foamFormatConvert"):
-        foam.read_patch_points(tmp_path, "top")
+        foam_read.read_patch_points(tmp_path, "top")
 
 
 @pytest.mark.parametrize(
@@ -282,7 +282,7 @@ def test_malformed_mesh_files(tmp_path: Path, file: str, old: str, new: str) -> 
     assert old in text
     path.write_text(text.replace(old, new))
     with pytest.raises(MeshReadError):
-        foam.read_patch_points(tmp_path, "top")
+        foam_read.read_patch_points(tmp_path, "top")
 
 
 # -------------------------------------------------------------------- case template
@@ -383,7 +383,7 @@ def test_vector_list_round_trip_and_refusals(tmp_path: Path) -> None:
     X = np.array([[0.0, 1.5, -2.0], [1e-300, 3.0, 4.0]])
     p = tmp_path / "points"
     p.write_bytes(foam.format_vector_list(X))
-    np.testing.assert_array_equal(foam.read_vector_list(p), X)
+    np.testing.assert_array_equal(foam_read.read_vector_list(p), X)
     for text, error, needle in (("2\n(\n(0 0 0)\n(0 nan 0)\n)\n", MeshDefectError,
                                  "vector 1 is not finite"),
                                 ("2\n(\n(0 0 inf)\n(0 0 0)\n)\n", MeshDefectError,
@@ -394,10 +394,10 @@ def test_vector_list_round_trip_and_refusals(tmp_path: Path) -> None:
                                 ("2\n(\n(0 0 0)\n", MeshReadError, "not closed")):
         p.write_text(text)
         with pytest.raises(error, match=re.escape(needle)):
-            foam.read_vector_list(p)
+            foam_read.read_vector_list(p)
     os.mkfifo(tmp_path / "fifo")
     with pytest.raises(MeshReadError, match="FIFO"):
-        foam.read_vector_list(tmp_path / "fifo")
+        foam_read.read_vector_list(tmp_path / "fifo")
 
 
 def test_case_paths_with_a_link_or_a_file_in_the_way_are_refused(tmp_path: Path) -> None:

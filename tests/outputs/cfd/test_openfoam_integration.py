@@ -16,7 +16,7 @@ import pytest
 import trimesh
 from foam_case import requires_openfoam, run_foam, self_intersecting, snappy_case
 
-from undulate.outputs.cfd import foam
+from undulate.outputs.cfd import foam, foam_read
 
 LENGTH = 0.4  # body length, m
 AMPLITUDE = 0.002  # lateral wave amplitude, m
@@ -50,7 +50,7 @@ def _build_case(case: Path) -> None:
 def moved_case(tmp_path_factory: pytest.TempPathFactory) -> Path:
     case = tmp_path_factory.mktemp("foam") / "case"
     _build_case(case)
-    labels, P0 = foam.read_patch_points(case, "body")
+    labels, P0 = foam_read.read_patch_points(case, "body")
     foam.write_boundary_points(case, "body", P0)
     for k in range(N_STEPS + 1):
         foam.write_point_displacement(case, "body", k * DT, _wave(P0, k * DT))
@@ -59,7 +59,7 @@ def moved_case(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_patch_points_lie_on_the_body_surface(moved_case: Path) -> None:
-    _, P0 = foam.read_patch_points(moved_case, "body")
+    _, P0 = foam_read.read_patch_points(moved_case, "body")
     # Snapped points are on the ellipsoid to within the snapping tolerance.
     r = np.sqrt((P0[:, 0] / 0.2) ** 2 + (P0[:, 1] / 0.025) ** 2 + (P0[:, 2] / 0.04) ** 2)
     assert len(P0) > 200
@@ -67,19 +67,19 @@ def test_patch_points_lie_on_the_body_surface(moved_case: Path) -> None:
 
 
 def test_move_mesh_moves_the_body_by_the_boundary_data(moved_case: Path) -> None:
-    labels, P0 = foam.read_patch_points(moved_case, "body")
+    labels, P0 = foam_read.read_patch_points(moved_case, "body")
     for k in range(1, N_STEPS + 1):
         t = k * DT
         folder = moved_case / foam.time_name(t)
         assert (folder / "polyMesh" / "points").is_file(), f"moveMesh wrote no time {t}"
-        labels_t, P = foam.read_patch_points(moved_case, "body", time=t)
+        labels_t, P = foam_read.read_patch_points(moved_case, "body", time=t)
         np.testing.assert_array_equal(labels_t, labels)
         error = np.abs(P - (P0 + _wave(P0, t))).max()
         assert error < 1e-6 * LENGTH, f"t = {t}: body points off by {error} m"
         assert np.abs(P - P0).max() > 0.9 * AMPLITUDE  # the body did move
         # The far boundary does not move.
-        _, outer_moved = foam.read_patch_points(moved_case, "outer", time=t)
-        _, outer0 = foam.read_patch_points(moved_case, "outer")
+        _, outer_moved = foam_read.read_patch_points(moved_case, "outer", time=t)
+        _, outer0 = foam_read.read_patch_points(moved_case, "outer")
         np.testing.assert_array_equal(outer_moved, outer0)
 
 

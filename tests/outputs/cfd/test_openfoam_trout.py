@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from foam_case import requires_openfoam, run_foam, self_intersecting, snappy_case
 
-from undulate.outputs.cfd import foam
+from undulate.outputs.cfd import foam, foam_read
 
 pytestmark = requires_openfoam
 
@@ -66,7 +66,7 @@ def test_move_mesh_follows_undulates_map(moved_case, trout):
     from undulate.deform.fish.fish import fish_deformation
 
     d = fish_deformation(trout, method="length-corrected")
-    labels, P0 = foam.read_patch_points(moved_case, "trout")
+    labels, P0 = foam_read.read_patch_points(moved_case, "trout")
     assert len(P0) > 500
     # Snapped points lie near the trout surface (within a level-2 cell).
     assert np.abs(P0[:, 1]).max() < 0.03 and P0[:, 0].min() > -0.01
@@ -74,12 +74,12 @@ def test_move_mesh_follows_undulates_map(moved_case, trout):
     for k in range(1, TIMES):
         t = k / FRAMES
         assert (moved_case / foam.time_name(t) / "polyMesh" / "points").is_file()
-        labels_t, P = foam.read_patch_points(moved_case, "trout", time=t)
+        labels_t, P = foam_read.read_patch_points(moved_case, "trout", time=t)
         np.testing.assert_array_equal(labels_t, labels)
         worst = max(worst, np.abs(P - d.map_points(P0, t)).max())
         assert np.abs(P - P0).max() > 0.01  # the tail did swing
-        _, outer = foam.read_patch_points(moved_case, "outer", time=t)
-        np.testing.assert_array_equal(outer, foam.read_patch_points(moved_case, "outer")[1])
+        _, outer = foam_read.read_patch_points(moved_case, "outer", time=t)
+        np.testing.assert_array_equal(outer, foam_read.read_patch_points(moved_case, "outer")[1])
     print(f"moved patch points vs map_points: max error {worst:.3g} m")
     assert worst < 1e-6 * LENGTH
 

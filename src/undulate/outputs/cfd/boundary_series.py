@@ -42,7 +42,7 @@ class FoamSeries:
         the data cover the whole, periodic cycle.
     points : ndarray, shape (p, 3), optional
         Sample points in the input's (the case's) coordinates, e.g. the patch
-        points from :func:`undulate.outputs.cfd.foam.read_patch_points`.  Default:
+        points from :func:`undulate.outputs.cfd.foam_read.read_patch_points`.  Default:
         the body's vertices.
     overwrite : bool
         Replace an existing ``0/pointDisplacement`` and ``constant/dynamicMeshDict``.

@@ -28,7 +28,7 @@ from undulate.deform.human.skin import skin_stretched_deformation
 from undulate.measure.metrics import measure_pose
 from undulate.mesh.io import load_body_mesh
 from undulate.motion.wave import trout_wave
-from undulate.outputs.figures import plots
+from undulate.outputs.figures import curves, sheets
 from undulate.outputs.figures.run_figures import time_steps
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "figures"
@@ -46,9 +46,9 @@ def joint_closeups(frames: int) -> None:
         m = measure_pose(ref, body, pose, frame=worst.frame)
         for joint in ("hip", "knee", "ankle"):
             centre = pose.skeleton[{"hip": 2, "knee": 3, "ankle": 4}[joint]]
-            plots.plot_defects(body, pose, m, DOCS / f"joints_{name}_{joint}.png",
-                               view="lateral", zoom_center=centre, zoom_radius=0.12,
-                               on_top=True)
+            sheets.plot_defects(body, pose, m, DOCS / f"joints_{name}_{joint}.png",
+                                view="lateral", zoom_center=centre, zoom_radius=0.12,
+                                on_top=True)
 
 
 def motion_sheets() -> None:
@@ -56,17 +56,17 @@ def motion_sheets() -> None:
     trout = trout_body()
     d = fish_deformation(trout, trout_wave())
     marks = time_steps(d, trout)
-    plots.plot_motion_sheet(trout, {k: d.pose(t) for k, t in marks.items()},
-                            DOCS / "fish_motion_sheet.png")
+    sheets.plot_motion_sheet(trout, {k: d.pose(t) for k, t in marks.items()},
+                             DOCS / "fish_motion_sheet.png")
     body = swimmer_body()
     for name, dfm in (("rigid", rigid_deformation(body)), ("hybrid", hybrid_deformation(body))):
         marks = time_steps(dfm, body)
-        plots.plot_motion_sheet(body, {k: dfm.pose(t) for k, t in marks.items()},
-                                DOCS / f"human_{name}_motion_sheet.png")
+        sheets.plot_motion_sheet(body, {k: dfm.pose(t) for k, t in marks.items()},
+                                 DOCS / f"human_{name}_motion_sheet.png")
     hybrid = hybrid_deformation(body)
     r = run_cycle(body, hybrid, frames=40, intersections="none")
-    plots.plot_error_curves([r], DOCS / "hybrid_errors.png", marks=time_steps(hybrid, body),
-                            title="hybrid swimmer: length, volume, surface")
+    curves.plot_error_curves([r], DOCS / "hybrid_errors.png", marks=time_steps(hybrid, body),
+                             title="hybrid swimmer: length, volume, surface")
 
 
 def landmarks_figure() -> None:
@@ -110,7 +110,7 @@ def bench_figure(path: Path) -> None:
     (DOCS / "data").mkdir(parents=True, exist_ok=True)
     if Path(path).resolve() != (DOCS / "data" / "bench.json").resolve():
         shutil.copy(path, DOCS / "data" / "bench.json")
-    plots.plot_bench(result, DOCS / "bench.png")
+    curves.plot_bench(result, DOCS / "bench.png")
 
 
 if __name__ == "__main__":

@@ -229,7 +229,7 @@ def test_bench_smoke(tmp_path):
     # the figure: bars green when met, red when not, at the pixel size asked for
     from matplotlib.image import imread
 
-    from undulate.outputs.figures.plots import plot_bench
+    from undulate.outputs.figures.curves import plot_bench
 
     def red_and_green(path):
         img = imread(path)[..., :3]

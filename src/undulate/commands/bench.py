@@ -18,7 +18,7 @@ from pathlib import Path
 from undulate.atomic import atomic_write_bytes, output_named
 from undulate.bench.run import DEFAULT_REPEATS, MAX_BENCH_FACES, bench_table, run_bench
 from undulate.errors import ConfigError, UndulateError
-from undulate.outputs.figures.plots import plot_bench
+from undulate.outputs.figures.curves import plot_bench
 
 _THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 

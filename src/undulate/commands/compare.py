@@ -19,8 +19,12 @@ from undulate.cycle import run_cycle
 from undulate.deform.fish.fish import fish_deformation
 from undulate.limits import MAX_FRAMES, MAX_TRIANGLES, MIN_TRIANGLES, check_count
 from undulate.motion.wave import trout_wave
-from undulate.outputs.figures import plots
-from undulate.outputs.figures.backbones import backbone_curves, write_backbone_table
+from undulate.outputs.figures.backbones import (
+    backbone_curves,
+    plot_backbones,
+    write_backbone_table,
+)
+from undulate.outputs.figures.curves import plot_error_curves
 from undulate.outputs.figures.run_figures import time_steps
 from undulate.outputs.frames.report import summary_table
 from undulate.pipeline import human_deformation
@@ -122,12 +126,12 @@ def run(args: argparse.Namespace) -> int:
     print(summary_table(summaries["human"].values(), title="swimmer (built-in)"))
     if args.plots:
         marks_f = time_steps(deforms[("fish", "length-corrected")], trout)
-        plots.plot_error_curves(list(results["fish"].values()), out / "fish_errors.png",
-                                marks=marks_f, title="trout: length, volume, surface")
+        plot_error_curves(list(results["fish"].values()), out / "fish_errors.png",
+                          marks=marks_f, title="trout: length, volume, surface")
         marks_h = time_steps(deforms[("human", "rigid")], swimmer)
-        plots.plot_error_curves(list(results["human"].values()), out / "human_errors.png",
-                                quantities=("volume", "area"), marks=marks_h,
-                                title="swimmer: volume and surface")
+        plot_error_curves(list(results["human"].values()), out / "human_errors.png",
+                          quantities=("volume", "area"), marks=marks_h,
+                          title="swimmer: volume and surface")
         if ("human", "hybrid") in deforms:
             steps = ("I", "II", "III", "IV")
             raw = backbone_curves(deforms[("human", "hybrid")], deforms[("human", "rigid")],
@@ -135,6 +139,6 @@ def run(args: argparse.Namespace) -> int:
             curves = {model: {f"{k} t={marks_h[k]:.2f}": by_t[float(marks_h[k])]
                               for k in steps} for model, by_t in raw.items()}
             write_backbone_table(out / "backbones.csv", raw)
-            plots.plot_backbones(curves, out / "backbones.png", bend_axis=2)
+            plot_backbones(curves, out / "backbones.png", bend_axis=2)
     print(f"tables: {out / 'tables.md'}")
     return 0

@@ -18,7 +18,7 @@ from undulate.atomic import atomic_write_bytes
 from undulate.body.swimmer import swimmer_body
 from undulate.cycle import run_cycle
 from undulate.deform.human.volume import volume_corrected_deformation
-from undulate.outputs.figures.plots import plot_static_n_study
+from undulate.outputs.figures.curves import plot_static_n_study
 from undulate.outputs.figures.run_figures import time_steps
 from undulate.outputs.frames.report import summary_table
 

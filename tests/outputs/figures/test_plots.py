@@ -12,7 +12,7 @@ from undulate.body.body import Body
 from undulate.cycle import run_cycle
 from undulate.deform.pose import Deformation, Pose
 from undulate.errors import ConfigError, MotionError, OutputError
-from undulate.outputs.figures import plots
+from undulate.outputs.figures import backbones, curves, sheets, style
 from undulate.outputs.figures.render import project, render_view, set_view_limits
 from undulate.planar import rotate_in_plane
 
@@ -124,13 +124,13 @@ def test_characteristic_times_of_a_rigid_wag(body):
     wag = Wag(body)
     n = 200
     for tip in (None, body.landmarks["tail"]):
-        times = plots.characteristic_times(wag, "fish", samples=n, tip=tip)
+        times = curves.characteristic_times(wag, "fish", samples=n, tip=tip)
         assert list(times) == ["I", "II", "III", "IV"]
         # tail y = 0.2 sin(0.3 sin 2 pi t): max at 1/4, down-crossing 1/2, min 3/4, up 0
         for key, exact in zip(times, (0.25, 0.5, 0.75, 0.0), strict=True):
             assert cyc_dist(times[key], exact) <= 1.0 / n
     # the same on a fine grid is sharper than one step of the coarse one
-    fine = plots.characteristic_times(wag, body, samples=997)
+    fine = curves.characteristic_times(wag, body, samples=997)
     assert cyc_dist(fine["III"], 0.75) < 1e-3
 
 
@@ -139,18 +139,18 @@ def test_characteristic_times_follow_the_tip_not_the_grid(body):
         def angle(self, t):
             return 0.3 * np.sin(2 * np.pi * (t - 0.1)) + 0.05     # offset: mid value is not 0
 
-    times = plots.characteristic_times(Shifted(body), "fish", samples=64)
+    times = curves.characteristic_times(Shifted(body), "fish", samples=64)
     for key, exact in zip(times, (0.35, 0.6, 0.85, 0.1), strict=True):
         assert cyc_dist(times[key], exact) <= 1.0 / 64
 
 
 def test_characteristic_times_reject_a_still_tip_and_bad_settings(body):
     with pytest.raises(MotionError, match="does not move"):
-        plots.characteristic_times(Wag(body, amplitude=0.0), "fish", samples=16)
+        curves.characteristic_times(Wag(body, amplitude=0.0), "fish", samples=16)
     with pytest.raises(ConfigError, match="kind"):
-        plots.characteristic_times(Wag(body), "bird")
+        curves.characteristic_times(Wag(body), "bird")
     with pytest.raises(ConfigError, match="samples"):
-        plots.characteristic_times(Wag(body), "fish", samples=3)
+        curves.characteristic_times(Wag(body), "fish", samples=3)
 
 
 def assert_png(path, shape):
@@ -168,78 +168,78 @@ def results(body):
 
 
 def test_error_curves_png(tmp_path, body, results):
-    marks = plots.characteristic_times(Wag(body), "fish", samples=64)
-    p = plots.plot_error_curves(results, tmp_path / "errors.png", marks=marks,
-                                figsize=(9.0, 3.0), dpi=50)
+    marks = curves.characteristic_times(Wag(body), "fish", samples=64)
+    p = curves.plot_error_curves(results, tmp_path / "errors.png", marks=marks,
+                                 figsize=(9.0, 3.0), dpi=50)
     assert p == tmp_path / "errors.png"
     assert_png(p, (150, 450))
-    p = plots.plot_error_curves(results, tmp_path / "vol.png", quantities=("volume",), dpi=40)
+    p = curves.plot_error_curves(results, tmp_path / "vol.png", quantities=("volume",), dpi=40)
     assert_png(p, (round(3.4 * 40), round(4.2 * 40)))
     with pytest.raises(ConfigError, match="quantities"):
-        plots.plot_error_curves(results, tmp_path / "x.png", quantities=("mass",))
+        curves.plot_error_curves(results, tmp_path / "x.png", quantities=("mass",))
     with pytest.raises(OutputError):
-        plots.plot_error_curves([], tmp_path / "x.png")
+        curves.plot_error_curves([], tmp_path / "x.png")
     with pytest.raises(OutputError, match="does not exist"):
-        plots.plot_error_curves(results, tmp_path / "missing" / "x.png")
+        curves.plot_error_curves(results, tmp_path / "missing" / "x.png")
 
 
 def test_static_n_study_png(tmp_path):
     t = np.linspace(0, 1, 21)
     table = {f"N={n}": (t, np.sin(2 * np.pi * t) / n, np.cos(2 * np.pi * t) / n) for n in (1, 2)}
     table["dynamic"] = (t, 0 * t, 0.1 * t)
-    p = plots.plot_static_n_study(table, tmp_path / "n.png", marks={"I": 0.25}, dpi=40)
+    p = curves.plot_static_n_study(table, tmp_path / "n.png", marks={"I": 0.25}, dpi=40)
     assert_png(p, (round(3.6 * 40), round(9.0 * 40)))
     with pytest.raises(ConfigError, match="one length"):
-        plots.plot_static_n_study({"N=1": (t, t[:-1], t)}, tmp_path / "bad.png")
+        curves.plot_static_n_study({"N=1": (t, t[:-1], t)}, tmp_path / "bad.png")
 
 
 def test_motion_sheet_png(tmp_path, body):
     wag = Wag(body)
-    times = plots.characteristic_times(wag, "fish", samples=64)
+    times = curves.characteristic_times(wag, "fish", samples=64)
     poses = {k: wag.pose(t) for k, t in times.items()}
-    p = plots.plot_motion_sheet(body, poses, tmp_path / "sheet.png", figsize=(8.0, 4.0), dpi=50)
+    p = sheets.plot_motion_sheet(body, poses, tmp_path / "sheet.png", figsize=(8.0, 4.0), dpi=50)
     img = assert_png(p, (200, 400))
     assert not red_mask(img).any()
-    p = plots.plot_motion_sheet(body, poses, tmp_path / "auto.png", views=("lateral",), dpi=30)
+    p = sheets.plot_motion_sheet(body, poses, tmp_path / "auto.png", views=("lateral",), dpi=30)
     assert imread(p).shape[1] == round((3.0 * 4 + 0.6) * 30)
     with pytest.raises(ConfigError, match="view"):
-        plots.plot_motion_sheet(body, poses, tmp_path / "x.png", views=("top",))
+        sheets.plot_motion_sheet(body, poses, tmp_path / "x.png", views=("top",))
 
 
 def test_backbones_png(tmp_path):
     x = np.linspace(0.3, 0.9, 12)
     line = lambda a: np.column_stack([x, 0 * x, a * (x - 0.3) ** 2])  # noqa: E731
-    curves = {"rigid": {s: line(a) for s, a in zip(plots.STEPS, (1, 0, -1, 0), strict=True)},
-              "hybrid": {s: line(0.5 * a) for s, a in zip(plots.STEPS, (1, 0, -1, 0),
+    curves = {"rigid": {s: line(a) for s, a in zip(style.STEPS, (1, 0, -1, 0), strict=True)},
+              "hybrid": {s: line(0.5 * a) for s, a in zip(style.STEPS, (1, 0, -1, 0),
                                                           strict=True)}}
-    p = plots.plot_backbones(curves, tmp_path / "bb.png", figsize=(8.0, 2.0), dpi=50)
+    p = backbones.plot_backbones(curves, tmp_path / "bb.png", figsize=(8.0, 2.0), dpi=50)
     assert_png(p, (100, 400))
     with pytest.raises(ConfigError, match="bend_axis = 0"):
-        plots.plot_backbones(curves, tmp_path / "x.png", bend_axis=0)
+        backbones.plot_backbones(curves, tmp_path / "x.png", bend_axis=0)
 
 
 def test_defects_png_shows_the_defects_in_red(tmp_path, body):
     pose = Wag(body).pose(0.0)
     m = run_cycle(body, Wag(body), frames=1, intersections="none", progress=False).metrics[0]
     assert m.fold_faces.size == 0                           # a rigid motion folds nothing
-    p = plots.plot_defects(body, pose, m, tmp_path / "clean.png", view="dorsal", dpi=40)
+    p = sheets.plot_defects(body, pose, m, tmp_path / "clean.png", view="dorsal", dpi=40)
     assert not red_mask(assert_png(p, (144, 240))).any()
     top = np.argsort(-pose.V[body.F].mean(axis=1)[:, 2])[:40]
     from dataclasses import replace
     bad = replace(m, folds=len(top), fold_faces=top)
-    p = plots.plot_defects(body, pose, bad, tmp_path / "bad.png", view="dorsal",
-                           zoom_center=pose.V[body.F[top[0], 0]], zoom_radius=0.03, dpi=40)
+    p = sheets.plot_defects(body, pose, bad, tmp_path / "bad.png", view="dorsal",
+                            zoom_center=pose.V[body.F[top[0], 0]], zoom_radius=0.03, dpi=40)
     assert red_mask(assert_png(p, (144, 400))).sum() > 20
 
 
 def test_animation_gif(tmp_path, body):
     wag = Wag(body)
     poses = (wag.pose(t) for t in np.arange(5) / 5)
-    p = plots.write_animation(body, poses, tmp_path / "wag.gif", view="dorsal", fps=5,
-                              figsize=(4.0, 2.0), dpi=40)
+    p = sheets.write_animation(body, poses, tmp_path / "wag.gif", view="dorsal", fps=5,
+                               figsize=(4.0, 2.0), dpi=40)
     with Image.open(p) as im:
         assert im.format == "GIF" and im.n_frames == 5 and im.size == (160, 80)
     with pytest.raises(OutputError, match="no frames"):
-        plots.write_animation(body, [], tmp_path / "none.gif", view="dorsal")
+        sheets.write_animation(body, [], tmp_path / "none.gif", view="dorsal")
     with pytest.raises(ConfigError, match="fps"):
-        plots.write_animation(body, [], tmp_path / "none.gif", view="dorsal", fps=0)
+        sheets.write_animation(body, [], tmp_path / "none.gif", view="dorsal", fps=0)

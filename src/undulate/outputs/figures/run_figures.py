@@ -14,7 +14,7 @@ import numpy as np
 from undulate.body.body import Body
 from undulate.cycle import CycleResult
 from undulate.measure.metrics import measure_pose
-from undulate.outputs.figures import plots
+from undulate.outputs.figures import curves, sheets
 from undulate.outputs.figures.render import view_limits
 
 #: View of the animation per body kind: the plane the body bends in.
@@ -24,7 +24,7 @@ ANIMATION_VIEW = {"fish": "dorsal", "human": "lateral"}
 def time_steps(deformation, body: Body) -> dict:
     """Times I–IV of the cycle (paper Figs 4 and 7), from the tail or toe tip."""
     tip = body.landmarks["tail"] if body.kind == "fish" else body.landmarks["toe"]
-    return plots.characteristic_times(deformation, body, tip=np.asarray(tip, float), samples=120)
+    return curves.characteristic_times(deformation, body, tip=np.asarray(tip, float), samples=120)
 
 
 def write_run_figures(folder: Path, body: Body, deformation, result: CycleResult,
@@ -52,16 +52,16 @@ def write_run_figures(folder: Path, body: Body, deformation, result: CycleResult
     folder.mkdir(parents=True, exist_ok=True)
     marks = time_steps(deformation, body)
     quantities = ("length", "volume", "area")
-    out = [plots.plot_error_curves([result], folder / "errors.png", quantities=quantities,
-                                   marks=marks, title=f"{body.name}: {result.method}")]
+    out = [curves.plot_error_curves([result], folder / "errors.png", quantities=quantities,
+                                    marks=marks, title=f"{body.name}: {result.method}")]
     poses = {k: deformation.pose(t) for k, t in marks.items()}
-    out.append(plots.plot_motion_sheet(body, poses, folder / "motion_sheet.png"))
+    out.append(sheets.plot_motion_sheet(body, poses, folder / "motion_sheet.png"))
     if animation and result.metrics:
         frames = len(result.metrics)
         cycle = (deformation.pose(k / frames) for k in range(frames))
         lim = _limits(body, [p.V for p in poses.values()], ANIMATION_VIEW[body.kind])
-        out.append(plots.write_animation(body, cycle, folder / "cycle.gif",
-                                         view=ANIMATION_VIEW[body.kind], limits=lim))
+        out.append(sheets.write_animation(body, cycle, folder / "cycle.gif",
+                                          view=ANIMATION_VIEW[body.kind], limits=lim))
     worst = max(result.metrics, key=lambda m: m.folds + max(m.self_intersections_added, 0),
                 default=None)
     if worst is not None and worst.folds + max(worst.self_intersections_added, 0) > 0:
@@ -71,8 +71,8 @@ def write_run_figures(folder: Path, body: Body, deformation, result: CycleResult
         centre = pose.V[body.F[faces]].reshape(-1, 3).mean(axis=0)
         radius = 0.15 * float(np.ptp(body.V[:, 0]))
         view = ANIMATION_VIEW[body.kind]
-        out.append(plots.plot_defects(body, pose, m, folder / "defects.png", view=view,
-                                      zoom_center=centre, zoom_radius=radius, on_top=True))
+        out.append(sheets.plot_defects(body, pose, m, folder / "defects.png", view=view,
+                                       zoom_center=centre, zoom_radius=radius, on_top=True))
     return out
 
 

@@ -372,6 +372,36 @@ def write_glb(
         If a vertex or velocity is not finite.
     """
     target = Path(path)
+    _check_options(target, protect, interpolation, unit)
+    R = up_rotation(up)
+    V0, F = _check_mesh(V0, F)
+    n = len(V0)
+    t, T = _check_times(times, period)
+    K = t.size
+    names, labels = _check_parts(parts, part_names, n)
+
+    bin_ = _Bin(target.parent)
+    try:
+        base32 = V0.astype(np.float32)
+        accessors = [_index_accessor(bin_, F, n)]
+        attributes, N0 = _base_attributes(bin_, accessors, base32, F, labels, normals=normals,
+                                          velocities=velocities is not None)
+        velocity_iter = None if velocities is None else iter(velocities)
+        targets, sparse_count, inexact, max_error = _morph_targets(
+            bin_, accessors, target, base32, F, N0, iter(frames), velocity_iter, K,
+            normals=normals, sparse=sparse)
+        t_in, w_out = _weights_animation(bin_, accessors, t, T)
+        doc = _document(name, K, names, attributes, targets, t_in, w_out, accessors, bin_,
+                        interpolation=interpolation, matrix=_root_matrix(unit, R))
+        total = _write_chunks(target, doc, bin_)
+    finally:
+        bin_.file.close()
+    return GlbReport(path=target, bytes=total, frames=K, sparse_targets=sparse_count,
+                     inexact=inexact, max_error=max_error)
+
+
+def _check_options(target: Path, protect, interpolation: str, unit) -> None:
+    """Refuse an output that is an input, an unknown interpolation or a bad unit."""
     for p in protect:
         if target.exists() and Path(p).exists() and os.path.samefile(target, p):
             raise OutputError(f"{target} is an input of this run; choose another output path")
@@ -380,7 +410,10 @@ def write_glb(
     if not (isinstance(unit, int | float) and not isinstance(unit, bool)
             and np.isfinite(unit) and unit > 0):
         raise OutputError(f"unit = {unit!r}: give the metres per output unit, a positive number")
-    R = up_rotation(up)
+
+
+def _check_mesh(V0, F) -> tuple[np.ndarray, np.ndarray]:
+    """The prone vertices (n, 3) float64 and the faces (m, 3), checked against each other."""
     V0 = check_vertices(V0, None, "prone vertices V0")
     n = len(V0)
     F = np.asarray(F)
@@ -389,8 +422,11 @@ def write_glb(
                           f"{F.dtype} {F.shape}")
     if F.min() < 0 or F.max() >= n:
         raise OutputError(f"faces F index vertices {F.min()}..{F.max()} but V0 has {n}")
-    t, T = _check_times(times, period)
-    K = t.size
+    return V0, F
+
+
+def _check_parts(parts, part_names, n: int) -> tuple[tuple[str, ...], np.ndarray]:
+    """The part names and the label (n,) of each vertex, every label named."""
     names = tuple(part_names) if part_names is not None else ("body",)
     if not names or not all(isinstance(s, str) and s for s in names):
         raise OutputError(f"part_names = {names!r}: give one non-empty name per label")
@@ -401,133 +437,165 @@ def write_glb(
     if labels.min() < 0 or labels.max() >= len(names):
         raise OutputError(f"part labels {labels.min()}..{labels.max()} have no name in "
                           f"part_names {names!r}")
+    return names, labels
 
-    bin_ = _Bin(target.parent)
-    try:
-        base32 = V0.astype(np.float32)
-        idx_dtype, idx_type = (("<u2", _UNSIGNED_SHORT) if n <= 0xFFFF else ("<u4", _UNSIGNED_INT))
-        accessors: list[dict] = [
-            {"bufferView": bin_.add(F.astype(idx_dtype).ravel(), target=_ELEMENT_ARRAY_BUFFER),
-             "componentType": idx_type, "count": int(F.size), "type": "SCALAR"},
-        ]
 
-        def accessor(acc: dict) -> int:
-            accessors.append(acc)
-            return len(accessors) - 1
+def _append(accessors: list[dict], acc: dict) -> int:
+    """Append an accessor; return its index."""
+    accessors.append(acc)
+    return len(accessors) - 1
 
-        base_pos, _ = _vec3_accessor(bin_, base32, sparse_ok=False, with_bounds=True)
-        attributes = {"POSITION": accessor(base_pos)}
+
+def _index_accessor(bin_: _Bin, F: np.ndarray, n: int) -> dict:
+    """Accessor 0: the triangle indices, 16-bit when the vertices allow it."""
+    idx_dtype, idx_type = (("<u2", _UNSIGNED_SHORT) if n <= 0xFFFF else ("<u4", _UNSIGNED_INT))
+    return {"bufferView": bin_.add(F.astype(idx_dtype).ravel(), target=_ELEMENT_ARRAY_BUFFER),
+            "componentType": idx_type, "count": int(F.size), "type": "SCALAR"}
+
+
+def _base_attributes(bin_: _Bin, accessors: list[dict], base32: np.ndarray, F: np.ndarray,
+                     labels: np.ndarray, *, normals: bool,
+                     velocities: bool) -> tuple[dict, np.ndarray | None]:
+    """The base mesh's attributes (positions, normals, part, zero velocity) and its normals."""
+    n = len(base32)
+    N0 = None
+    base_pos, _ = _vec3_accessor(bin_, base32, sparse_ok=False, with_bounds=True)
+    attributes = {"POSITION": _append(accessors, base_pos)}
+    if normals:
+        N0 = gltf_nb.vertex_normals(base32, F).astype(np.float32)
+        acc, _ = _vec3_accessor(bin_, N0, sparse_ok=False, with_bounds=False)
+        attributes["NORMAL"] = _append(accessors, acc)
+    attributes["_PART"] = _append(accessors, {
+        "bufferView": bin_.add(labels.astype("<f4"), target=_ARRAY_BUFFER),
+        "componentType": _FLOAT, "count": n, "type": "SCALAR"})
+    if velocities:
+        attributes["_VELOCITY"] = _append(accessors, {"componentType": _FLOAT, "count": n,
+                                                      "type": "VEC3"})  # zeros: no buffer view
+    return attributes, N0
+
+
+def _morph_targets(bin_: _Bin, accessors: list[dict], target: Path, base32: np.ndarray,
+                   F: np.ndarray, N0: np.ndarray | None, frame_iter, velocity_iter, K: int, *,
+                   normals: bool, sparse: bool) -> tuple[list[dict], int, int, float]:
+    """One morph target per frame: the targets, sparse accessors, inexact values, worst error."""
+    n = len(base32)
+    targets: list[dict] = []
+    sparse_count = inexact = 0
+    max_error = 0.0
+    for k in range(K):
+        try:
+            Vk = next(frame_iter)
+        except StopIteration:
+            raise OutputError(f"{target}: {K} frame times but only {k} frames") from None
+        Vk = check_vertices(Vk, n, f"frame {k}")
+        d, err = exact_offsets(base32, Vk.astype(np.float32))
+        bad = err != 0
+        inexact += int(np.count_nonzero(bad))
+        if bad.any():
+            max_error = max(max_error, float(np.abs(err).max()))
+        acc, was_sparse = _vec3_accessor(bin_, d, sparse_ok=sparse, with_bounds=True)
+        sparse_count += was_sparse
+        tgt = {"POSITION": _append(accessors, acc)}
         if normals:
-            N0 = gltf_nb.vertex_normals(base32, F).astype(np.float32)
-            acc, _ = _vec3_accessor(bin_, N0, sparse_ok=False, with_bounds=False)
-            attributes["NORMAL"] = accessor(acc)
-        attributes["_PART"] = accessor({
-            "bufferView": bin_.add(labels.astype("<f4"), target=_ARRAY_BUFFER),
-            "componentType": _FLOAT, "count": n, "type": "SCALAR"})
-        velocity_iter = None if velocities is None else iter(velocities)
-        if velocity_iter is not None:
-            attributes["_VELOCITY"] = accessor({"componentType": _FLOAT, "count": n,
-                                                "type": "VEC3"})  # zeros: no buffer view
-
-        targets: list[dict] = []
-        sparse_count = inexact = 0
-        max_error = 0.0
-        frame_iter = iter(frames)
-        for k in range(K):
-            try:
-                Vk = next(frame_iter)
-            except StopIteration:
-                raise OutputError(f"{target}: {K} frame times but only {k} frames") from None
-            Vk = check_vertices(Vk, n, f"frame {k}")
-            d, err = exact_offsets(base32, Vk.astype(np.float32))
-            bad = err != 0
-            inexact += int(np.count_nonzero(bad))
-            if bad.any():
-                max_error = max(max_error, float(np.abs(err).max()))
-            acc, was_sparse = _vec3_accessor(bin_, d, sparse_ok=sparse, with_bounds=True)
+            dN = gltf_nb.vertex_normals(base32 + d, F).astype(np.float32) - N0
+            acc, was_sparse = _vec3_accessor(bin_, dN, sparse_ok=sparse, with_bounds=False)
             sparse_count += was_sparse
-            tgt = {"POSITION": accessor(acc)}
-            if normals:
-                dN = gltf_nb.vertex_normals(base32 + d, F).astype(np.float32) - N0
-                acc, was_sparse = _vec3_accessor(bin_, dN, sparse_ok=sparse, with_bounds=False)
-                sparse_count += was_sparse
-                tgt["NORMAL"] = accessor(acc)
-            if velocity_iter is not None:
-                try:
-                    Uk = next(velocity_iter)
-                except StopIteration:
-                    raise OutputError(f"{target}: {K} frames but only {k} velocity "
-                                      "arrays") from None
-                Uk = check_vertices(Uk, n, f"velocity of frame {k}").astype(np.float32)
-                acc, was_sparse = _vec3_accessor(bin_, Uk, sparse_ok=sparse, with_bounds=False)
-                sparse_count += was_sparse
-                tgt["_VELOCITY"] = accessor(acc)
-            targets.append(tgt)
-        if next(frame_iter, None) is not None:
-            raise OutputError(f"{target}: more frames than the {K} frame times")
+            tgt["NORMAL"] = _append(accessors, acc)
+        if velocity_iter is not None:
+            try:
+                Uk = next(velocity_iter)
+            except StopIteration:
+                raise OutputError(f"{target}: {K} frames but only {k} velocity "
+                                  "arrays") from None
+            Uk = check_vertices(Uk, n, f"velocity of frame {k}").astype(np.float32)
+            acc, was_sparse = _vec3_accessor(bin_, Uk, sparse_ok=sparse, with_bounds=False)
+            sparse_count += was_sparse
+            tgt["_VELOCITY"] = _append(accessors, acc)
+        targets.append(tgt)
+    if next(frame_iter, None) is not None:
+        raise OutputError(f"{target}: more frames than the {K} frame times")
+    return targets, sparse_count, inexact, max_error
 
-        # weights animation: key k is e_k; the closing key at the period repeats e_0
-        key_times = t if T is None else np.append(t, T)
-        W = np.zeros((key_times.size, K), np.float32)
-        W[np.arange(K), np.arange(K)] = 1.0
-        if T is not None:
-            W[K, 0] = 1.0
-        key_times32 = key_times.astype(np.float32)
-        t_in = accessor({"bufferView": bin_.add(key_times32.astype("<f4")),
-                         "componentType": _FLOAT, "count": int(key_times.size),
-                         "type": "SCALAR", "min": [float(key_times32[0])],
-                         "max": [float(key_times32[-1])]})
-        w_out = accessor({"bufferView": bin_.add(W.astype("<f4").ravel()),
-                          "componentType": _FLOAT, "count": int(W.size), "type": "SCALAR"})
 
-        width = max(4, len(str(K - 1)))
-        M = np.eye(4)
-        M[:3, :3] = unit * R
-        doc = {
-            "asset": {"version": "2.0", "generator": f"undulate {__version__}"},
-            "scene": 0,
-            "scenes": [{"nodes": [0]}],
-            "nodes": [
-                {"name": f"{name} (metres, +Y up)", "children": [1]},
-                {"name": name, "mesh": 0},
-            ],
-            "meshes": [{
-                "name": name,
-                "primitives": [{"attributes": attributes, "indices": 0, "mode": _TRIANGLES,
-                                "material": 0, "targets": targets}],
-                "weights": [0.0] * K,
-                "extras": {"targetNames": [f"frame_{k:0{width}d}" for k in range(K)],
-                           "partNames": list(names)},
-            }],
-            "materials": [{"name": "skin", "doubleSided": False,
-                           "pbrMetallicRoughness": {"baseColorFactor": [0.62, 0.66, 0.6, 1.0],
-                                                    "metallicFactor": 0.0,
-                                                    "roughnessFactor": 0.55}}],
-            "animations": [{
-                "name": "cycle",
-                "samplers": [{"input": t_in, "output": w_out, "interpolation": interpolation}],
-                "channels": [{"sampler": 0, "target": {"node": 1, "path": "weights"}}],
-            }],
-            "accessors": accessors,
-            "bufferViews": bin_.views,
-            "buffers": [{"byteLength": bin_.length}],
-        }
-        if not np.array_equal(M, np.eye(4)):  # the identity is the default, left out
-            doc["nodes"][0]["matrix"] = [float(v) for v in M.T.ravel()]
-        js = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode("utf-8")
-        js += b" " * (-len(js) % 4)
-        total = 12 + 8 + len(js) + 8 + bin_.length
-        if total >= 1 << 32:
-            raise OutputError(f"{target}: {total} bytes exceed the 4 GiB limit of a .glb; "
-                              "write fewer frames or a coarser mesh")
-        with atomic_path(target) as tmp, open(tmp, "wb") as fh:
-            fh.write(struct.pack("<III", _GLB_MAGIC, 2, total))
-            fh.write(struct.pack("<II", len(js), _JSON_CHUNK))
-            fh.write(js)
-            fh.write(struct.pack("<II", bin_.length, _BIN_CHUNK))
-            bin_.file.seek(0)
-            shutil.copyfileobj(bin_.file, fh, 1 << 20)
-    finally:
-        bin_.file.close()
-    return GlbReport(path=target, bytes=total, frames=K, sparse_targets=sparse_count,
-                     inexact=inexact, max_error=max_error)
+def _weights_animation(bin_: _Bin, accessors: list[dict], t: np.ndarray,
+                       T: float | None) -> tuple[int, int]:
+    """The key times and the weights of the animation: key k is e_k, the closing key e_0."""
+    K = t.size
+    key_times = t if T is None else np.append(t, T)
+    W = np.zeros((key_times.size, K), np.float32)
+    W[np.arange(K), np.arange(K)] = 1.0
+    if T is not None:
+        W[K, 0] = 1.0
+    key_times32 = key_times.astype(np.float32)
+    t_in = _append(accessors, {"bufferView": bin_.add(key_times32.astype("<f4")),
+                               "componentType": _FLOAT, "count": int(key_times.size),
+                               "type": "SCALAR", "min": [float(key_times32[0])],
+                               "max": [float(key_times32[-1])]})
+    w_out = _append(accessors, {"bufferView": bin_.add(W.astype("<f4").ravel()),
+                                "componentType": _FLOAT, "count": int(W.size),
+                                "type": "SCALAR"})
+    return t_in, w_out
+
+
+def _root_matrix(unit: float, R: np.ndarray) -> np.ndarray:
+    """The root node's 4x4 matrix: output units to metres, the up axis onto glTF's +Y."""
+    M = np.eye(4)
+    M[:3, :3] = unit * R
+    return M
+
+
+def _document(name: str, K: int, names: tuple[str, ...], attributes: dict, targets: list[dict],
+              t_in: int, w_out: int, accessors: list[dict], bin_: _Bin, *,
+              interpolation: str, matrix: np.ndarray) -> dict:
+    """The JSON chunk: scene, the two nodes, the mesh, its material and the animation."""
+    width = max(4, len(str(K - 1)))
+    doc = {
+        "asset": {"version": "2.0", "generator": f"undulate {__version__}"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [
+            {"name": f"{name} (metres, +Y up)", "children": [1]},
+            {"name": name, "mesh": 0},
+        ],
+        "meshes": [{
+            "name": name,
+            "primitives": [{"attributes": attributes, "indices": 0, "mode": _TRIANGLES,
+                            "material": 0, "targets": targets}],
+            "weights": [0.0] * K,
+            "extras": {"targetNames": [f"frame_{k:0{width}d}" for k in range(K)],
+                       "partNames": list(names)},
+        }],
+        "materials": [{"name": "skin", "doubleSided": False,
+                       "pbrMetallicRoughness": {"baseColorFactor": [0.62, 0.66, 0.6, 1.0],
+                                                "metallicFactor": 0.0,
+                                                "roughnessFactor": 0.55}}],
+        "animations": [{
+            "name": "cycle",
+            "samplers": [{"input": t_in, "output": w_out, "interpolation": interpolation}],
+            "channels": [{"sampler": 0, "target": {"node": 1, "path": "weights"}}],
+        }],
+        "accessors": accessors,
+        "bufferViews": bin_.views,
+        "buffers": [{"byteLength": bin_.length}],
+    }
+    if not np.array_equal(matrix, np.eye(4)):  # the identity is the default, left out
+        doc["nodes"][0]["matrix"] = [float(v) for v in matrix.T.ravel()]
+    return doc
+
+
+def _write_chunks(target: Path, doc: dict, bin_: _Bin) -> int:
+    """Write the header, the JSON chunk and the BIN chunk atomically; return the bytes."""
+    js = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode("utf-8")
+    js += b" " * (-len(js) % 4)
+    total = 12 + 8 + len(js) + 8 + bin_.length
+    if total >= 1 << 32:
+        raise OutputError(f"{target}: {total} bytes exceed the 4 GiB limit of a .glb; "
+                          "write fewer frames or a coarser mesh")
+    with atomic_path(target) as tmp, open(tmp, "wb") as fh:
+        fh.write(struct.pack("<III", _GLB_MAGIC, 2, total))
+        fh.write(struct.pack("<II", len(js), _JSON_CHUNK))
+        fh.write(js)
+        fh.write(struct.pack("<II", bin_.length, _BIN_CHUNK))
+        bin_.file.seek(0)
+        shutil.copyfileobj(bin_.file, fh, 1 << 20)
+    return total

@@ -59,8 +59,8 @@ from undulate.atomic import atomic_path
 from undulate.errors import MeshDefectError, OutputError
 from undulate.outputs.graphics import gltf_nb
 
-__all__ = ["GlbReport", "INTERPOLATIONS", "exact_offsets", "up_rotation", "vertex_normals",
-           "write_glb"]
+__all__ = ["GlbReport", "INTERPOLATIONS", "check_mesh", "check_parts", "check_vertices",
+           "exact_offsets", "up_rotation", "vertex_normals", "write_glb"]
 
 #: Interpolations of the weights animation: ``LINEAR`` blends neighbouring frames,
 #: ``STEP`` holds each frame until the next key.
@@ -374,11 +374,11 @@ def write_glb(
     target = Path(path)
     _check_options(target, protect, interpolation, unit)
     R = up_rotation(up)
-    V0, F = _check_mesh(V0, F)
+    V0, F = check_mesh(V0, F)
     n = len(V0)
     t, T = _check_times(times, period)
     K = t.size
-    names, labels = _check_parts(parts, part_names, n)
+    names, labels = check_parts(parts, part_names, n)
 
     bin_ = _Bin(target.parent)
     try:
@@ -412,8 +412,16 @@ def _check_options(target: Path, protect, interpolation: str, unit) -> None:
         raise OutputError(f"unit = {unit!r}: give the metres per output unit, a positive number")
 
 
-def _check_mesh(V0, F) -> tuple[np.ndarray, np.ndarray]:
-    """The prone vertices (n, 3) float64 and the faces (m, 3), checked against each other."""
+def check_mesh(V0, F) -> tuple[np.ndarray, np.ndarray]:
+    """The prone vertices (n, 3) float64 and the faces (m, 3), checked against each other.
+
+    Raises
+    ------
+    OutputError
+        Naming a wrong shape or type, or a face index out of range.
+    MeshDefectError
+        If a vertex is not finite.
+    """
     V0 = check_vertices(V0, None, "prone vertices V0")
     n = len(V0)
     F = np.asarray(F)
@@ -425,8 +433,14 @@ def _check_mesh(V0, F) -> tuple[np.ndarray, np.ndarray]:
     return V0, F
 
 
-def _check_parts(parts, part_names, n: int) -> tuple[tuple[str, ...], np.ndarray]:
-    """The part names and the label (n,) of each vertex, every label named."""
+def check_parts(parts, part_names, n: int) -> tuple[tuple[str, ...], np.ndarray]:
+    """The part names and the label (n,) of each vertex, every label named.
+
+    Raises
+    ------
+    OutputError
+        Naming an empty name, a wrong shape or type, or a label without a name.
+    """
     names = tuple(part_names) if part_names is not None else ("body",)
     if not names or not all(isinstance(s, str) and s for s in names):
         raise OutputError(f"part_names = {names!r}: give one non-empty name per label")

@@ -40,7 +40,7 @@ import numpy as np
 
 from undulate.atomic import atomic_path
 from undulate.errors import OutputError
-from undulate.outputs.graphics.gltf import check_vertices
+from undulate.outputs.graphics.gltf import check_mesh, check_parts, check_vertices
 
 __all__ = ["USD_HINT", "axis_rotation", "have_usd", "require_usd", "write_usd"]
 
@@ -175,10 +175,32 @@ def write_usd(
         If a vertex or velocity is not finite.
     """
     try:
-        from pxr import Gf, Sdf, Tf, Usd, UsdGeom, Vt
+        from pxr import Usd, UsdGeom
     except ImportError as exc:
         raise OutputError(f"writing .usdc needs Pixar's usd-core: {USD_HINT}") from exc
     target = Path(path)
+    _check_options(target, protect, count, frame_rate, unit)
+    V0, F = check_mesh(V0, F)
+    names, labels = check_parts(parts, part_names, len(V0))
+    u = np.asarray(up, dtype=float).reshape(-1)
+    stage_up = 1 if u.shape == (3,) and u[1] == 1 else 2
+    R = axis_rotation(up, stage_up)
+
+    stage = Usd.Stage.CreateInMemory()
+    root_name = _set_up_stage(stage, stage_up, R, frame_rate=frame_rate, count=count,
+                              unit=unit, name=name)
+    mesh = UsdGeom.Mesh.Define(stage, f"/{root_name}/surface")
+    points, extent = _define_surface(mesh, V0, F, labels, names)
+    vel_attr = mesh.CreateVelocitiesAttr() if velocities is not None else None
+    _time_samples(target, points, extent, vel_attr, iter(frames),
+                  None if velocities is None else iter(velocities), n=len(V0), count=count,
+                  unit=unit)
+    _export_crate(stage, target)
+    return target
+
+
+def _check_options(target: Path, protect, count, frame_rate, unit) -> None:
+    """Refuse a name that is no crate, an output that is an input, and bad numbers."""
     if target.suffix not in (".usdc", ".usd"):
         raise OutputError(f"{target}: a USD crate file must end in .usdc or .usd")
     for p in protect:
@@ -189,29 +211,13 @@ def write_usd(
     for what, v in (("frame_rate", frame_rate), ("unit", unit)):
         if isinstance(v, bool) or not isinstance(v, int | float) or not (np.isfinite(v) and v > 0):
             raise OutputError(f"{what} = {v!r}: give a positive number")
-    V0 = check_vertices(V0, None, "prone vertices V0")
-    n = len(V0)
-    F = np.asarray(F)
-    if F.ndim != 2 or F.shape[1] != 3 or not np.issubdtype(F.dtype, np.integer) or len(F) == 0:
-        raise OutputError(f"faces F must be a non-empty integer (m, 3) array, got "
-                          f"{F.dtype} {F.shape}")
-    if F.min() < 0 or F.max() >= n:
-        raise OutputError(f"faces F index vertices {F.min()}..{F.max()} but V0 has {n}")
-    names = tuple(part_names) if part_names is not None else ("body",)
-    if not names or not all(isinstance(s, str) and s for s in names):
-        raise OutputError(f"part_names = {names!r}: give one non-empty name per label")
-    labels = np.zeros(n, np.int64) if parts is None else np.asarray(parts)
-    if labels.shape != (n,) or not np.issubdtype(labels.dtype, np.integer):
-        raise OutputError(f"parts must be an integer ({n},) array, got {labels.dtype} "
-                          f"{labels.shape}")
-    if labels.min() < 0 or labels.max() >= len(names):
-        raise OutputError(f"part labels {labels.min()}..{labels.max()} have no name in "
-                          f"part_names {names!r}")
-    u = np.asarray(up, dtype=float).reshape(-1)
-    stage_up = 1 if u.shape == (3,) and u[1] == 1 else 2
-    R = axis_rotation(up, stage_up)
 
-    stage = Usd.Stage.CreateInMemory()
+
+def _set_up_stage(stage, stage_up: int, R: np.ndarray, *, frame_rate: float, count: int,
+                  unit: float, name: str) -> str:
+    """The stage's up axis, unit and time codes, and its root prim; return the root's name."""
+    from pxr import Gf, Tf, UsdGeom
+
     UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y if stage_up == 1 else UsdGeom.Tokens.z)
     UsdGeom.SetStageMetersPerUnit(stage, float(unit))
     stage.SetTimeCodesPerSecond(float(frame_rate))
@@ -225,7 +231,17 @@ def write_usd(
         M = np.eye(4)
         M[:3, :3] = R.T  # USD applies row vectors: p' = p M
         root.AddTransformOp().Set(Gf.Matrix4d(*M.ravel().tolist()))
-    mesh = UsdGeom.Mesh.Define(stage, f"/{root_name}/surface")
+    return root_name
+
+
+def _define_surface(mesh, V0: np.ndarray, F: np.ndarray, labels: np.ndarray,
+                    names: tuple[str, ...]):
+    """The mesh's topology, prone points and extent, and its part primvars.
+
+    Returns the points and extent attributes, which the frames sample in time.
+    """
+    from pxr import Sdf, UsdGeom, Vt
+
     mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(F), 3, np.int32)))
     mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(F.astype(np.int32).ravel()))
     mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
@@ -241,9 +257,14 @@ def write_usd(
         Vt.IntArray.FromNumpy(labels.astype(np.int32)))
     pv.CreatePrimvar("partNames", Sdf.ValueTypeNames.StringArray, UsdGeom.Tokens.constant).Set(
         Vt.StringArray(list(names)))
-    vel_attr = mesh.CreateVelocitiesAttr() if velocities is not None else None
-    velocity_iter = None if velocities is None else iter(velocities)
-    frame_iter = iter(frames)
+    return points, extent
+
+
+def _time_samples(target: Path, points, extent, vel_attr, frame_iter, velocity_iter, *,
+                  n: int, count: int, unit: float) -> None:
+    """Points and extent at time code ``k`` for frame ``k``; velocities in units per second."""
+    from pxr import Usd, Vt
+
     for k in range(count):
         try:
             Vk = next(frame_iter)
@@ -264,6 +285,9 @@ def write_usd(
     if next(frame_iter, None) is not None:
         raise OutputError(f"{target}: more frames than count = {count}")
 
+
+def _export_crate(stage, target: Path) -> None:
+    """Write the stage's root layer to ``target`` atomically as a crate file."""
     # Sdf picks the file format by the name's extension, so the layer is exported to
     # a ".usdc" sibling of the atomic temporary file and moved onto it.
     with atomic_path(target) as tmp:
@@ -276,4 +300,3 @@ def write_usd(
         finally:
             with contextlib.suppress(FileNotFoundError):
                 crate.unlink()
-    return target

@@ -17,11 +17,13 @@ __all__ = ["allclean_script", "allrun_script"]
 
 def allrun_script(spec: CaseSpec, lay: CaseLayout) -> str:
     """``Allrun``: each step of the case, run only when its inputs changed."""
-    foam = " ".join(shlex.quote(a) for a in ("--patch", spec.patch, *spec.foam_args,
-                                             "--overwrite"))
+    return (_allrun_head(spec) + _allrun_steps(spec) + _allrun_checks(spec)
+            + _allrun_run(spec, lay))
+
+
+def _allrun_head(spec: CaseSpec) -> str:
+    """What the script does and how, its folder, OpenFOAM's and the undulate to call."""
     n = spec.processors
-    patch = shlex.quote(spec.patch)
-    least = min_body_faces(spec)
     return f"""#!/bin/sh
 # Flow around a swimming body with pimpleFoam, written by undulate.
 #
@@ -45,7 +47,13 @@ if [ -z "$UNDULATE" ]; then
     [ -x "$UNDULATE" ] || UNDULATE=undulate
 fi
 
-# The steps in order: those both modes share, then each mode's own.
+"""
+
+
+def _allrun_steps(spec: CaseSpec) -> str:
+    """The steps of both modes, and ``runStep``, which runs one unless it succeeded before."""
+    n = spec.processors
+    return f"""# The steps in order: those both modes share, then each mode's own.
 SHARED="blockMesh snappyHexMesh checkMesh.initial checkBody initialFields undulate"
 MOTION="moveMesh checkMesh.motion"
 SOLVE="{'decomposePar ' if n > 1 else ''}pimpleFoam"
@@ -83,7 +91,14 @@ runStep()
     touch "log.$step.done" || exit 1
 }}
 
-# After meshing, the body patch {spec.patch} must hold at least {least} faces: half
+"""
+
+
+def _allrun_checks(spec: CaseSpec) -> str:
+    """``checkBody`` (the meshed body patch holds enough faces), ``initialFields``, the mode."""
+    patch = shlex.quote(spec.patch)
+    least = min_body_faces(spec)
+    return f"""# After meshing, the body patch {spec.patch} must hold at least {least} faces: half
 # its wetted area over the body cell squared ({foam_float(spec.cell)} m).  snappyHexMesh
 # drops the patch, or part of it, where it loses the body.
 checkBody()
@@ -116,7 +131,15 @@ case "$mode" in
     *) echo "usage: ./Allrun [mesh-motion]" >&2; exit 2 ;;
 esac
 
-# 1. Mesh: background block, snapped onto the prone body; redone as a whole unless
+"""
+
+
+def _allrun_run(spec: CaseSpec, lay: CaseLayout) -> str:
+    """The steps run in order: mesh, boundary data, then the mesh motion or the solver."""
+    foam = " ".join(shlex.quote(a) for a in ("--patch", spec.patch, *spec.foam_args,
+                                             "--overwrite"))
+    n = spec.processors
+    return f"""# 1. Mesh: background block, snapped onto the prone body; redone as a whole unless
 #    all of it succeeded.
 [ -f log.checkBody.done ] || rm -f log.blockMesh.done
 runStep blockMesh blockMesh

@@ -29,8 +29,9 @@ from undulate.body.swimmer import swimmer_body
 from undulate.deform.backbone import ArcLengthMap
 from undulate.deform.human.chain import prone_pivots, rigid_deformation
 from undulate.motion.fit_kick import JOINTS, Markers, fit_kick, plot_kick_fit
-from undulate.motion.fit_wave import Midlines, fit_wave, plot_wave_fit, read_midlines
+from undulate.motion.fit_wave import fit_wave, plot_wave_fit
 from undulate.motion.kick import DolphinKick
+from undulate.motion.midlines import Midlines, read_midlines
 from undulate.motion.wave import trout_wave
 
 

@@ -7,7 +7,8 @@ import pytest
 
 from undulate.deform.backbone import ArcLengthMap
 from undulate.errors import MotionError
-from undulate.motion.fit_wave import Midlines, fit_wave, plot_wave_fit, read_midlines
+from undulate.motion.fit_wave import fit_wave, plot_wave_fit
+from undulate.motion.midlines import Midlines, read_midlines
 from undulate.motion.wave import Wave, trout_wave
 
 L, XF = 0.40, 0.083
@@ -172,7 +173,7 @@ def test_bad_files(tmp_path, text, match):
 
 # ------------------------------------------------------------------ reading a CSV
 def _read(tmp_path, data, **kw):
-    from undulate.motion.fit_wave import read_measurements
+    from undulate.motion.midlines import read_measurements
 
     p = tmp_path / "m.csv"
     if isinstance(data, str):

@@ -39,13 +39,12 @@ from undulate.motion.fit_kick import (
 )
 from undulate.motion.fit_wave import (
     DEGREES,
-    Midlines,
     fit_wave,
     plot_wave_fit,
-    read_midlines,
     wave_config_text,
 )
 from undulate.motion.fourier import write_wave_table
+from undulate.motion.midlines import Midlines, read_midlines
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:

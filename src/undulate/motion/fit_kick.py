@@ -46,7 +46,7 @@ from scipy.optimize import minimize_scalar
 from undulate.atomic import atomic_path
 from undulate.errors import MotionError
 from undulate.limits import MIN_LENGTH
-from undulate.motion.fit_wave import comment_text, read_measurements
+from undulate.motion.fit_wave import comment_text
 from undulate.motion.fourier import (
     TWO_PI,
     FourierSeries,
@@ -55,6 +55,7 @@ from undulate.motion.fourier import (
     fit_fourier,
 )
 from undulate.motion.kick import DolphinKick
+from undulate.motion.midlines import read_measurements
 from undulate.vocabulary import ANGLE_NAMES, ANKLE, FINGERTIPS, HIP, KNEE, SHOULDER, TOE
 
 #: Markers in chain order (the pivots of METHODS §3, fingertips to toes; the
@@ -117,7 +118,7 @@ def read_markers(path, *, unit: float = 1.0) -> Markers:
     Raises
     ------
     MotionError
-        As :func:`undulate.motion.fit_wave.read_measurements` (the file, a column, a
+        As :func:`undulate.motion.midlines.read_measurements` (the file, a column, a
         number, finite positions within 1e7 m); a row without its time, times not
         increasing.
     """

@@ -30,6 +30,8 @@ STAGES = {
 #: Rank of each part of ``outputs/``; a module there may import only its own part or a
 #: lower rank (two parts of one rank, cfd and graphics, do not import each other).
 OUTPUT_STAGES = {"folder": 0, "frames": 1, "cfd": 2, "graphics": 2, "figures": 3}
+#: The one part of the package that may import matplotlib (it draws; the others return data).
+DRAWING = "undulate.outputs.figures"
 #: What a compiled kernel module (``*_nb.py``) may import.
 KERNEL_IMPORTS = {"numpy", "numba", "math", "undulate.errors"}
 
@@ -166,6 +168,14 @@ def test_outputs_import_only_downwards():
              if output_stage(m) and output_stage(t) and output_stage(m) != output_stage(t)
              and OUTPUT_STAGES[output_stage(t)] >= OUTPUT_STAGES[output_stage(m)]]
     assert wrong == [], f"upward or sideways imports inside outputs/ (importer, imported): {wrong}"
+
+
+def test_only_the_figures_draw():
+    _, records = graph()
+    drawing = [(m, n, line) for m, n, line, _ in records
+               if (n == "matplotlib" or n.startswith("matplotlib."))
+               and m != DRAWING and not m.startswith(DRAWING + ".")]
+    assert drawing == [], f"matplotlib imported outside {DRAWING} (module, name, line): {drawing}"
 
 
 def test_no_in_function_undulate_import():

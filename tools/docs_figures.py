@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from undulate.body.frame import BodyFrame
-from undulate.body.landmarks_auto import find_landmarks, plot_landmarks
+from undulate.body.landmarks_auto import find_landmarks
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks, swimmer_body
 from undulate.body.trout import trout_body
 from undulate.cli import main
@@ -29,6 +29,7 @@ from undulate.measure.metrics import measure_pose
 from undulate.mesh.io import load_body_mesh
 from undulate.motion.wave import trout_wave
 from undulate.outputs.figures import curves, sheets
+from undulate.outputs.figures.landmarks import plot_landmarks
 from undulate.outputs.figures.run_figures import time_steps
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "figures"

@@ -28,11 +28,12 @@ import numpy as np
 from undulate.body.swimmer import swimmer_body
 from undulate.deform.backbone import ArcLengthMap
 from undulate.deform.human.chain import prone_pivots, rigid_deformation
-from undulate.motion.fit_kick import JOINTS, Markers, fit_kick, plot_kick_fit
-from undulate.motion.fit_wave import fit_wave, plot_wave_fit
+from undulate.motion.fit_kick import JOINTS, Markers, fit_kick, kick_fit_curves
+from undulate.motion.fit_wave import fit_wave, wave_fit_curves
 from undulate.motion.kick import DolphinKick
 from undulate.motion.midlines import Midlines, read_midlines
 from undulate.motion.wave import trout_wave
+from undulate.outputs.figures.fits import plot_kick_fit, plot_wave_fit
 
 
 def true_kick(second: float = 0.3) -> DolphinKick:
@@ -64,7 +65,7 @@ def kick_figures(out: Path) -> dict:
     prone = prone_pivots(body)
     true = true_kick()
     fit = fit_kick(kick_markers(true, prone), prone=prone)
-    plot_kick_fit(fit, out / "fit_kick_synthetic.png")
+    plot_kick_fit(kick_fit_curves(fit), out / "fit_kick_synthetic.png")
     t = np.linspace(0, 1, 1000, endpoint=False)
     res = {"report": fit.report()}
     for n in JOINTS:
@@ -98,7 +99,7 @@ def trout_midlines(*, nodes=21, frames=200, fps=50.0, noise=0.5e-3, seed=1) -> M
 def wave_figures(out: Path) -> dict:
     """Fit the synthetic trout midlines; plot; the tabulated wave's error on the backbone."""
     fit = fit_wave(trout_midlines(), fix_fraction=0.083 / 0.40)
-    plot_wave_fit(fit, out / "fit_wave_trout.png")
+    plot_wave_fit(wave_fit_curves(fit), out / "fit_wave_trout.png")
     w = trout_wave()
     s = np.linspace(-0.083, 0.317, 201)
     err = []
@@ -116,7 +117,7 @@ def lamprey_figures(path: Path, out: Path) -> dict:
     m = read_midlines(path, unit=1e-3)
     keep = m.t >= 0.8
     fit = fit_wave(Midlines(t=m.t[keep], nodes=m.nodes, xy=m.xy[keep], source=str(path)))
-    plot_wave_fit(fit, out / "fit_wave_lamprey.png")
+    plot_wave_fit(wave_fit_curves(fit), out / "fit_wave_lamprey.png")
     return {"report": fit.report(), "window_s": [float(m.t[keep][0]), float(m.t[keep][-1])]}
 
 

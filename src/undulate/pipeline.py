@@ -20,7 +20,6 @@ import numpy as np
 from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.body.body import Body
 from undulate.body.fish import DEFAULT_FIX_FRACTION, fish_body
-from undulate.body.landmarks_auto import plot_landmarks
 from undulate.body.layout import laid_out
 from undulate.body.straighten import straighten
 from undulate.body.swimmer import swimmer_body
@@ -49,6 +48,7 @@ from undulate.motion.presets import (
 )
 from undulate.motion.wave import Wave, check_on_body, trout_wave
 from undulate.outputs.cfd.boundary_series import FoamSeries
+from undulate.outputs.figures.landmarks import plot_landmarks
 from undulate.outputs.figures.run_figures import write_run_figures
 from undulate.outputs.folder import OutputFolder, check_output_folder
 from undulate.outputs.frames.record import failure_record

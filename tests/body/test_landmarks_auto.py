@@ -18,12 +18,12 @@ from undulate.body.landmarks_auto import (
     cross_sections,
     find_landmarks,
     landmarks_table,
-    plot_landmarks,
     side_sums,
 )
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks, vertex_labels
 from undulate.errors import LandmarkError
 from undulate.mesh.io import load_body_mesh
+from undulate.outputs.figures.landmarks import plot_landmarks
 
 DATA = bundled_swimmer_dir()
 FRAME = BodyFrame.from_axes("-z", "+y")

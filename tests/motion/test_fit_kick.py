@@ -13,10 +13,11 @@ from undulate.motion.fit_kick import (
     MARKERS,
     Markers,
     fit_kick,
-    plot_kick_fit,
+    kick_fit_curves,
     read_markers,
 )
 from undulate.motion.kick import DolphinKick
+from undulate.outputs.figures.fits import plot_kick_fit
 
 
 @pytest.fixture(scope="module")
@@ -171,7 +172,7 @@ def test_csv_round_trip_with_gaps_and_aliases(tmp_path, prone):
 
 
 def test_plot(tmp_path, noisy_fit):
-    out = plot_kick_fit(noisy_fit[1], tmp_path / "kick.png")
+    out = plot_kick_fit(kick_fit_curves(noisy_fit[1]), tmp_path / "kick.png")
     assert out.stat().st_size > 10_000
 
 

@@ -7,9 +7,10 @@ import pytest
 
 from undulate.deform.backbone import ArcLengthMap
 from undulate.errors import MotionError
-from undulate.motion.fit_wave import fit_wave, plot_wave_fit
+from undulate.motion.fit_wave import fit_wave, wave_fit_curves
 from undulate.motion.midlines import Midlines, read_midlines
 from undulate.motion.wave import Wave, trout_wave
+from undulate.outputs.figures.fits import plot_wave_fit
 
 L, XF = 0.40, 0.083
 FIX = XF / L
@@ -128,7 +129,7 @@ def test_csv_round_trip_and_dropped_frames(tmp_path):
 
 
 def test_plot(tmp_path, noisy):
-    out = plot_wave_fit(noisy, tmp_path / "wave.png")
+    out = plot_wave_fit(wave_fit_curves(noisy), tmp_path / "wave.png")
     assert out.stat().st_size > 10_000
 
 

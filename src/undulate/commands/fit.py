@@ -34,17 +34,18 @@ from undulate.motion.fit_kick import (
     JOINTS,
     fit_kick,
     kick_config_text,
-    plot_kick_fit,
+    kick_fit_curves,
     read_markers,
 )
 from undulate.motion.fit_wave import (
     DEGREES,
     fit_wave,
-    plot_wave_fit,
     wave_config_text,
+    wave_fit_curves,
 )
 from undulate.motion.fourier import write_wave_table
 from undulate.motion.midlines import Midlines, read_midlines
+from undulate.outputs.figures.fits import plot_kick_fit, plot_wave_fit
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -234,7 +235,7 @@ def _kick(args, out) -> int:
     _write_text(args.out, kick_config_text(fit, source=Path(args.markers).name))
     print(f"wrote {args.out}", file=out)
     if args.plot is not None:
-        plot_kick_fit(fit, args.plot)
+        plot_kick_fit(kick_fit_curves(fit), args.plot)
         print(f"wrote {args.plot}", file=out)
     return 0
 
@@ -277,6 +278,6 @@ def _wave(args, out) -> int:
     _write_text(args.out, wave_config_text(fit, table.name, source=Path(args.midlines).name))
     print(f"wrote {args.out} and {table}", file=out)
     if args.plot is not None:
-        plot_wave_fit(fit, args.plot)
+        plot_wave_fit(wave_fit_curves(fit), args.plot)
         print(f"wrote {args.plot}", file=out)
     return 0

@@ -21,7 +21,8 @@ import numpy as np
 from undulate.errors import ConfigError
 from undulate.inputs import check_output_file, path_kind, read_input_bytes
 from undulate.limits import MAX_FREQUENCY, check_count, check_number
-from undulate.outputs.cfd.forces import plot_forces, read_forces
+from undulate.outputs.cfd.forces import read_forces
+from undulate.outputs.figures.force_history import plot_forces
 
 #: The case's description, written by ``undulate case``.
 CASE_INFO = "undulate-case.json"

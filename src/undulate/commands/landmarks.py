@@ -20,11 +20,12 @@ import numpy as np
 
 from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.body.frame import BodyFrame, parse_axis, parse_unit
-from undulate.body.landmarks_auto import find_landmarks, landmarks_table, plot_landmarks
+from undulate.body.landmarks_auto import find_landmarks, landmarks_table
 from undulate.body.pose_check import check_pose
 from undulate.errors import ConfigError
 from undulate.inputs import check_output_file
 from undulate.mesh.io import load_body_mesh
+from undulate.outputs.figures.landmarks import plot_landmarks
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:

@@ -43,7 +43,6 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from undulate.atomic import atomic_path
 from undulate.errors import MotionError
 from undulate.limits import MIN_LENGTH
 from undulate.motion.fit_wave import comment_text
@@ -480,50 +479,59 @@ def fit_kick(markers: Markers, *, prone=None, harmonics: int | str = "auto",
                    mismatch=mism, cycles=cycles)
 
 
-def plot_kick_fit(fit: KickFit, path) -> Path:
-    """Plot every measured angle and the heave against its fitted series over cycle time.
+@dataclass(frozen=True)
+class KickFitCurves:
+    """What the figure of a kick fit shows, from :func:`kick_fit_curves`.
+
+    Attributes
+    ----------
+    phase : ndarray, shape (n,)
+        Cycle time of each sample, mod 1 (heave phase 0).
+    grid : ndarray, shape (400,)
+        Cycle times ``0 … 1`` where the fitted series are given.
+    channels : tuple of (str, ndarray, ndarray, str, float, int)
+        The heave, then each angle of :data:`JOINTS`: its name, the measured values
+        (n,), the fitted series on :attr:`grid`, the unit shown (the heave in mm about
+        its mean, the angles in degrees), the RMS residual in that unit and the
+        number of harmonics.
+    frequency : float
+        Cycle frequency (Hz).
+    cycles : float
+        Cycles the record spans.
+    """
+
+    phase: np.ndarray
+    grid: np.ndarray
+    channels: tuple
+    frequency: float
+    cycles: float
+
+
+def kick_fit_curves(fit: KickFit) -> KickFitCurves:
+    """Every measured angle and the heave, and its fitted series, over cycle time.
 
     Parameters
     ----------
     fit : KickFit
-    path : str or Path
-        Image file (PNG); written under a temporary name, then renamed.
 
     Returns
     -------
-    Path
+    KickFitCurves
+        Drawn by :func:`undulate.outputs.figures.fits.plot_kick_fit`.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     t = fit.cycle_time(fit.angles.tau)
     ph = np.mod(t, 1.0)
     tg = np.linspace(0.0, 1.0, 400)
-    fig, axes = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
     chans = [("heave", 1e3 * (fit.angles.heave - np.nanmean(fit.angles.heave)), 1e3, "mm")]
     chans += [(n, np.degrees(fit.angles.theta[:, j]), 180.0 / math.pi, "deg")
               for j, n in enumerate(JOINTS)]
-    for ax, (name, y, k, unit) in zip(axes.flat, chans, strict=True):
+    channels = []
+    for name, y, k, unit in chans:
         s = fit.kick.series(name)
-        ax.plot(ph, y, "o", ms=2.5, color="0.4", label="data")
-        ax.plot(tg, k * s(tg), "-", color="C3", lw=1.5, label="fit")
         r = fit.residual[name] * (1e3 if name == "heave" else 1.0)
-        ax.set_title(f"{name}: H = {fit.harmonics[name]}, RMS residual {r:.2f} {unit}",
-                     fontsize=9)
-        ax.set_ylabel(unit)
-    for ax in axes[1]:
-        ax.set_xlabel("cycle time t (heave phase 0)")
-    axes[0, 0].legend(fontsize=7)
-    fig.suptitle(f"dolphin kick fitted at {fit.kick.frequency:.3g} Hz over "
-                 f"{fit.cycles:.1f} cycles", fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format=path.suffix.lstrip(".") or "png")
-    plt.close(fig)
-    return path
+        channels.append((name, y, k * s(tg), unit, r, fit.harmonics[name]))
+    return KickFitCurves(phase=ph, grid=tg, channels=tuple(channels),
+                         frequency=fit.kick.frequency, cycles=fit.cycles)
 
 
 def _num(v: float) -> str:

@@ -41,12 +41,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
 
-from undulate.atomic import atomic_path
 from undulate.errors import MotionError
 from undulate.limits import MIN_LENGTH
 from undulate.motion.fourier import (
@@ -429,64 +427,71 @@ def fit_wave(mid: Midlines, *, fix_fraction: float = 0.2, harmonics: int | None 
                    sway=float(np.ptp(side)))
 
 
-def plot_wave_fit(fit: WaveFit, path) -> Path:
-    """Plot data against both fits: lateral offset over time at four nodes, and midlines.
+@dataclass(frozen=True)
+class WaveFitCurves:
+    """What the figure of a wave fit shows (metres, seconds), from :func:`wave_fit_curves`.
+
+    Attributes
+    ----------
+    nodes : tuple of (int, ndarray, ndarray, ndarray, ndarray)
+        Four nodes from the nose to the tail: the node's index, then at its samples
+        present the times ``τ`` (s), the measured offsets ``w``, and the classic and
+        the tabulated wave there (m).
+    midlines : tuple of (float, ndarray, ndarray, ndarray, ndarray)
+        Four times over one cycle: the cycle time ``t`` mod 1, the measured ``X`` and
+        ``w`` of the nodes present (m), and the classic and the tabulated wave at
+        :attr:`X` (m).
+    X : ndarray, shape (200,)
+        Axial coordinates from the fix point over the body (m), where the waves of
+        :attr:`midlines` are given.
+    classic_explained, tabulated_explained : float
+        Fractions of the data's variance each wave explains.
+    length : float
+        Body length ``L`` (m).
+    frequency : float
+        Cycle frequency ``F`` (Hz).
+    """
+
+    nodes: tuple
+    midlines: tuple
+    X: np.ndarray
+    classic_explained: float
+    tabulated_explained: float
+    length: float
+    frequency: float
+
+
+def wave_fit_curves(fit: WaveFit) -> WaveFitCurves:
+    """The data against both fits: the offsets over time at four nodes, and four midlines.
 
     Parameters
     ----------
     fit : WaveFit
-    path : str or Path
-        Image file (PNG); written under a temporary name, then renamed.
 
     Returns
     -------
-    Path
+    WaveFitCurves
+        Drawn by :func:`undulate.outputs.figures.fits.plot_wave_fit`.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     s, cl, tab = fit.samples, fit.classic, fit.tabulated
     t = cl.frequency * (s.tau - cl.tau0)
     N = s.X.shape[1]
     picks = sorted({int(round(q * (N - 1))) for q in (0.0, 0.4, 0.7, 1.0)})
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    ax = axes[0]
-    for j, i in enumerate(picks):
-        col = f"C{j}"
+    nodes = []
+    for i in picks:
         m = np.isfinite(s.W[:, i])
-        ax.plot(s.tau[m], 1e3 * s.W[m, i], "o", ms=3, color=col, label=f"node {i + 1} data")
-        ax.plot(s.tau[m], 1e3 * cl.f(s.X[m, i], t[m]), "-", color=col, lw=1)
-        ax.plot(s.tau[m], 1e3 * tab.f(s.X[m, i], t[m]), "--", color=col, lw=1)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("lateral offset from the fix point's line (mm)")
-    ax.set_title(f"data (dots), classic (solid, {cl.explained:.1%}), "
-                 f"tabulated (dashed, {fit.tabulated_explained:.1%})", fontsize=9)
-    ax.legend(fontsize=7, ncol=2)
-    ax = axes[1]
+        nodes.append((i, s.tau[m], s.W[m, i], cl.f(s.X[m, i], t[m]), tab.f(s.X[m, i], t[m])))
     per = max(int(round(1.0 / (cl.frequency * np.median(np.diff(s.tau))))), 1)
     ks = np.linspace(0, min(per, s.tau.size) - 1, 4).astype(int)
     Xg = np.linspace(-s.fix_fraction * s.length, (1 - s.fix_fraction) * s.length, 200)
-    for j, k in enumerate(ks):
-        col = f"C{j}"
+    midlines = []
+    for k in ks:
         m = np.isfinite(s.W[k])
-        ax.plot(1e3 * s.X[k, m], 1e3 * s.W[k, m], "o", ms=3, color=col,
-                label=f"t = {t[k] % 1:.2f}")
-        ax.plot(1e3 * Xg, 1e3 * cl.f(Xg, t[k]), "-", color=col, lw=1)
-        ax.plot(1e3 * Xg, 1e3 * tab.f(Xg, t[k]), "--", color=col, lw=1)
-    ax.set_xlabel("X from the fix point (mm)")
-    ax.set_ylabel("w (mm)")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(fontsize=7)
-    ax.set_title(f"midlines over one cycle, L = {1e3 * s.length:.1f} mm, "
-                 f"F = {cl.frequency:.3g} Hz", fontsize=9)
-    fig.tight_layout()
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format=path.suffix.lstrip(".") or "png")
-    plt.close(fig)
-    return path
+        midlines.append((t[k] % 1, s.X[k, m], s.W[k, m], cl.f(Xg, t[k]), tab.f(Xg, t[k])))
+    return WaveFitCurves(nodes=tuple(nodes), midlines=tuple(midlines), X=Xg,
+                         classic_explained=cl.explained,
+                         tabulated_explained=fit.tabulated_explained, length=s.length,
+                         frequency=cl.frequency)
 
 
 def comment_text(text: str) -> str:

@@ -5,11 +5,12 @@ from pathlib import Path
 
 import pytest
 
-# helper modules are imported by name: ``foam_case`` and ``graphics_tools`` from the
-# folders of their tests, ``hostile`` (the hostile-input harness) from this one, for the
+# helper modules are imported by name: ``foam_case``, ``graphics_tools`` and ``figure_cases``
+# from the folders of their tests, ``hostile`` (the hostile-input harness) from this one, for the
 # rows in every folder
 sys.path.insert(0, str(Path(__file__).resolve().parent / "outputs" / "cfd"))
 sys.path.insert(0, str(Path(__file__).resolve().parent / "outputs" / "graphics"))
+sys.path.insert(0, str(Path(__file__).resolve().parent / "outputs" / "figures"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 

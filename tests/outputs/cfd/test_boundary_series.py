@@ -5,30 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from undulate.body.body import Body
-from undulate.body.frame import BodyFrame
 from undulate.cycle import run_cycle
 from undulate.errors import ConfigError, OutputError
 from undulate.outputs.cfd.boundary_series import FoamSeries
 
 F_HZ = 2.5
-
-
-@pytest.fixture(scope="module")
-def body():
-    """The coarse trout given in millimetres with axes permuted and an origin offset."""
-    from undulate.body.trout import trout_body
-
-    tb = trout_body(triangles=1500)
-    frame = BodyFrame.from_axes("-z", "+y", unit="mm", origin=[10.0, -5.0, 300.0])
-    return Body(kind="fish", V=tb.V, F=tb.F, frame=frame, landmarks=tb.landmarks, name="trout")
-
-
-@pytest.fixture(scope="module")
-def simple(body):
-    from undulate.deform.fish.fish import fish_deformation
-
-    return fish_deformation(body, method="simple", skeleton_points=2001)
 
 
 def _read_list(path):

@@ -10,29 +10,11 @@ from vtk.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
 
 from undulate.body.body import Body
-from undulate.body.frame import BodyFrame
 from undulate.cycle import run_cycle
 from undulate.errors import ConfigError
 from undulate.outputs.frames.series import VtpSeries, cycle_frequency, velocity_to_input
 
 F_HZ = 2.5
-
-
-@pytest.fixture(scope="module")
-def body():
-    """The coarse trout given in millimetres with axes permuted and an origin offset."""
-    from undulate.body.trout import trout_body
-
-    tb = trout_body(triangles=1500)
-    frame = BodyFrame.from_axes("-z", "+y", unit="mm", origin=[10.0, -5.0, 300.0])
-    return Body(kind="fish", V=tb.V, F=tb.F, frame=frame, landmarks=tb.landmarks, name="trout")
-
-
-@pytest.fixture(scope="module")
-def simple(body):
-    from undulate.deform.fish.fish import fish_deformation
-
-    return fish_deformation(body, method="simple", skeleton_points=2001)
 
 
 def _read_vtp(path):

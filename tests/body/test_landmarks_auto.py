@@ -23,7 +23,6 @@ from undulate.body.landmarks_auto import (
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks, vertex_labels
 from undulate.errors import LandmarkError
 from undulate.mesh.io import load_body_mesh
-from undulate.outputs.figures.landmarks import plot_landmarks
 
 DATA = bundled_swimmer_dir()
 FRAME = BodyFrame.from_axes("-z", "+y")
@@ -199,17 +198,6 @@ def test_table_round_trips_through_the_reader(tmp_path, auto):
     assert meta["axial"] == "-z" and meta["unit"] == "m"
     for k in pts:
         assert np.allclose(back[k], pts[k], atol=1e-6)
-
-
-def test_plot_writes_a_picture(tmp_path, swimmer, auto):
-    import matplotlib.image
-
-    V, F, ref = swimmer
-    p = tmp_path / "lm.png"
-    plot_landmarks(V, F, auto, p, title="auto", reference=ref)
-    img = matplotlib.image.imread(p)
-    assert img.shape[0] > 500 and img.shape[1] > 400
-    assert img[..., :3].std() > 0.05                  # not blank
 
 
 def test_planes_in_any_order(swimmer):

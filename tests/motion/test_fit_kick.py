@@ -17,7 +17,6 @@ from undulate.motion.fit_kick import (
     read_markers,
 )
 from undulate.motion.kick import DolphinKick
-from undulate.outputs.figures.fits import plot_kick_fit
 
 
 @pytest.fixture(scope="module")
@@ -171,9 +170,13 @@ def test_csv_round_trip_with_gaps_and_aliases(tmp_path, prone):
     np.testing.assert_allclose(back.P, m.P, rtol=1e-15)
 
 
-def test_plot(tmp_path, noisy_fit):
-    out = plot_kick_fit(kick_fit_curves(noisy_fit[1]), tmp_path / "kick.png")
-    assert out.stat().st_size > 10_000
+def test_figure_curves(noisy_fit):
+    c = kick_fit_curves(noisy_fit[1])
+    assert [ch[0] for ch in c.channels] == ["heave", *JOINTS]
+    assert c.grid.shape == (400,) and np.all((0 <= c.phase) & (c.phase < 1))
+    for name, y, fitted, unit, r, harmonics in c.channels:
+        assert y.shape == c.phase.shape and fitted.shape == c.grid.shape
+        assert unit == ("mm" if name == "heave" else "deg") and r >= 0 and harmonics >= 0
 
 
 # ------------------------------------------------------------------------ bad data

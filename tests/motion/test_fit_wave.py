@@ -10,7 +10,6 @@ from undulate.errors import MotionError
 from undulate.motion.fit_wave import fit_wave, wave_fit_curves
 from undulate.motion.midlines import Midlines, read_midlines
 from undulate.motion.wave import Wave, trout_wave
-from undulate.outputs.figures.fits import plot_wave_fit
 
 L, XF = 0.40, 0.083
 FIX = XF / L
@@ -128,9 +127,14 @@ def test_csv_round_trip_and_dropped_frames(tmp_path):
     assert fit.samples.dropped == 1 and fit.samples.tau.size == 59
 
 
-def test_plot(tmp_path, noisy):
-    out = plot_wave_fit(wave_fit_curves(noisy), tmp_path / "wave.png")
-    assert out.stat().st_size > 10_000
+def test_figure_curves(noisy):
+    c = wave_fit_curves(noisy)
+    assert [i for i, *_ in c.nodes] == [0, 8, 14, 20]            # nose to tail of 21 nodes
+    assert len(c.midlines) == 4 and c.X.shape == (200,)
+    for _, tau, w, classic, tabulated in c.nodes:
+        assert tau.shape == w.shape == classic.shape == tabulated.shape
+        assert np.sqrt(np.mean((tabulated - w) ** 2)) < 2e-3    # 0.5 mm noise
+    assert c.tabulated_explained == noisy.tabulated_explained and c.length == noisy.samples.length
 
 
 # ------------------------------------------------------------------------ bad data

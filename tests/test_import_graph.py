@@ -4,8 +4,11 @@ The stages, in the order data flows (README "Shape of the code"): the shared
 vocabulary and utilities at the bottom, then mesh → body → motion → deform →
 measure → cycle → outputs → config → pipeline → bench → commands → cli; inside a stage
 split by concern, its parts in the same way (mesh: basics → io → intersect → integrity
-→ repair).  Each test walks the source with ``ast`` (every ``import`` and ``from …
-import`` at any depth), so it fails as soon as someone adds an upward or circular import.
+→ repair; outputs: ``folder.py`` → ``frames/`` → ``cfd/`` and ``graphics/``, side by side,
+neither importing the other → ``figures/``, which draws the data of all of them and is
+the only place that imports matplotlib).  Each test walks the source with ``ast`` (every
+``import`` and ``from … import`` at any depth), so it fails as soon as someone adds an
+upward or circular import.
 """
 
 from __future__ import annotations
@@ -38,7 +41,13 @@ PARTS = {
     "mesh.intersect": {"predicates_nb": 0, "emulation_nb": 1, "certificates_nb": 2, "plan_nb": 2,
                        "broad_nb": 3, "adjacent_nb": 3, "pairs": 4},
     "mesh.repair": {"near": 0, "repair": 0, "verdict": 1, "prepare": 2, "load": 2},
+    # outputs: cfd and graphics share a rank and do not import each other (see below)
+    "outputs": {"folder": 0, "frames": 1, "cfd": 2, "graphics": 2, "figures": 3},
 }
+#: Parts of one rank that stay apart: neither imports the other.
+APART = {"outputs": ("cfd", "graphics")}
+#: The one part of the package that may import matplotlib (it draws; the others return data).
+DRAWING = "undulate.outputs.figures"
 #: What a compiled kernel module (``*_nb.py``) may import.
 KERNEL_IMPORTS = {"numpy", "numba", "math", "undulate.errors"}
 
@@ -178,6 +187,22 @@ def test_no_upward_import_inside_a_stage():
     assert upward == [], f"upward imports inside a stage (importer, imported): {upward}"
 
 
+def test_parts_kept_apart_do_not_import_each_other():
+    edges, _ = graph()
+    wrong = [(m, t) for m, ts in edges.items() for t in ts for parent, names in APART.items()
+             if part(m, parent) in names and part(t, parent) in names
+             and part(m, parent) != part(t, parent)]
+    assert wrong == [], f"sideways imports (importer, imported): {wrong}"
+
+
+def test_only_the_figures_draw():
+    _, records = graph()
+    drawing = [(m, n, line) for m, n, line, _ in records
+               if (n == "matplotlib" or n.startswith("matplotlib."))
+               and m != DRAWING and not m.startswith(DRAWING + ".")]
+    assert drawing == [], f"matplotlib imported outside {DRAWING} (module, name, line): {drawing}"
+
+
 def test_no_in_function_undulate_import():
     _, records = graph()
     # the command line imports its subcommands at start-up only
@@ -203,3 +228,4 @@ def test_checker_sees_violations(tmp_path):
     assert part("undulate.mesh.io.stl", "mesh") == "io"
     assert part("undulate.mesh.io.stl", "mesh.io") == "stl"
     assert part("undulate.mesh.io", "mesh.io") is None
+    assert part("undulate.outputs.cfd.case", "outputs") == "cfd"

@@ -20,7 +20,6 @@ import numpy as np
 from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.body.body import Body
 from undulate.body.fish import DEFAULT_FIX_FRACTION, fish_body
-from undulate.body.landmarks_auto import plot_landmarks
 from undulate.body.layout import laid_out
 from undulate.body.orientation import check_orientation, guess_orientation
 from undulate.body.straighten import straighten
@@ -48,19 +47,16 @@ from undulate.motion.presets import (
     wave_figures,
 )
 from undulate.motion.wave import Wave, check_on_body, trout_wave
-from undulate.outputs.figures import write_run_figures
+from undulate.outputs.cfd.boundary_series import FoamSeries
+from undulate.outputs.figures.landmarks import plot_landmarks
+from undulate.outputs.figures.run_figures import write_run_figures
 from undulate.outputs.folder import OutputFolder, check_output_folder
-from undulate.outputs.frames import write_stl_frame
-from undulate.outputs.record import failure_record
-from undulate.outputs.report import write_metrics, write_summary
-from undulate.outputs.series import (
-    FoamSeries,
-    GlbSeries,
-    UsdSeries,
-    VtpSeries,
-    cycle_frequency,
-)
-from undulate.outputs.usd import require_usd
+from undulate.outputs.frames.record import failure_record
+from undulate.outputs.frames.report import write_metrics, write_summary
+from undulate.outputs.frames.series import VtpSeries, cycle_frequency
+from undulate.outputs.frames.stl_frame import write_stl_frame
+from undulate.outputs.graphics.animation import GlbSeries, UsdSeries
+from undulate.outputs.graphics.usd import require_usd
 from undulate.signals import hold_sigterm, raise_held_sigterm
 from undulate.vocabulary import (
     DEFAULT_METHOD,

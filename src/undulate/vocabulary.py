@@ -21,6 +21,10 @@ BEND_PLANE_AXIS = {"lateral": LATERAL, "dorsoventral": DORSAL}
 #: Swimming-mode presets of the backbone wave (``motion.preset``, METHODS §2.3); the first is
 #: the default.
 PRESET_NAMES = ("trout", "anguilliform", "carangiform", "thunniform", "cetacean")
+#: The bend plane of each preset, used when ``body.bend`` is not given: cetaceans beat their
+#: flukes up and down, fish their tail sideways.
+PRESET_BEND_PLANE = {"trout": "lateral", "anguilliform": "lateral", "carangiform": "lateral",
+                     "thunniform": "lateral", "cetacean": "dorsoventral"}
 #: Units of a user's motion expression (``motion.units``): as stated (metres, METHODS §2) or
 #: in body lengths (``X`` and ``f`` divided by the length).
 MOTION_UNITS = ("stated", "body")

@@ -46,9 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from undulate.errors import ConfigError
-
-#: Bend planes a preset can ask for (METHODS §0): lateral is ``x–y``, dorsoventral ``x–z``.
-BEND_PLANES = ("lateral", "dorsoventral")
+from undulate.vocabulary import PRESET_BEND_PLANE
 
 #: Time samples per cycle used by :func:`wave_figures` (harmonic analysis of the wave).
 _CYCLE_SAMPLES = 256
@@ -102,8 +100,6 @@ class Preset:
     fix_fraction : float or None
         ``x_f / L`` the wave was written for (trout: 0.083 m of 0.40 m); None
         when the body's own fix point is used.
-    bend : {"lateral", "dorsoventral"}
-        Default bend plane.
     frequency : FrequencyLaw
         Tail-beat frequency for a swimming speed.
     source : str
@@ -116,9 +112,13 @@ class Preset:
     wavenumber: float
     reference: str
     fix_fraction: float | None
-    bend: str
     frequency: FrequencyLaw
     source: str
+
+    @property
+    def bend(self) -> str:
+        """Default bend plane (:data:`undulate.vocabulary.PRESET_BEND_PLANE`)."""
+        return PRESET_BEND_PLANE[self.name]
 
     @property
     def wavelength(self) -> float:
@@ -142,7 +142,7 @@ PRESETS: dict[str, Preset] = {
         # (M1) with a = 0.023 1/m, b = 0.2573, c = 15 1/m at L = 0.40 m:
         # a_1 = b, a_2 = a L = 0.0092, k = c L = 6.
         envelope=(0.0, 0.2573, 0.0092), wavenumber=6.0, reference="fix",
-        fix_fraction=TROUT_FIX_POINT / TROUT_LENGTH, bend="lateral", frequency=_BAINBRIDGE,
+        fix_fraction=TROUT_FIX_POINT / TROUT_LENGTH, frequency=_BAINBRIDGE,
         source="METHODS (M1) / the paper's (P17), rainbow-trout cruising kinematics for a "
                "0.40 m trout with the fix point 0.083 m behind the nose; written here in body "
                "lengths (a L, b, c L).  Tail half-amplitude 0.21 L, wavelength 1.05 L.",
@@ -151,7 +151,7 @@ PRESETS: dict[str, Preset] = {
         name="anguilliform", mode="anguilliform (eel)",
         # 0.125 (ξ + 0.03125) / 1.03125: tail half-amplitude 0.125 L, nose 0.0038 L.
         envelope=(0.125 * 0.03125 / 1.03125, 0.125 / 1.03125), wavenumber=2.0 * math.pi,
-        reference="nose", fix_fraction=None, bend="lateral",
+        reference="nose", fix_fraction=None,
         frequency=FrequencyLaw(
             kind="linear", slope=1.0 / 0.77, intercept=0.0,
             source="Carling, Williams & Bowtell (1998) J. Exp. Biol. 201:3143: the "
@@ -165,7 +165,7 @@ PRESETS: dict[str, Preset] = {
     "carangiform": Preset(
         name="carangiform", mode="carangiform (mackerel)",
         envelope=(0.02, -0.08, 0.16), wavenumber=2.0 * math.pi / 0.95, reference="nose",
-        fix_fraction=None, bend="lateral",
+        fix_fraction=None,
         frequency=FrequencyLaw(
             kind="strouhal", strouhal=0.25,
             source="Borazjani & Sotiropoulos (2008) J. Exp. Biol. 211:1541: carangiform "
@@ -178,7 +178,7 @@ PRESETS: dict[str, Preset] = {
     "thunniform": Preset(
         name="thunniform", mode="thunniform (tuna)",
         envelope=(0.01, 0.0, 0.0, 0.0, 0.09), wavenumber=2.0 * math.pi / 1.2, reference="nose",
-        fix_fraction=None, bend="lateral",
+        fix_fraction=None,
         frequency=FrequencyLaw(
             kind="strouhal", strouhal=0.30,
             source="the 0.25-0.35 Strouhal range of greatest propulsive efficiency "
@@ -195,7 +195,7 @@ PRESETS: dict[str, Preset] = {
     "cetacean": Preset(
         name="cetacean", mode="cetacean (dolphin), dorsoventral",
         envelope=(0.02, -0.12, 0.20), wavenumber=2.0 * math.pi / 1.0, reference="nose",
-        fix_fraction=None, bend="dorsoventral",
+        fix_fraction=None,
         frequency=FrequencyLaw(
             kind="linear", slope=0.89, intercept=0.59,
             source="Rohr & Fish (2004) J. Exp. Biol. 207:1633, Fig. 2: all odontocete data, "

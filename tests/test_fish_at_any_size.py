@@ -9,13 +9,14 @@ import numpy as np
 import pytest
 
 import undulate
+from undulate.body.build import bend_plane, read_body
 from undulate.body.cetacean import cetacean_mesh
 from undulate.cli import main
 from undulate.config import validate
 from undulate.errors import ConfigError
 from undulate.mesh.stl import write_stl
 from undulate.motion.wave import trout_wave
-from undulate.pipeline import bend_plane, fish_wave, read_body
+from undulate.pipeline import fish_wave
 
 
 def _settings(**sections):

@@ -1,8 +1,9 @@
 """The package's import graph: stages import only downwards, no cycles, kernels import arrays only.
 
-The stages, in the order data flows (README "Shape of the code"): the shared
-vocabulary and utilities at the bottom, then mesh → body → motion → deform →
-measure → cycle → outputs → config → pipeline → bench → commands → cli.  Each test
+The stages, in the order data flows (README "Code layout"): the shared
+vocabulary, the utilities and the validated settings (``config``, which every stage
+builds its part from) at the bottom, then mesh → body → motion → deform → measure →
+cycle → outputs → pipeline → bench → commands → cli.  Each test
 walks the source with ``ast`` (every ``import`` and ``from … import`` at any depth),
 so it fails as soon as someone adds an upward or circular import.
 """
@@ -19,9 +20,9 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "undulate"
 #: Rank of each stage; a module may import only modules of its own or a lower rank.
 STAGES = {
     "errors": 0, "vocabulary": 0, "planar": 0, "limits": 0,
-    "atomic": 1, "progress": 1, "inputs": 1, "signals": 1,
+    "atomic": 1, "progress": 1, "inputs": 1, "signals": 1, "config": 1,
     "mesh": 2, "body": 3, "motion": 4, "deform": 5, "measure": 6, "cycle": 7,
-    "outputs": 8, "config": 9, "pipeline": 10, "bench": 11, "commands": 12, "cli": 13,
+    "outputs": 8, "pipeline": 10, "bench": 11, "commands": 12, "cli": 13,
     "__init__": 14,
 }
 #: What a compiled kernel module (``*_nb.py``) may import.

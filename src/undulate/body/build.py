@@ -1,0 +1,183 @@
+"""The body of a configuration: a mesh file or a built-in body, oriented, unbent and laid out.
+
+The body stage's part of a run: from the settings' ``[mesh]`` and ``[body]`` tables
+(and a preset's bend plane) to the prepared :class:`~undulate.body.body.Body` that
+every later stage reads.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from undulate.body.body import Body
+from undulate.body.fish import DEFAULT_FIX_FRACTION, fish_body
+from undulate.body.layout import laid_out
+from undulate.body.straighten import straighten
+from undulate.body.swimmer import swimmer_body
+from undulate.body.trout import trout_body
+from undulate.config import Settings
+from undulate.mesh.io import load_body_mesh
+from undulate.mesh.orientation import check_orientation, guess_orientation
+from undulate.vocabulary import PRESET_BEND_PLANE
+
+
+def build_body(settings: Settings, *, repair: bool = False) -> Body:
+    """Prepare the body of a configuration, laid out in memory for the per-frame passes.
+
+    The body of :func:`read_body` with its vertices renumbered once along the axis
+    (:func:`undulate.body.layout.laid_out`): the same surface and triangle order, with
+    every per-frame pass reading nearly sequential memory whatever the input's vertex
+    numbering.  ``Body.input_vertices`` maps back.
+
+    Parameters
+    ----------
+    settings : Settings
+        Validated configuration.
+    repair : bool
+        Repair the mesh file's safely fixable defects on loading (``--repair``).
+
+    Returns
+    -------
+    Body
+    """
+    return laid_out(read_body(settings, repair=repair))
+
+
+def read_body(settings: Settings, *, repair: bool = False) -> Body:
+    """The body of a configuration as read: a mesh file, or the built-in trout or swimmer.
+
+    Parameters
+    ----------
+    settings : Settings
+        Validated configuration.
+    repair : bool
+        Repair the mesh file's safely fixable defects on loading (``--repair``).
+
+    Returns
+    -------
+    Body
+        In the input's own vertex and face numbering.
+    """
+    kind = settings.get("body", "kind", "fish")
+    path = settings.get("mesh", "path")
+    if kind == "fish":
+        bend = bend_plane(settings)
+        if path is None:
+            kw = {}
+            if "length" in settings.body:
+                kw["length"] = float(settings.body["length"])
+            if "triangles" in settings.body:
+                kw["triangles"] = int(settings.body["triangles"])
+            if "fix_point" in settings.body:
+                kw["fix_point"] = float(settings.body["fix_point"][0])
+            body = dataclasses.replace(trout_body(**kw), bend=bend)
+        else:
+            notes: list = []
+            V, F = load_body_mesh(path, repair=repair, notes=notes, intersections=False)
+            axial, dorsal = fish_axes(V, F, settings, notes)
+            body = fish_body(
+                V, F, axial=axial, dorsal=dorsal,
+                unit=settings.get("mesh", "unit", "m"),
+                nose=settings.get("body", "nose"), tail=settings.get("body", "tail"),
+                fix_point=settings.get("body", "fix_point"),
+                name=settings.get("body", "name", Path(path).stem), source=Path(path),
+                notes=tuple(notes), bend=bend,
+            )
+        if settings.get("body", "straighten", False):
+            body = straightened_body(body, skeleton=settings.get("body", "skeleton"),
+                                     keep_fix_point="fix_point" in settings.body)
+        return body
+    return swimmer_body(path=path, landmarks=settings.get("body", "landmarks"),
+                        parts=settings.get("body", "parts"), axial=settings.get("mesh", "axial"),
+                        dorsal=settings.get("mesh", "dorsal"), unit=settings.get("mesh", "unit"),
+                        name=settings.get("body", "name"), repair=repair)
+
+
+def fish_axes(V, F, settings: Settings, notes: list) -> tuple[str, str]:
+    """``mesh.axial`` and ``mesh.dorsal`` of a fish mesh: given, or found from its shape.
+
+    Missing axes are taken from :func:`undulate.mesh.orientation.guess_orientation`
+    when it is confident (and a note says so, with its reasons); otherwise the
+    defaults ``+x``/``+z`` stay and the note asks for the axes.  Given axes that
+    contradict the geometry add a warning note (:func:`check_orientation`).  Notes
+    are printed after the run's table and kept in ``summary.json``.
+    """
+    axial, dorsal = settings.get("mesh", "axial"), settings.get("mesh", "dorsal")
+    if axial is not None and dorsal is not None:
+        notes.extend(f"warning: {w}" for w in check_orientation(V, F, axial, dorsal, kind="fish"))
+        return axial, dorsal
+    given = {"axial": axial, "dorsal": dorsal}
+    if settings.get("body", "straighten", False):
+        # a bent body is not mirror symmetric: the shape rules would read the bend as
+        # the back (measured: a trout bent sideways guessed dorsal = +y, "high confidence")
+        pick = {k: given[k] or {"axial": "+x", "dorsal": "+z"}[k] for k in given}
+        notes.append(f"warning: body.straighten with mesh axes not given: the shape of a bent "
+                     f"body cannot tell them; used axial = {pick['axial']!r}, dorsal = "
+                     f"{pick['dorsal']!r}: give mesh.axial and mesh.dorsal")
+        return pick["axial"], pick["dorsal"]
+    g = guess_orientation(V, F, kind="fish")
+    found = {"axial": g.axial, "dorsal": g.dorsal}
+    pick = {k: given[k] or (found[k] if g.confident else {"axial": "+x", "dorsal": "+z"}[k])
+            for k in given}
+    if pick["axial"][-1] == pick["dorsal"][-1]:  # a given axis clashes with a found one
+        pick = found if g.confident else {"axial": "+x", "dorsal": "+z"}
+    missing = " and ".join(f"mesh.{k}" for k in given if given[k] is None)
+    if g.confident:
+        notes.append(f"{missing} not given: found from the shape, {g.summary()}")
+    else:
+        notes.append(f"warning: {missing} not given and the shape does not decide them "
+                     f"(best guess {g.summary()}); used axial = {pick['axial']!r}, dorsal = "
+                     f"{pick['dorsal']!r}: give mesh.axial and mesh.dorsal")
+    return pick["axial"], pick["dorsal"]
+
+
+def bend_plane(settings: Settings) -> str | None:
+    """``body.bend``, else the preset's own plane (``cetacean``: dorsoventral), else None."""
+    bend = settings.get("body", "bend")
+    if bend is None and settings.get("motion", "preset") is not None:
+        bend = PRESET_BEND_PLANE[settings.motion["preset"]]
+    return bend
+
+
+def straightened_body(body: Body, *, skeleton=None, keep_fix_point: bool = False) -> Body:
+    """The body unbent by :func:`undulate.body.straighten.straighten` (``body.straighten``).
+
+    Parameters
+    ----------
+    body : Body
+        A fish body in its body frame.
+    skeleton : list of [x, y, z], optional
+        Its midline nose → tail in input coordinates (``body.skeleton``).
+    keep_fix_point : bool
+        Map the body's fix point through the unbending (it was given); otherwise the
+        default 0.2 L of the straight body.
+
+    Returns
+    -------
+    Body
+        Nose at ``x = 0``, tail at ``x = L``, the midline on ``w = 0``; the
+        straightening's report lines added to ``notes``.
+    """
+    sk = None if skeleton is None else body.frame.to_body(np.asarray(skeleton, dtype=float))
+    r = straighten(body.V, body.F, bend=body.bend_axis, skeleton=sk)
+    L = r.length_after
+    if keep_fix_point:
+        s, _, _ = r.midline.project(body.landmarks["fix_point"][None, [0, body.bend_axis]])
+        s_nose = float(r.midline.project(body.V[:, [0, body.bend_axis]])[0].min())
+        xf = float(s[0]) - s_nose
+    else:
+        xf = DEFAULT_FIX_FRACTION * L
+    landmarks = {**body.landmarks, "nose": np.zeros(3), "tail": np.array([L, 0.0, 0.0]),
+                 "fix_point": np.array([xf, 0.0, 0.0])}
+    return dataclasses.replace(body, V=r.V, landmarks=landmarks,
+                               notes=tuple(body.notes) + tuple(r.report()))
+
+
+def body_length(body: Body) -> tuple[float, float]:
+    """Length ``L`` (m) of a fish body, nose to tail, and its fix point as ``x_f / L``."""
+    nose = float(body.landmarks["nose"][0])
+    L = float(body.landmarks["tail"][0]) - nose
+    return L, (float(body.landmarks["fix_point"][0]) - nose) / L

@@ -15,8 +15,8 @@ from undulate.cli import main
 from undulate.config import validate
 from undulate.errors import ConfigError
 from undulate.mesh.stl import write_stl
+from undulate.motion.build import fish_wave
 from undulate.motion.wave import trout_wave
-from undulate.pipeline import fish_wave
 
 
 def _settings(**sections):

@@ -34,7 +34,7 @@ from undulate.config import validate  # noqa: E402
 from undulate.errors import MeshDefectError  # noqa: E402
 from undulate.mesh.io import load_mesh  # noqa: E402
 from undulate.mesh.measures import volume  # noqa: E402
-from undulate.pipeline import fish_wave  # noqa: E402
+from undulate.motion.build import fish_wave  # noqa: E402
 
 SHARK_LENGTH = 3.5  # m
 DOLPHIN_LENGTH = 2.5  # m, along the input's axis (the bent extent)

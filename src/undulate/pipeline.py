@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import shlex
 import sys
 from dataclasses import dataclass
@@ -31,16 +30,15 @@ from undulate.deform.reference_frame import momentum_free_deformation
 from undulate.errors import ConfigError, MotionError, OutputError, UndulateError
 from undulate.limits import MAX_FRAMES, check_count
 from undulate.measure.fold_report import fold_guidance, fold_places, merge_places, side_name
-from undulate.motion.fourier import read_wave_table
+from undulate.motion.build import fish_wave
 from undulate.motion.kick import kick_from_table
 from undulate.motion.presets import (
     get_preset,
     strouhal_number,
     tail_beat_frequency,
-    wave_expression,
     wave_figures,
 )
-from undulate.motion.wave import Wave, check_on_body, trout_wave
+from undulate.motion.wave import check_on_body
 from undulate.outputs.figures import write_run_figures
 from undulate.outputs.folder import OutputFolder, check_output_folder
 from undulate.outputs.frames import write_stl_frame
@@ -63,62 +61,6 @@ from undulate.vocabulary import (
     LANDMARKS_AUTO,
     SELF_INTERSECTIONS,
 )
-
-
-def fish_wave(settings: Settings, body: Body | None = None):
-    """The motion of a fish configuration, in body lengths unless stated otherwise.
-
-    Parameters
-    ----------
-    settings : Settings
-        ``[motion]``: ``preset`` (default ``trout``), or ``table`` (a tabulated wave
-        ``X,t,f`` with ``degree`` and ``harmonics``, (M14)), or an ``expression`` with its
-        ``parameters`` (stated units, or body lengths with ``units = "body"``), or
-        ``parameters`` alone (overrides of (M1)'s ``a``, ``b``, ``c`` in 1/m).
-    body : Body, optional
-        The body; its length and fix point scale the built-in waves (default the
-        0.40 m trout with its fix point, where the trout preset is (M1) exactly).
-
-    Returns
-    -------
-    Wave
-    """
-    L, xf = body_length(body) if body is not None else (0.40, 0.083 / 0.40)
-    table = settings.get("motion", "table")
-    if table is not None:  # a tabulated wave (M14), in its own units
-        return read_wave_table(table, degree=settings.motion["degree"],
-                               harmonics=settings.motion["harmonics"])
-    expr = settings.get("motion", "expression")
-    params = dict(settings.get("motion", "parameters", {}))
-    units = settings.get("motion", "units", "stated")
-    if expr is None:
-        if params:
-            base = trout_wave()
-            if units == "body":
-                text, base_params = body_relative(base.text, L)
-                return Wave.from_string(text, **{**dict(base.parameters), **params,
-                                                 **base_params})
-            return Wave.from_string(base.text, **{**dict(base.parameters), **params})
-        text, par = wave_expression(get_preset(settings.get("motion", "preset", "trout")), L,
-                                    fix_fraction=xf)
-        return Wave.from_string(text, **par)
-    if units == "body":
-        text, extra = body_relative(expr, L)
-        if set(extra) & set(params):
-            raise ConfigError(f"motion.parameters: {sorted(extra)[0]!r} is reserved with "
-                              "motion.units = \"body\"; rename it")
-        return Wave.from_string(text, **params, **extra)
-    return Wave.from_string(expr, **params)
-
-
-def body_relative(expression: str, length: float) -> tuple[str, dict]:
-    """Rewrite a motion in body lengths (``f/L`` of ``X/L``) as one in metres.
-
-    ``f(X, t) = L · F(X / L, t)``: every ``X`` becomes ``(X/Lbody)`` and the whole is
-    multiplied by ``Lbody``, a parameter set to the body length (METHODS §2.3).
-    """
-    text = re.sub(r"(?<![A-Za-z_0-9.])X(?![A-Za-z_0-9])", "(X/Lbody)", expression)
-    return f"Lbody*({text})", {"Lbody": float(length)}
 
 
 def build_deformation(body: Body, settings: Settings):

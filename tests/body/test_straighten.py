@@ -10,7 +10,7 @@ from undulate.body.trout import trout_half_width
 from undulate.config import validate
 from undulate.errors import ConfigError, MeshDefectError
 from undulate.mesh.io import load_mesh
-from undulate.pipeline import fish_wave
+from undulate.motion.build import fish_wave
 
 L = 0.40
 

@@ -13,11 +13,12 @@ from undulate.deform.backbone import ArcLengthMap
 from undulate.deform.fish.fish import fish_deformation
 from undulate.deform.human.chain import prone_pivots, rigid_deformation
 from undulate.errors import ConfigError
+from undulate.motion.build import fish_wave
 from undulate.motion.fit_kick import MARKERS
 from undulate.motion.fourier import TabulatedWave
 from undulate.motion.kick import DolphinKick, kick_from_table
 from undulate.motion.wave import trout_wave
-from undulate.pipeline import fish_wave, human_deformation
+from undulate.pipeline import human_deformation
 
 
 @pytest.fixture(scope="module")

@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 from undulate.body.swimmer import swimmer_body
 from undulate.body.trout import trout_body, trout_mesh
 from undulate.config import validate
+from undulate.deform.build import human_deformation
 from undulate.deform.fish.fish import fish_deformation
 from undulate.deform.human.chain import prone_pivots
 from undulate.errors import MeshReadError
@@ -24,7 +25,6 @@ from undulate.mesh.measures import polyline_length
 from undulate.mesh.stl import StlData, read_stl, write_stl
 from undulate.motion.kick import DolphinKick
 from undulate.motion.wave import Wave
-from undulate.pipeline import human_deformation
 from undulate.vocabulary import FISH_METHODS as FISH_METHODS
 
 FAST = settings(derandomize=True, database=None, deadline=None, max_examples=200,

@@ -20,9 +20,9 @@ from pathlib import Path
 
 from undulate.body.build import build_body
 from undulate.config import validate
+from undulate.deform.build import build_deformation
 from undulate.outputs.frames import write_stl_frame
 from undulate.outputs.series import GlbSeries, UsdSeries, VtpSeries, cycle_frequency
-from undulate.pipeline import build_deformation
 
 FORMATS = ("stl", "vtp", "glb", "usd")
 

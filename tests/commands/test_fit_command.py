@@ -10,6 +10,7 @@ from undulate.body.trout import trout_body
 from undulate.cli import main
 from undulate.config import load_config, validate
 from undulate.deform.backbone import ArcLengthMap
+from undulate.deform.build import human_deformation
 from undulate.deform.fish.fish import fish_deformation
 from undulate.deform.human.chain import prone_pivots, rigid_deformation
 from undulate.errors import ConfigError
@@ -18,7 +19,6 @@ from undulate.motion.fit_kick import MARKERS
 from undulate.motion.fourier import TabulatedWave
 from undulate.motion.kick import DolphinKick, kick_from_table
 from undulate.motion.wave import trout_wave
-from undulate.pipeline import human_deformation
 
 
 @pytest.fixture(scope="module")

@@ -33,6 +33,7 @@ from undulate.body.build import build_body
 from undulate.body.layout import input_faces, input_numbering
 from undulate.commands.foam import end_time
 from undulate.config import load_config, validate
+from undulate.deform.build import build_deformation
 from undulate.deform.velocity import velocity
 from undulate.errors import ConfigError, MeshReadError, OutputError
 from undulate.inputs import check_input_file
@@ -75,7 +76,7 @@ from undulate.outputs.preflight import (
 )
 from undulate.outputs.ramp import ramp_weight
 from undulate.outputs.series import cycle_frequency
-from undulate.pipeline import build_deformation, run_inputs
+from undulate.pipeline import run_inputs
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 
 #: Written into every case: what ``--check`` needs to know about it.

@@ -16,6 +16,7 @@ from undulate.body.swimmer import swimmer_body
 from undulate.body.trout import trout_body
 from undulate.config import validate
 from undulate.cycle import run_cycle
+from undulate.deform.build import human_deformation
 from undulate.deform.fish.fish import fish_deformation
 from undulate.limits import MAX_FRAMES, MAX_TRIANGLES, MIN_TRIANGLES, check_count
 from undulate.motion.wave import trout_wave
@@ -23,7 +24,6 @@ from undulate.outputs import plots
 from undulate.outputs.backbones import backbone_curves, write_backbone_table
 from undulate.outputs.figures import time_steps
 from undulate.outputs.report import summary_table
-from undulate.pipeline import human_deformation
 
 #: The paper's tables (mean, max of |error| in %; length, volume, surface), for comparison.
 PAPER = {

@@ -29,6 +29,7 @@ from pathlib import Path
 
 from undulate.body.build import build_body
 from undulate.config import load_config, validate
+from undulate.deform.build import build_deformation
 from undulate.deform.reference_frame import momentum_free_deformation
 from undulate.errors import ConfigError
 from undulate.inputs import read_input_bytes
@@ -51,7 +52,6 @@ from undulate.outputs.foam_checks import (
 from undulate.outputs.folder import OutputFolder
 from undulate.outputs.ramp import ramped_samples
 from undulate.outputs.series import FoamSeries, cycle_frequency
-from undulate.pipeline import build_deformation
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.body.body import Body
-from undulate.body.build import body_length, build_body
+from undulate.body.build import build_body
 from undulate.body.landmarks_auto import plot_landmarks
 from undulate.config import Settings
 from undulate.cycle import CycleResult, StopCycle, intersection_rule, run_cycle
@@ -26,13 +26,7 @@ from undulate.deform.fish.fish import FishDeformation
 from undulate.deform.reference_frame import momentum_free_deformation
 from undulate.errors import ConfigError, MotionError, OutputError, UndulateError
 from undulate.limits import MAX_FRAMES, check_count
-from undulate.measure.fold_report import fold_guidance, fold_places, merge_places, side_name
-from undulate.motion.presets import (
-    get_preset,
-    strouhal_number,
-    tail_beat_frequency,
-    wave_figures,
-)
+from undulate.measure.fish_summary import fold_summary, wave_summary
 from undulate.outputs.figures import write_run_figures
 from undulate.outputs.folder import OutputFolder, check_output_folder
 from undulate.outputs.frames import write_stl_frame
@@ -311,7 +305,7 @@ def _write_run(settings: Settings, options: JobOptions, body: Body, deformation,
                          else "stopped" if result.stopped is not None else "complete")
     if isinstance(base, FishDeformation):
         summary["wave"] = wave_summary(body, base, settings)
-        places, lines = fold_summary(body, base, result)
+        places, lines = fold_summary(body, base, result.metrics)
         summary["fold_places"] = places
         summary["fold_guidance"] = lines
     write_metrics(options.out / "metrics.csv", result)
@@ -350,105 +344,6 @@ def write_found_landmarks(out: Path, body: Body, *, plot: bool = False) -> None:
             plot_landmarks(body.V, body.F, {k: body.frame.to_body(np.atleast_2d(v)).reshape(
                 np.shape(v)) for k, v in table["landmarks"].items()}, tmp,
                 title=f"{body.name}: landmarks found automatically")
-
-
-def wave_summary(body: Body, deformation: FishDeformation, settings: Settings) -> dict:
-    """Tail-beat amplitude, wavelength and Strouhal number of a fish run's wave (METHODS §2.3).
-
-    Parameters
-    ----------
-    body : Body
-        The fish.
-    deformation : FishDeformation
-        Its method (the wave ``f(X, t)`` in metres).
-    settings : Settings
-        ``motion.speed`` (m/s) and ``motion.frequency`` (Hz) if given; a preset's
-        frequency law otherwise.
-
-    Returns
-    -------
-    dict
-        ``preset`` (or None for an own expression), ``tail_amplitude_L``,
-        ``wavelength_L``, ``speed``, ``frequency_hz``, ``frequency_source``,
-        ``strouhal`` (None without a speed or a frequency) and ``line``, the text printed.
-    """
-    L, xf = body_length(body)
-    wave = deformation.wave
-    figs = wave_figures(lambda u, t: wave.f(u * L, t) / L, 1.0 - xf)
-    own = settings.get("motion", "expression") is not None or bool(
-        settings.get("motion", "parameters"))
-    preset = None if own else settings.get("motion", "preset", "trout")
-    speed = settings.get("motion", "speed")
-    freq = settings.get("motion", "frequency")
-    source = "motion.frequency" if freq is not None else None
-    if freq is None and preset is not None and speed is not None:
-        freq = tail_beat_frequency(get_preset(preset), speed, L)
-        source = get_preset(preset).frequency.source
-    st = (strouhal_number(figs.tail_amplitude * L, freq, speed)
-          if speed is not None and freq is not None else None)
-    # A preset's body curve is the published travelling wave (moved sideways with the fix
-    # point): its wavelength is the published one.  An own expression is measured.
-    wavelength = get_preset(preset).wavelength if preset is not None else figs.wavelength
-    lam = "no travelling wave" if not np.isfinite(wavelength) else \
-        f"wavelength {wavelength:.3g} L"
-    line = (f"wave ({preset or 'own expression'}): tail-beat amplitude "
-            f"{figs.tail_amplitude:.3g} L (peak to peak {2 * figs.tail_amplitude:.3g} L), {lam}")
-    if st is not None:
-        line += f", Strouhal {st:.3g} at U = {speed:.3g} m/s and f = {freq:.3g} Hz"
-    else:
-        line += " (give motion.speed for the Strouhal number)"
-    stated = own and settings.get("motion", "units", "stated") == "stated"
-    if stated and (wavelength < 0.5 or figs.tail_amplitude > 0.3):
-        line += (f"; note: the expression is in metres as stated, {1 / wavelength:.2g} "
-                 "wavelengths along this body: motion.units = \"body\" or a motion.preset "
-                 "scales a wave with the body")
-    return {"preset": preset, "tail_amplitude_L": figs.tail_amplitude,
-            "wavelength_L": wavelength if np.isfinite(wavelength) else None,
-            "speed": speed, "frequency_hz": freq, "frequency_source": source,
-            "strouhal": st, "line": line}
-
-
-def fold_summary(body: Body, deformation: FishDeformation, result: CycleResult
-                 ) -> tuple[list, list]:
-    """Where the frames of a fish run fold (``κ w0 >= 1``), and what would avoid it.
-
-    Parameters
-    ----------
-    body : Body
-        The fish.
-    deformation : FishDeformation
-        Its method.
-    result : CycleResult
-        The measured cycle: the frames with folds are examined.
-
-    Returns
-    -------
-    places : list of dict
-        ``x_lo``, ``x_hi`` (``x/L``), ``side`` (name), ``kappa_w0``, ``vertices``,
-        ``times``; for ``summary.json``.
-    lines : list of str
-        The terminal lines of :func:`undulate.measure.fold_report.fold_guidance`.
-    """
-    L, _ = body_length(body)
-    w = body.bend_axis
-    V0 = deformation.V0
-    xl = (V0[:, 0] - float(body.landmarks["nose"][0])) / L
-    w0 = V0[:, w]
-    found = []
-    for m in result.metrics:
-        kw = deformation.fold_kw(m.t)
-        bad = kw >= 1.0
-        if m.folds == 0 and not bad.any():
-            continue
-        found.extend(fold_places(xl[bad], np.sign(w0[bad]), kw[bad], w0=w0[bad], t=m.t))
-    places = merge_places(found)
-    other = 3 - w
-    reach = [float(np.abs(V0[(xl >= p.x_lo) & (xl <= p.x_hi), other]).max()) for p in places]
-    came_bent = False if any(n.startswith("midline curvature") for n in body.notes) else None
-    lines = fold_guidance(places, w=w, other_reach=reach, came_bent=came_bent)
-    table = [{"x_lo": p.x_lo, "x_hi": p.x_hi, "side": side_name(w, p.side),
-              "kappa_w0": p.kw, "vertices": p.count, "times": list(p.times)} for p in places]
-    return table, lines
 
 
 def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:

@@ -3,7 +3,7 @@
 The stages, in the order data flows (README "Code layout"): the shared
 vocabulary, the utilities and the validated settings (``config``, which every stage
 builds its part from) at the bottom, then mesh → body → motion → deform → measure →
-cycle → outputs → pipeline → bench → commands → cli.  Each test
+cycle → outputs → job → pipeline → bench → commands → cli.  Each test
 walks the source with ``ast`` (every ``import`` and ``from … import`` at any depth),
 so it fails as soon as someone adds an upward or circular import.
 """
@@ -22,7 +22,7 @@ STAGES = {
     "errors": 0, "vocabulary": 0, "planar": 0, "limits": 0,
     "atomic": 1, "progress": 1, "inputs": 1, "signals": 1, "config": 1,
     "mesh": 2, "body": 3, "motion": 4, "deform": 5, "measure": 6, "cycle": 7,
-    "outputs": 8, "pipeline": 10, "bench": 11, "commands": 12, "cli": 13,
+    "outputs": 8, "job": 9, "pipeline": 10, "bench": 11, "commands": 12, "cli": 13,
     "__init__": 14,
 }
 #: What a compiled kernel module (``*_nb.py``) may import.

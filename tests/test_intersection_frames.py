@@ -17,7 +17,8 @@ from undulate.config import validate
 from undulate.cycle import run_cycle
 from undulate.deform.fish.fish import fish_deformation
 from undulate.errors import ConfigError
-from undulate.pipeline import JobOptions, job_options, run_job
+from undulate.job import JobOptions, job_options
+from undulate.pipeline import run_job
 from undulate.vocabulary import SELF_INTERSECTIONS
 
 #: The "sampled" rule's frames for a 40-frame cycle: 8 evenly spread, first and last included

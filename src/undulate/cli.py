@@ -163,8 +163,9 @@ def _settings_for(args, kind: str | None):
 
 
 def _run(args, kind: str | None) -> int:
+    from undulate.job import job_options
     from undulate.outputs.report import summary_table
-    from undulate.pipeline import job_options, run_job
+    from undulate.pipeline import run_job
 
     settings = _settings_for(args, kind)
     kind = settings.get("body", "kind", "fish")

@@ -22,7 +22,7 @@ from undulate.measure.metrics import FrameMetrics, measure_pose, with_intersecti
 from undulate.measure.prone import ProneReference, prone_skeleton, with_prone_intersections
 from undulate.mesh.self_intersections import check_precision
 from undulate.progress import progress_bar
-from undulate.vocabulary import AUTO_FACTOR, AUTO_SECONDS, SELF_INTERSECTIONS
+from undulate.vocabulary import AUTO_FACTOR, AUTO_SECONDS, FORMAT_PRECISION, SELF_INTERSECTIONS
 
 
 class StopCycle(Exception):
@@ -161,6 +161,28 @@ def intersection_rule(intersections: str) -> str:
             f"{', '.join(map(repr, SELF_INTERSECTIONS[:-1]))} or {SELF_INTERSECTIONS[-1]!r}"
         )
     return intersections
+
+
+def intersection_precision(formats) -> str:
+    """The precision the self-intersections of a run are counted at, from its formats.
+
+    Parameters
+    ----------
+    formats : sequence of str
+        The run's output formats (:data:`undulate.vocabulary.FORMATS`).
+
+    Returns
+    -------
+    str
+        ``"float32"`` when any of them stores float32 coordinates (STL, glTF, USD:
+        :data:`undulate.vocabulary.FORMAT_PRECISION`), else ``"float64"`` (VTK and
+        OpenFOAM only, or nothing written).  With both kinds written the count is the
+        float32 frames'; the float64 frames (VTK, OpenFOAM) hold the same positions
+        unrounded and may differ from it where float32 rounding makes or removes a
+        contact (``self_intersections_precision`` in ``summary.json`` says which).
+    """
+    kinds = {FORMAT_PRECISION[f] for f in formats}
+    return "float32" if "float32" in kinds else "float64"
 
 
 def sampled_frames(frames: int) -> set:

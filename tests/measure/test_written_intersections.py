@@ -23,12 +23,13 @@ from undulate.config import validate
 from undulate.cycle import run_cycle
 from undulate.deform.build import build_deformation
 from undulate.deform.fish.fish import fish_deformation
+from undulate.job import job_options
 from undulate.measure.metrics import frame_intersections
 from undulate.measure.prone import written_vertices
 from undulate.mesh.integrity import libigl_self_intersections, self_intersections
 from undulate.mesh.stl import deduplicate, read_stl
 from undulate.motion.wave import trout_wave
-from undulate.pipeline import job_options, run_job
+from undulate.pipeline import run_job
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 
 

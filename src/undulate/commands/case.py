@@ -37,6 +37,7 @@ from undulate.deform.build import build_deformation
 from undulate.deform.velocity import velocity
 from undulate.errors import ConfigError, MeshReadError, OutputError
 from undulate.inputs import check_input_file
+from undulate.job import run_inputs
 from undulate.limits import (
     MAX_CYCLES,
     MAX_FRAMES,
@@ -76,7 +77,6 @@ from undulate.outputs.preflight import (
 )
 from undulate.outputs.ramp import ramp_weight
 from undulate.outputs.series import cycle_frequency
-from undulate.pipeline import run_inputs
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 
 #: Written into every case: what ``--check`` needs to know about it.

@@ -1,7 +1,10 @@
-"""From settings to a finished run: body → method → cycle → outputs.
+"""From settings to a finished run: settings → body → motion and method → cycle → outputs.
 
-This is the glue of the command line and of :func:`run_job`; every step is
-a call into the layers below (``body``, ``deform``, ``cycle``, ``outputs``).
+:func:`run_job` only sequences the stages; each builds its own part from the settings
+(:mod:`undulate.body.build`, :mod:`undulate.deform.build` with the motion of
+:mod:`undulate.motion.build`, :func:`undulate.cycle.run_cycle`, the figures of
+:mod:`undulate.measure.fish_summary`, the writers of :mod:`undulate.outputs`), and
+:mod:`undulate.job` says what the run is asked to do.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
 import csv
+from dataclasses import FrozenInstanceError
 
 import numpy as np
 import pytest
@@ -8,8 +9,8 @@ from scipy.interpolate import CubicHermiteSpline
 from undulate.body.swimmer import swimmer_body
 from undulate.cycle import run_cycle
 from undulate.deform.human.chain import rigid_deformation
-from undulate.deform.human.hybrid import BACKBONE_SAMPLES, hybrid_deformation
-from undulate.deform.human.spine import SpineCurve, foot_points, solve_hip_end
+from undulate.deform.human.hybrid import hybrid_deformation
+from undulate.deform.human.spine import BACKBONE_SAMPLES, SpineCurve, foot_points, solve_hip_end
 from undulate.deform.human.volume import volume_corrected_deformation
 from undulate.errors import ConfigError, LandmarkError, SolverError
 from undulate.mesh.measures import polyline_length, volume
@@ -82,9 +83,10 @@ def test_foot_points_are_perpendicular():
 
 
 def test_backbone_length_is_kept(body, hybrid):
-    L0 = _arc(hybrid.prone_curve, 0.0, hybrid.knots0[2])
-    assert hybrid.backbone_length == pytest.approx(L0, rel=1e-12)
-    P0 = hybrid.prone_backbone
+    prone = hybrid.prone_spine
+    L0 = _arc(prone.curve, 0.0, prone.knots[2])
+    assert prone.length == pytest.approx(L0, rel=1e-12)
+    P0 = prone.backbone
     Lp0 = polyline_length(P0)
     uH = []
     for t in TIMES:
@@ -103,7 +105,7 @@ def test_backbone_length_is_kept(body, hybrid):
 
 def test_hip_on_rigid_torso_line_and_limb_lengths_exact(body, hybrid):
     kick = hybrid.kick
-    P0 = hybrid.prone
+    P0 = hybrid.prone_spine.pivots
     for t in TIMES:
         Pt = hybrid.pivots(t)
         a1 = kick.absolute_angles(t)[0]
@@ -146,7 +148,7 @@ def test_points_beyond_the_spine_ends_move_rigidly(body, hybrid):
     rigid = rigid_deformation(body, hybrid.kick)
     lab = body.vertex_parts
     x = body.V[:, 0]
-    u, _ = hybrid.torso_frame(body.V)
+    u, _ = hybrid.prone_spine.torso_frame(body.V)
     head = (lab == TORSO) & (u < -0.01)
     t = 0.3
     V = hybrid.pose(t).V
@@ -155,9 +157,10 @@ def test_points_beyond_the_spine_ends_move_rigidly(body, hybrid):
     assert np.max(np.abs(V[head] - rigid.pose(t).V[head])) < 1e-12
     # Shanks hang from the moved knee like a rigid bone: distances to the knee kept.
     h = hybrid.half_widths
-    shank = (lab == 3) & (x > hybrid.prone[KNEE, 0] + h[2]) & (x < hybrid.prone[ANKLE, 0] - h[3])
+    P0 = hybrid.prone_spine.pivots
+    shank = (lab == 3) & (x > P0[KNEE, 0] + h[2]) & (x < P0[ANKLE, 0] - h[3])
     Pt = hybrid.pivots(t)
-    r0 = np.linalg.norm(body.V[shank] - hybrid.prone[KNEE], axis=1)
+    r0 = np.linalg.norm(body.V[shank] - P0[KNEE], axis=1)
     r = np.linalg.norm(V[shank] - Pt[KNEE], axis=1)
     assert shank.sum() > 50 and np.max(np.abs(r - r0)) < 1e-12
 
@@ -311,3 +314,14 @@ def test_foot_points_where_newton_cycles():
     assert np.allclose(us, nearest, atol=2 * (w[1] - w[0]))
     phi = (us - u) + (curve.value(us) - v) * curve.slope(us)
     assert np.max(np.abs(phi)) < 1e-12
+
+
+def test_prone_spine_is_one_frozen_value(body, hybrid):
+    ps = hybrid.prone_spine
+    with pytest.raises(FrozenInstanceError):
+        ps.line_angle = 0.0
+    lm = body.landmarks
+    u, v = ps.torso_frame(np.array([lm["T7"], lm["L3"], ps.pivots[HIP]]))
+    assert tuple(u) == ps.knots and abs(v[2]) < 1e-15  # H lies on the prone line S → H
+    assert np.array_equal(ps.backbone[[0, -1]], ps.pivots[[SHOULDER, HIP]])
+    assert hybrid.prone_skeleton is ps.skeleton

@@ -77,12 +77,10 @@ from undulate.deform.human.skin import (
     skin_weights,
 )
 from undulate.deform.human.spine import (
-    SpineCurve,
+    ProneSpine,
     SpineState,
     SpineTable,
     foot_points,
-    piece_lengths,
-    piecewise_solver,
     prone_arc_length,
     spine_state,
     torso_frame,
@@ -116,10 +114,6 @@ from undulate.vocabulary import (
     VERTEBRAE,
     VOLUME_MODES,
 )
-
-#: Points of the backbone in the skeleton line (METHODS §1 asks for ≥ 2001); the
-#: polyline's chord error, ``∝ κ² Δs²``, then changes the length by < 1e-10.
-BACKBONE_SAMPLES = 8001
 
 
 @dataclass(frozen=True)
@@ -285,6 +279,8 @@ class HybridDeformation(Deformation):
         Limb kinematics (M5)–(M7).
     spine : SpineMotion
         T7/L3 motion (M11).
+    prone_spine : ProneSpine
+        The prone backbone: pivots, torso line, knots and the curve ``δ_0``.
     half_widths : ndarray, shape (4,)
         Blend half-widths at shoulder, hip, knee, ankle (m).
     radii : ndarray, shape (4,)
@@ -300,6 +296,7 @@ class HybridDeformation(Deformation):
     body: Body
     kick: DolphinKick
     spine: SpineMotion
+    prone_spine: ProneSpine
     half_widths: np.ndarray
     radii: np.ndarray
     k2: np.ndarray
@@ -308,88 +305,28 @@ class HybridDeformation(Deformation):
     name: str = "hybrid"
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
-    # ---- prone geometry
-    @cached_property
-    def prone(self) -> np.ndarray:
-        """Prone pivots (6, 3)."""
-        return prone_pivots(self.body)
-
-    @cached_property
-    def line_angle(self) -> float:
-        """Angle ``α_l`` of the prone torso line ``S → H`` in the ``x → z`` sense (rad)."""
-        d = self.prone[HIP] - self.prone[SHOULDER]
-        return float(np.arctan2(d[DORSAL], d[0]))
-
-    def torso_frame(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Prone torso-frame coordinates ``(u, v)`` of body-frame points ``P`` (n, 3)."""
-        return torso_frame(P, self.prone[SHOULDER], self.line_angle)
-
-    @cached_property
-    def knots0(self) -> tuple[float, float, float]:
-        """``u_7``, ``u_3``, ``u_H,0`` (m): the landmarks projected on the prone line."""
-        lm = self.body.landmarks
-        u, _ = self.torso_frame(np.array([lm["T7"], lm["L3"], self.prone[HIP]]))
-        return float(u[0]), float(u[1]), float(u[2])
-
-    @cached_property
-    def prone_curve(self) -> SpineCurve:
-        """The prone backbone ``δ_0`` through the prone deviations."""
-        u7, u3, uH = self.knots0
-        d7, d3 = self.spine.offset
-        return SpineCurve(knots=np.array([0.0, u7, u3, uH]), values=np.array([0.0, d7, d3, 0.0]))
-
-    @cached_property
-    def prone_tables(self) -> tuple:
-        """Piece tables of the prone backbone."""
-        return self.prone_curve.tables()
-
-    @cached_property
-    def prone_lengths(self) -> np.ndarray:
-        """``l_1, l_2, l_3`` of the prone backbone (m)."""
-        return piece_lengths(self.prone_curve, self.prone_tables)
-
-    @cached_property
-    def backbone_length(self) -> float:
-        """Prone backbone length ``L_0`` from S to H (m)."""
-        return float(self.prone_lengths.sum())
-
-    @cached_property
-    def samples(self) -> np.ndarray:
-        """Arc lengths of the backbone skeleton points (m), :data:`BACKBONE_SAMPLES` from S to H."""
-        return np.linspace(0.0, self.backbone_length, BACKBONE_SAMPLES)
-
-    @cached_property
-    def prone_backbone(self) -> np.ndarray:
-        """Prone backbone points (k, 3) at :attr:`samples` (ends: the pivots S and H)."""
-        solver = piecewise_solver(self.prone_curve, self.prone_tables, self.prone_lengths)
-        s = self.samples
-        P = self._backbone_points(self.prone_curve, s, s + solver(s), self.prone[SHOULDER],
-                                  self.line_angle)
-        P[0], P[-1] = self.prone[SHOULDER], self.prone[HIP]
-        return P
-
-    @cached_property
+    @property
     def prone_skeleton(self) -> np.ndarray:
         """Prone skeleton (k, 3): fingertips, the backbone S → H, knee, ankle, toe (METHODS §1)."""
-        P = self.prone
-        return np.vstack([P[FINGERTIPS][None], self.prone_backbone, P[[KNEE, ANKLE, TOE]]])
+        return self.prone_spine.skeleton
 
     # ---- per-point preparation
     def prepare(self, P0: np.ndarray, arms: np.ndarray) -> PreparedPoints:
         """Weights, torso coordinates ``(s, n_0)`` and correction vectors of prone points."""
         P0 = np.asarray(P0, dtype=np.float64)
         h = self.half_widths
-        w = skin_weights(P0, arms, self.prone, h)
-        zones = blend_zones(P0, arms, self.prone, h)
+        ps = self.prone_spine
+        w = skin_weights(P0, arms, ps.pivots, h)
+        zones = blend_zones(P0, arms, ps.pivots, h)
         flex = np.flatnonzero((w.pivot == SHOULDER) | ((w.pivot == HIP) & (zones.zone == 1)))
-        u, v = self.torso_frame(P0[flex])
-        us = foot_points(u, v, self.prone_curve)
-        c = self.prone_curve
+        u, v = ps.torso_frame(P0[flex])
+        us = foot_points(u, v, ps.curve)
+        c = ps.curve
         fx = c.slope(us)
         n0 = (v - c.value(us)) * np.sqrt(1.0 + fx * fx)
-        s = prone_arc_length(us, c, self.prone_tables, self.prone_lengths)
+        s = prone_arc_length(us, c, ps.tables, ps.lengths)
         D0 = correction_vectors(P0, arms, self.body, h, self.k2)
-        return PreparedPoints(weights=w, rel=P0 - self.prone[w.pivot], flex=flex, s=s,
+        return PreparedPoints(weights=w, rel=P0 - ps.pivots[w.pivot], flex=flex, s=s,
                               y=P0[flex, 1], n0=n0, psi0=np.arctan(fx), D0=D0)
 
     @cached_property
@@ -414,8 +351,8 @@ class HybridDeformation(Deformation):
         t = float(t)
         st = self._cache.get(t)
         if st is None:
-            u7, u3, _ = self.knots0
-            st = spine_state(u7, u3, self.spine.deviations(t), self.backbone_length, t)
+            u7, u3, _ = self.prone_spine.knots
+            st = spine_state(u7, u3, self.spine.deviations(t), self.prone_spine.length, t)
             if len(self._cache) >= 8:
                 self._cache.pop(next(iter(self._cache)))
             self._cache[t] = st
@@ -427,31 +364,25 @@ class HybridDeformation(Deformation):
 
     def pivots(self, t: float) -> np.ndarray:
         """Pivots (6, 3) at ``t``: (M5)–(M7) with the hip at ``u_H(t)`` on the rigid torso line."""
-        Pt = self.kick.pivots(t, self.prone)
+        ps = self.prone_spine
+        Pt = self.kick.pivots(t, ps.pivots)
         a1 = float(self.kick.absolute_angles(t)[0])
-        shift = rotate_in_plane(np.array([[self.hip_end(t) - self.knots0[2], 0.0, 0.0]]),
-                                a1 + self.line_angle, DORSAL)[0]
+        shift = rotate_in_plane(np.array([[self.hip_end(t) - ps.knots[2], 0.0, 0.0]]),
+                                a1 + ps.line_angle, DORSAL)[0]
         Pt[HIP:TOE + 1] += shift  # (M7) is translation covariant: the legs follow the hip
         return Pt
-
-    def _backbone_points(self, curve: SpineCurve, s, u, origin, angle) -> np.ndarray:
-        D = np.asarray(u) - np.asarray(s)
-        Q0 = np.zeros((len(s), 3))
-        Q0[:, 0] = s
-        Q, _ = bend_points(Q0, D, curve.value(u), curve.slope(u), bend_axis=DORSAL)
-        return rotate_in_plane(Q, angle, DORSAL) + origin
 
     def backbone(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Backbone points ``B_t(s)`` (k, 3) at :attr:`samples` ``s`` (k,), S to H.
 
         From the spine's :attr:`SpineState.table`, the map of the torso vertices.
         """
-        s = self.samples
+        s = self.prone_spine.samples
         Pt = self.pivots(t)
         a1 = float(self.kick.absolute_angles(t)[0])
         u, d = self.state(t).table.evaluate(s)[:2]
-        P = rotate_in_plane(np.column_stack([u, np.zeros_like(u), d]), a1 + self.line_angle,
-                            DORSAL) + Pt[SHOULDER]
+        P = rotate_in_plane(np.column_stack([u, np.zeros_like(u), d]),
+                            a1 + self.prone_spine.line_angle, DORSAL) + Pt[SHOULDER]
         P[0], P[-1] = Pt[SHOULDER], Pt[HIP]
         return s, P
 
@@ -460,37 +391,40 @@ class HybridDeformation(Deformation):
         """Compiled one-pass chain layout of the vertices (:class:`ChainPlan`)."""
         return ChainPlan.build(self.points.weights)
 
-    def _place(self, pp: PreparedPoints, t: float, *, compiled: bool = True
+    def _place(self, pp: PreparedPoints, t: float
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (M9 with the flexible torso), local rotation angles and pivots at ``t``.
 
-        ``compiled``: the chain plan and the backbone's tables (the compiled pass's
-        maths); otherwise the numpy chain and (M3) by quadrature, the reference.
+        The compiled pass's maths in numpy: the chain, then the torso through the
+        backbone's tables (:class:`~undulate.deform.human.spine.SpineTable`).
         """
+        V, angle, Pt, a1 = self._chain(pp, t)
+        if pp.flex.size == 0:
+            return V, angle, Pt
+        u, d, c, sn, psi = self.state(t).table.evaluate(pp.s)
+        Q = np.column_stack([u - pp.n0 * sn, pp.y, d + pp.n0 * c])
+        return _on_torso(pp, V, angle, Pt, a1 + self.prone_spine.line_angle, a1, Q, psi)
+
+    def _place_reference(self, pp: PreparedPoints, t: float
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_place` by the reference: (M3) by quadrature and (P6) by ``bend_points``."""
+        V, angle, Pt, a1 = self._chain(pp, t)
+        if pp.flex.size == 0:
+            return V, angle, Pt
         st = self.state(t)
+        D = st.correction(pp.s)
+        u = pp.s + D
+        Q, psi = bend_points(np.column_stack([pp.s, pp.y, pp.n0]), D, st.curve.value(u),
+                             st.curve.slope(u), bend_axis=DORSAL)
+        return _on_torso(pp, V, angle, Pt, a1 + self.prone_spine.line_angle, a1, Q, psi)
+
+    def _chain(self, pp: PreparedPoints, t: float):
+        # the rigid chain (M7) with the skin blend (M9): positions, angles, pivots, α_1
         Pt = self.pivots(t)
         theta = self.kick.joint_angles(t)
         a1 = float(self.kick.absolute_angles(t)[0])
-        if compiled and pp is self.points:
-            V, angle = self.plan.positions(pp.rel, Pt, theta)
-        else:
-            V, angle = chain_positions(pp.rel, pp.weights, Pt, theta)
-        f = pp.flex
-        if f.size == 0:
-            return V, angle, Pt
-        if compiled:  # the backbone tables, as the compiled pass
-            u, d, c, sn, psi = st.table.evaluate(pp.s)
-            Q = np.column_stack([u - pp.n0 * sn, pp.y, d + pp.n0 * c])
-        else:  # reference: (M3) by quadrature, (P6) by bend_points
-            D = st.correction(pp.s)
-            u = pp.s + D
-            Q, psi = bend_points(np.column_stack([pp.s, pp.y, pp.n0]), D, st.curve.value(u),
-                                 st.curve.slope(u), bend_axis=DORSAL)
-        T = rotate_in_plane(Q, a1 + self.line_angle, DORSAL) + Pt[SHOULDER]
-        rel = pp.rel[f]
-        V[f] = T + (rotate_in_plane(rel, angle[f], DORSAL) - rotate_in_plane(rel, a1, DORSAL))
-        angle[f] += psi - pp.psi0
-        return V, angle, Pt
+        V, angle = chain_positions(pp.rel, pp.weights, Pt, theta)
+        return V, angle, Pt, a1
 
     def N(self, t: float, coeffs: np.ndarray | None = None) -> float:
         """``N(t)`` of the volume correction (M10) in the deformation's mode."""
@@ -515,8 +449,8 @@ class HybridDeformation(Deformation):
         # the arrays of time t that the compiled pass needs, then the pass
         a1 = float(self.kick.absolute_angles(t)[0])
         return self.compiled_plan.frame(self.state(t).table, self.pivots(t),
-                                        self.kick.joint_angles(t), a1, self.line_angle,
-                                        self.plan)
+                                        self.kick.joint_angles(t), a1,
+                                        self.prone_spine.line_angle, self.plan)
 
     def coefficients(self, t: float) -> np.ndarray:
         """``(c0, c1, c2, c3)`` of the frame's volume ``V(N)`` (M10), by the compiled pass."""
@@ -539,7 +473,7 @@ class HybridDeformation(Deformation):
 
     def pose_reference(self, t: float) -> Pose:
         """:meth:`pose` by the numpy chain and the full correction field (no compiled pass)."""
-        V, angle, _ = self._place(self.points, t, compiled=False)
+        V, angle, _ = self._place_reference(self.points, t)
         Dt = rotate_in_plane(self.points.D0, angle, DORSAL)
         c = volume_cubic(V, Dt, self.body.F, self.faces) if self.mode == "exact" else None
         N = self.N(t, c)
@@ -564,19 +498,20 @@ class HybridDeformation(Deformation):
             the blend radii/half-widths and the volume-correction factors.
         """
         t = np.arange(frames) / frames
+        L0 = self.prone_spine.length
         uH, err, kn = [], [], []
         for tk in t:
             st = self.state(float(tk))
             uH.append(st.u_hip)
-            err.append(abs(st.length - self.backbone_length) / self.backbone_length)
+            err.append(abs(st.length - L0) / L0)
             u = st.table.evaluate(self.points.s)[0]
             kn.append(float(np.max(st.curve.curvature(u) * self.points.n0, initial=0.0)))
         z = np.array([self.pivots(float(tk))[:, DORSAL] for tk in t])
         out = {f"excursion_{PIVOT_NAMES[i]}_m": float(np.ptp(z[:, i]))
                for i in range(SHOULDER, TOE + 1)}
         out.update(
-            backbone_length_m=self.backbone_length,
-            u_hip_prone_m=self.knots0[2], u_hip_min_m=float(min(uH)), u_hip_max_m=float(max(uH)),
+            backbone_length_m=L0, u_hip_prone_m=self.prone_spine.knots[2],
+            u_hip_min_m=float(min(uH)), u_hip_max_m=float(max(uH)),
             backbone_length_error_max=float(max(err)), spine_kappa_n0_max=float(max(kn)),
             T7_offset_m=float(self.spine.offset[0]), L3_offset_m=float(self.spine.offset[1]),
             T7_amplitude_m=float(self.spine.amplitude[0]),
@@ -595,6 +530,23 @@ class HybridDeformation(Deformation):
             out.update(N_amplitude=float(A), N_phase_deg=float(np.degrees(phi)),
                        N_offset=float(N0))
         return out
+
+
+def _on_torso(pp: PreparedPoints, V: np.ndarray, angle: np.ndarray, Pt: np.ndarray,
+              beta: float, a1: float, Q: np.ndarray, psi: np.ndarray):
+    """Place the torso-map points of ``pp`` in ``V`` and ``angle`` (in place), from the torso frame.
+
+    ``Q`` (f, 3) are their torso-frame positions and ``psi`` (f,) the backbone angles at
+    them; the torso frame is turned by ``beta = α_1 + α_l`` and moved to ``S(t)``
+    (``Pt[SHOULDER]``), and the (M9) blend term about each point's pivot is added.
+    Returns ``V, angle, Pt``.
+    """
+    f = pp.flex
+    T = rotate_in_plane(Q, beta, DORSAL) + Pt[SHOULDER]
+    rel = pp.rel[f]
+    V[f] = T + (rotate_in_plane(rel, angle[f], DORSAL) - rotate_in_plane(rel, a1, DORSAL))
+    angle[f] += psi - pp.psi0
+    return V, angle, Pt
 
 
 def hybrid_deformation(body: Body, kick: DolphinKick | None = None, *, spine=None,
@@ -655,10 +607,13 @@ def hybrid_deformation(body: Body, kick: DolphinKick | None = None, *, spine=Non
             f"order between shoulder (0) and hip ({uH:.4g} m) along the torso; check the landmarks"
         )
     dev = np.array([dev7, dev3])
-    dfm = HybridDeformation(body=body, kick=kick, spine=spine_motion(spine, dev),
+    motion = spine_motion(spine, dev)
+    prone_spine = ProneSpine(pivots=prone, line_angle=angle,
+                             knots=(float(u7), float(u3), float(uH)), offsets=motion.offset)
+    dfm = HybridDeformation(body=body, kick=kick, spine=motion, prone_spine=prone_spine,
                             half_widths=h, radii=radii, k2=k2v, mode=mode)
     wave = volume_wave(mode, N, dfm.coefficients, dfm.V0, calibration_frames)
     if wave is not None:
-        dfm = HybridDeformation(body=body, kick=kick, spine=dfm.spine, half_widths=h,
-                                radii=radii, k2=k2v, mode=mode, wave=wave)
+        dfm = HybridDeformation(body=body, kick=kick, spine=motion, prone_spine=prone_spine,
+                                half_widths=h, radii=radii, k2=k2v, mode=mode, wave=wave)
     return dfm

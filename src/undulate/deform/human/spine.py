@@ -1,7 +1,8 @@
 """The hybrid's torso backbone: cubic steps through S, T7, L3, H and their arc length (M12, M3).
 
 :class:`SpineCurve` is the backbone ``δ(u)`` in the torso frame (METHODS §4);
-:func:`spine_state` solves its free end ``u_H`` by length consistency.  The arc
+:class:`ProneSpine` is the prone backbone, prepared once; :func:`spine_state` solves
+the moving backbone's free end ``u_H`` by length consistency.  The arc
 length is inverted twice, independently: by the quadrature of
 :mod:`undulate.deform.backbone` (:attr:`SpineState.arc_map`, the reference) and as
 cubic Hermite tables in the prone arc length (:class:`SpineTable`, built by the
@@ -21,16 +22,20 @@ from undulate.deform.backbone import (
     ArcLengthMap,
     ArcLengthTable,
     arc_length_table,
+    bend_points,
     legendre_rule,
     solve_axial_correction,
 )
 from undulate.deform.human import spine_nb
 from undulate.errors import SolverError
 from undulate.planar import rotate_in_plane
-from undulate.vocabulary import DORSAL
+from undulate.vocabulary import ANKLE, DORSAL, FINGERTIPS, HIP, KNEE, SHOULDER, TOE
 
 #: Relative tolerance of the arc-length solves (METHODS §2.2).
 TOL = 1e-12
+#: Points of the backbone in the skeleton line (METHODS §1 asks for ≥ 2001); the
+#: polyline's chord error, ``∝ κ² Δs²``, then changes the length by < 1e-10.
+BACKBONE_SAMPLES = 8001
 _FOOT_ITER = 60
 
 
@@ -208,6 +213,89 @@ def piecewise_solver(curve: SpineCurve, tables, lengths: np.ndarray, *, tol: flo
         return D
 
     return solver
+
+
+@dataclass(frozen=True)
+class ProneSpine:
+    """The swimmer's prone torso backbone S → T7 → L3 → H, prepared once (METHODS §4, (M12)).
+
+    Everything the hybrid method knows of the spine before it moves: the prone torso
+    line, the knots on it and the prone curve ``δ_0`` with its arc length and sampled
+    points.  Built by :func:`undulate.deform.human.hybrid.hybrid_deformation` from the
+    body's pivots and its ``T7`` and ``L3`` landmarks.
+
+    Attributes
+    ----------
+    pivots : ndarray, shape (6, 3)
+        Prone pivots, body frame (m).
+    line_angle : float
+        Angle ``α_l`` of the prone torso line ``S → H`` in the ``x → z`` sense (rad).
+    knots : tuple of 3 floats
+        ``u_7``, ``u_3``, ``u_H,0`` (m): the landmarks projected on the prone line.
+    offsets : ndarray, shape (2,)
+        Prone deviations ``δ_7,0``, ``δ_3,0`` of the curve from the line (m), towards
+        the back (:attr:`undulate.motion.spine.SpineMotion.offset`).
+    """
+
+    pivots: np.ndarray
+    line_angle: float
+    knots: tuple[float, float, float]
+    offsets: np.ndarray
+
+    def torso_frame(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Prone torso-frame coordinates ``(u, v)`` of body-frame points ``P`` (n, 3)."""
+        return torso_frame(P, self.pivots[SHOULDER], self.line_angle)
+
+    @cached_property
+    def curve(self) -> SpineCurve:
+        """The prone backbone ``δ_0`` through the prone deviations."""
+        u7, u3, uH = self.knots
+        d7, d3 = self.offsets
+        return SpineCurve(knots=np.array([0.0, u7, u3, uH]), values=np.array([0.0, d7, d3, 0.0]))
+
+    @cached_property
+    def tables(self) -> tuple:
+        """Piece tables of the prone backbone."""
+        return self.curve.tables()
+
+    @cached_property
+    def lengths(self) -> np.ndarray:
+        """``l_1, l_2, l_3`` of the prone backbone (m)."""
+        return piece_lengths(self.curve, self.tables)
+
+    @cached_property
+    def length(self) -> float:
+        """Prone backbone length ``L_0`` from S to H (m)."""
+        return float(self.lengths.sum())
+
+    @cached_property
+    def samples(self) -> np.ndarray:
+        """Arc lengths of the backbone skeleton points (m), :data:`BACKBONE_SAMPLES` from S to H."""
+        return np.linspace(0.0, self.length, BACKBONE_SAMPLES)
+
+    @cached_property
+    def backbone(self) -> np.ndarray:
+        """Prone backbone points (k, 3) at :attr:`samples` (ends: the pivots S and H)."""
+        solver = piecewise_solver(self.curve, self.tables, self.lengths)
+        s = self.samples
+        P = _backbone_points(self.curve, s, s + solver(s), self.pivots[SHOULDER],
+                             self.line_angle)
+        P[0], P[-1] = self.pivots[SHOULDER], self.pivots[HIP]
+        return P
+
+    @cached_property
+    def skeleton(self) -> np.ndarray:
+        """Prone skeleton (k, 3): fingertips, the backbone S → H, knee, ankle, toe (METHODS §1)."""
+        P = self.pivots
+        return np.vstack([P[FINGERTIPS][None], self.backbone, P[[KNEE, ANKLE, TOE]]])
+
+
+def _backbone_points(curve: SpineCurve, s, u, origin, angle) -> np.ndarray:
+    D = np.asarray(u) - np.asarray(s)
+    Q0 = np.zeros((len(s), 3))
+    Q0[:, 0] = s
+    Q, _ = bend_points(Q0, D, curve.value(u), curve.slope(u), bend_axis=DORSAL)
+    return rotate_in_plane(Q, angle, DORSAL) + origin
 
 
 @dataclass(frozen=True)

@@ -36,13 +36,16 @@ from undulate.body.pose_check import check_pose
 from undulate.errors import ConfigError, LandmarkError
 from undulate.inputs import read_input_bytes, read_input_npy
 from undulate.mesh.io import load_body_mesh
-from undulate.vocabulary import LANDMARKS_AUTO
-
-TORSO, ARMS, THIGHS, SHANKS, FEET = 0, 1, 2, 3, 4
-PART_NAMES = ("torso", "arms", "thighs", "shanks", "feet")
-
-#: Pivots of the chain along +x, proximal (fingertips) to distal (toe tip).
-PIVOT_NAMES = ("fingertips", "shoulder", "hip", "knee", "ankle", "toe")
+from undulate.vocabulary import (
+    ARMS,
+    FEET,
+    LANDMARKS_AUTO,
+    PART_NAMES,
+    PIVOT_NAMES,
+    SHANKS,
+    THIGHS,
+    TORSO,
+)
 
 # Landmark names accepted in a landmarks file (singular or plural) → body mid-plane name.
 _MID_NAMES = {
@@ -59,7 +62,6 @@ _MID_NAMES = {
     "elbow": ("elbows", "elbow"),
     "wrist": ("wrists", "wrist"),
 }
-_REQUIRED = ("fingertips", "shoulder", "hip", "knee", "ankle", "toe")
 #: Every landmark name a file may give: a value under one of them must be a point.
 _KNOWN_NAMES = frozenset(n for names in _MID_NAMES.values() for n in names)
 # Name under which a left/right pair is kept in Body.landmarks ("fingertips" is the mid point).
@@ -240,7 +242,7 @@ def body_landmarks(points: dict, frame: BodyFrame, *, where: str = "body.landmar
         ``shoulders``, ``hips``, ``knees``, ``ankles``, ``toes``, ``elbows``,
         ``wrists``, ``fingertips_pair``, and any other point as read.
     """
-    missing = [n for n in _REQUIRED if _pick(points, n) is None]
+    missing = [n for n in PIVOT_NAMES if _pick(points, n) is None]
     if missing:
         raise LandmarkError(
             f"{where}: missing landmark(s) {', '.join(missing)}; a human body needs "

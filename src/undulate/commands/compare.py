@@ -24,6 +24,7 @@ from undulate.outputs import plots
 from undulate.outputs.backbones import backbone_curves, write_backbone_table
 from undulate.outputs.figures import time_steps
 from undulate.outputs.report import summary_table
+from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 
 #: The paper's tables (mean, max of |error| in %; length, volume, surface), for comparison.
 PAPER = {
@@ -36,8 +37,6 @@ PAPER = {
                "rigid swimmer": (0.00, 0.00, 0.02, 0.16, 0.68, 1.77),
                "hybrid swimmer": (0.00, 0.00, 0.00, 0.54, 0.60, 2.17)},
 }
-FISH = ("shift", "simple", "length-corrected")
-HUMAN = ("rigid", "skin-stretched", "volume-corrected", "hybrid")
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -103,12 +102,12 @@ def run(args: argparse.Namespace) -> int:
     trout = trout_body(triangles=triangles)
     wave = trout_wave()
     deforms = {}
-    for m in FISH:
+    for m in FISH_METHODS:
         d = fish_deformation(trout, wave, method=m)
         r = run_cycle(trout, d, frames=frames)
         results["fish"][m], summaries["fish"][m], deforms[("fish", m)] = r, r.summary(), d
     swimmer = swimmer_body()
-    for m in HUMAN:
+    for m in HUMAN_METHODS:
         d = human_deformation(swimmer, validate({"body": {"kind": "human"}, "method": {"name": m}}))
         r = run_cycle(swimmer, d, frames=frames)
         results["human"][m], summaries["human"][m], deforms[("human", m)] = r, r.summary(), d

@@ -9,13 +9,14 @@ import numpy as np
 import pytest
 
 import undulate
+from undulate.body.build import bend_plane, read_body
 from undulate.body.cetacean import cetacean_mesh
 from undulate.cli import main
 from undulate.config import validate
 from undulate.errors import ConfigError
 from undulate.mesh.io.stl import write_stl
+from undulate.motion.build import fish_wave
 from undulate.motion.wave import trout_wave
-from undulate.pipeline import bend_plane, fish_wave, read_body
 
 
 def _settings(**sections):

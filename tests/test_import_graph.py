@@ -1,12 +1,13 @@
 """The package's import graph: stages import only downwards, no cycles, kernels import arrays only.
 
-The stages, in the order data flows (README "Shape of the code"): the shared
-vocabulary and utilities at the bottom, then mesh → body → motion → deform →
-measure → cycle → outputs → config → pipeline → bench → commands → cli; inside a stage
-split by concern, its parts in the same way (mesh: basics → io → intersect → integrity
-→ repair; outputs: ``folder.py`` → ``frames/`` → ``cfd/`` and ``graphics/``, side by side,
-neither importing the other → ``figures/``, which draws the data of all of them and is
-the only place that imports matplotlib).  Each test walks the source with ``ast`` (every
+The stages, in the order data flows (README "Code layout"): the shared
+vocabulary, the utilities and the validated settings (``config``, which every stage
+builds its part from) at the bottom, then mesh → body → motion → deform → measure →
+cycle → outputs → job → pipeline → bench → commands → cli; inside a stage split by
+concern, its parts in the same way (mesh: basics → io → intersect → integrity → repair;
+outputs: ``folder.py`` → ``frames/`` → ``cfd/`` and ``graphics/``, side by side, neither
+importing the other → ``figures/``, which draws the data of all of them and is the only
+place that imports matplotlib).  Each test walks the source with ``ast`` (every
 ``import`` and ``from … import`` at any depth), so it fails as soon as someone adds an
 upward or circular import.
 """
@@ -23,9 +24,9 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "undulate"
 #: Rank of each stage; a module may import only modules of its own or a lower rank.
 STAGES = {
     "errors": 0, "vocabulary": 0, "planar": 0, "limits": 0,
-    "atomic": 1, "progress": 1, "inputs": 1, "signals": 1,
+    "atomic": 1, "progress": 1, "inputs": 1, "signals": 1, "config": 1,
     "mesh": 2, "body": 3, "motion": 4, "deform": 5, "measure": 6, "cycle": 7,
-    "outputs": 8, "config": 9, "pipeline": 10, "bench": 11, "commands": 12, "cli": 13,
+    "outputs": 8, "job": 9, "pipeline": 10, "bench": 11, "commands": 12, "cli": 13,
     "__init__": 14,
 }
 #: Rank of each part (sub-folder or module) of a stage split by concern, in the order data

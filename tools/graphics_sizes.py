@@ -18,11 +18,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from undulate.body.build import build_body
 from undulate.config import validate
+from undulate.deform.build import build_deformation
 from undulate.outputs.frames.series import VtpSeries, cycle_frequency
 from undulate.outputs.frames.stl_frame import write_stl_frame
 from undulate.outputs.graphics.animation import GlbSeries, UsdSeries
-from undulate.pipeline import build_body, build_deformation
 
 FORMATS = ("stl", "vtp", "glb", "usd")
 

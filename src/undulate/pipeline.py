@@ -1,52 +1,39 @@
-"""From settings to a finished run: body → method → cycle → outputs.
+"""From settings to a finished run: settings → body → motion and method → cycle → outputs.
 
-This is the glue of the command line and of :func:`run_job`; every step is
-a call into the layers below (``body``, ``deform``, ``cycle``, ``outputs``).
+:func:`run_job` only sequences the stages; each builds its own part from the settings
+(:mod:`undulate.body.build`, :mod:`undulate.deform.build` with the motion of
+:mod:`undulate.motion.build`, :func:`undulate.cycle.run_cycle`, the figures of
+:mod:`undulate.measure.fish_summary`, the writers of :mod:`undulate.outputs`), and
+:mod:`undulate.job` says what the run is asked to do.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
-import re
 import shlex
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.body.body import Body
-from undulate.body.fish import DEFAULT_FIX_FRACTION, fish_body
-from undulate.body.layout import laid_out
-from undulate.body.orientation import check_orientation, guess_orientation
-from undulate.body.straighten import straighten
-from undulate.body.swimmer import swimmer_body
-from undulate.body.trout import trout_body
+from undulate.body.build import build_body
 from undulate.config import Settings
-from undulate.cycle import CycleResult, StopCycle, intersection_rule, run_cycle
-from undulate.deform.fish.fish import FishDeformation, fish_deformation
-from undulate.deform.human.chain import rigid_deformation
-from undulate.deform.human.hybrid import hybrid_deformation
-from undulate.deform.human.skin import skin_stretched_deformation
-from undulate.deform.human.volume import volume_corrected_deformation
-from undulate.deform.reference_frame import momentum_free_deformation
-from undulate.errors import ConfigError, MotionError, OutputError, UndulateError
-from undulate.limits import MAX_FRAMES, check_count
-from undulate.measure.fold_report import fold_guidance, fold_places, merge_places, side_name
-from undulate.mesh.repair.load import load_body_mesh
-from undulate.motion.fourier import read_wave_table
-from undulate.motion.kick import kick_from_table
-from undulate.motion.presets import (
-    get_preset,
-    strouhal_number,
-    tail_beat_frequency,
-    wave_expression,
-    wave_figures,
+from undulate.cycle import (
+    CycleResult,
+    StopCycle,
+    intersection_precision,
+    intersection_rule,
+    run_cycle,
 )
-from undulate.motion.wave import Wave, check_on_body, trout_wave
+from undulate.deform.build import build_deformation
+from undulate.deform.fish.fish import FishDeformation
+from undulate.deform.reference_frame import momentum_free_deformation
+from undulate.errors import MotionError, OutputError, UndulateError
+from undulate.job import JobOptions, run_claims, run_inputs
+from undulate.measure.fish_summary import fold_summary, wave_summary
 from undulate.outputs.cfd.boundary_series import FoamSeries
 from undulate.outputs.figures.landmarks import plot_landmarks
 from undulate.outputs.figures.run_figures import write_run_figures
@@ -58,417 +45,6 @@ from undulate.outputs.frames.stl_frame import write_stl_frame
 from undulate.outputs.graphics.animation import GlbSeries, UsdSeries
 from undulate.outputs.graphics.usd import require_usd
 from undulate.signals import hold_sigterm, raise_held_sigterm
-from undulate.vocabulary import (
-    DEFAULT_METHOD,
-    FORMAT_PRECISION,
-    FORMATS,
-    HUMAN_METHODS,
-    LANDMARKS_AUTO,
-    SELF_INTERSECTIONS,
-)
-
-
-def build_body(settings: Settings, *, repair: bool = False) -> Body:
-    """Prepare the body of a configuration, laid out in memory for the per-frame passes.
-
-    The body of :func:`read_body` with its vertices renumbered once along the axis
-    (:func:`undulate.body.layout.laid_out`): the same surface and triangle order, with
-    every per-frame pass reading nearly sequential memory whatever the input's vertex
-    numbering.  ``Body.input_vertices`` maps back.
-
-    Parameters
-    ----------
-    settings : Settings
-        Validated configuration.
-    repair : bool
-        Repair the mesh file's safely fixable defects on loading (``--repair``).
-
-    Returns
-    -------
-    Body
-    """
-    return laid_out(read_body(settings, repair=repair))
-
-
-def read_body(settings: Settings, *, repair: bool = False) -> Body:
-    """The body of a configuration as read: a mesh file, or the built-in trout or swimmer.
-
-    Parameters
-    ----------
-    settings : Settings
-        Validated configuration.
-    repair : bool
-        Repair the mesh file's safely fixable defects on loading (``--repair``).
-
-    Returns
-    -------
-    Body
-        In the input's own vertex and face numbering.
-    """
-    kind = settings.get("body", "kind", "fish")
-    path = settings.get("mesh", "path")
-    if kind == "fish":
-        bend = bend_plane(settings)
-        if path is None:
-            kw = {}
-            if "length" in settings.body:
-                kw["length"] = float(settings.body["length"])
-            if "triangles" in settings.body:
-                kw["triangles"] = int(settings.body["triangles"])
-            if "fix_point" in settings.body:
-                kw["fix_point"] = float(settings.body["fix_point"][0])
-            body = dataclasses.replace(trout_body(**kw), bend=bend)
-        else:
-            notes: list = []
-            V, F = load_body_mesh(path, repair=repair, notes=notes, intersections=False)
-            axial, dorsal = fish_axes(V, F, settings, notes)
-            body = fish_body(
-                V, F, axial=axial, dorsal=dorsal,
-                unit=settings.get("mesh", "unit", "m"),
-                nose=settings.get("body", "nose"), tail=settings.get("body", "tail"),
-                fix_point=settings.get("body", "fix_point"),
-                name=settings.get("body", "name", Path(path).stem), source=Path(path),
-                notes=tuple(notes), bend=bend,
-            )
-        if settings.get("body", "straighten", False):
-            body = straightened_body(body, skeleton=settings.get("body", "skeleton"),
-                                     keep_fix_point="fix_point" in settings.body)
-        return body
-    return swimmer_body(path=path, landmarks=settings.get("body", "landmarks"),
-                        parts=settings.get("body", "parts"), axial=settings.get("mesh", "axial"),
-                        dorsal=settings.get("mesh", "dorsal"), unit=settings.get("mesh", "unit"),
-                        name=settings.get("body", "name"), repair=repair)
-
-
-def fish_axes(V, F, settings: Settings, notes: list) -> tuple[str, str]:
-    """``mesh.axial`` and ``mesh.dorsal`` of a fish mesh: given, or found from its shape.
-
-    Missing axes are taken from :func:`undulate.body.orientation.guess_orientation`
-    when it is confident (and a note says so, with its reasons); otherwise the
-    defaults ``+x``/``+z`` stay and the note asks for the axes.  Given axes that
-    contradict the geometry add a warning note (:func:`check_orientation`).  Notes
-    are printed after the run's table and kept in ``summary.json``.
-    """
-    axial, dorsal = settings.get("mesh", "axial"), settings.get("mesh", "dorsal")
-    if axial is not None and dorsal is not None:
-        notes.extend(f"warning: {w}" for w in check_orientation(V, F, axial, dorsal, kind="fish"))
-        return axial, dorsal
-    given = {"axial": axial, "dorsal": dorsal}
-    if settings.get("body", "straighten", False):
-        # a bent body is not mirror symmetric: the shape rules would read the bend as
-        # the back (measured: a trout bent sideways guessed dorsal = +y, "high confidence")
-        pick = {k: given[k] or {"axial": "+x", "dorsal": "+z"}[k] for k in given}
-        notes.append(f"warning: body.straighten with mesh axes not given: the shape of a bent "
-                     f"body cannot tell them; used axial = {pick['axial']!r}, dorsal = "
-                     f"{pick['dorsal']!r}: give mesh.axial and mesh.dorsal")
-        return pick["axial"], pick["dorsal"]
-    g = guess_orientation(V, F, kind="fish")
-    found = {"axial": g.axial, "dorsal": g.dorsal}
-    pick = {k: given[k] or (found[k] if g.confident else {"axial": "+x", "dorsal": "+z"}[k])
-            for k in given}
-    if pick["axial"][-1] == pick["dorsal"][-1]:  # a given axis clashes with a found one
-        pick = found if g.confident else {"axial": "+x", "dorsal": "+z"}
-    missing = " and ".join(f"mesh.{k}" for k in given if given[k] is None)
-    if g.confident:
-        notes.append(f"{missing} not given: found from the shape, {g.summary()}")
-    else:
-        notes.append(f"warning: {missing} not given and the shape does not decide them "
-                     f"(best guess {g.summary()}); used axial = {pick['axial']!r}, dorsal = "
-                     f"{pick['dorsal']!r}: give mesh.axial and mesh.dorsal")
-    return pick["axial"], pick["dorsal"]
-
-
-def bend_plane(settings: Settings) -> str | None:
-    """``body.bend``, else the preset's own plane (``cetacean``: dorsoventral), else None."""
-    bend = settings.get("body", "bend")
-    if bend is None and settings.get("motion", "preset") is not None:
-        bend = get_preset(settings.motion["preset"]).bend
-    return bend
-
-
-def straightened_body(body: Body, *, skeleton=None, keep_fix_point: bool = False) -> Body:
-    """The body unbent by :func:`undulate.body.straighten.straighten` (``body.straighten``).
-
-    Parameters
-    ----------
-    body : Body
-        A fish body in its body frame.
-    skeleton : list of [x, y, z], optional
-        Its midline nose → tail in input coordinates (``body.skeleton``).
-    keep_fix_point : bool
-        Map the body's fix point through the unbending (it was given); otherwise the
-        default 0.2 L of the straight body.
-
-    Returns
-    -------
-    Body
-        Nose at ``x = 0``, tail at ``x = L``, the midline on ``w = 0``; the
-        straightening's report lines added to ``notes``.
-    """
-    sk = None if skeleton is None else body.frame.to_body(np.asarray(skeleton, dtype=float))
-    r = straighten(body.V, body.F, bend=body.bend_axis, skeleton=sk)
-    L = r.length_after
-    if keep_fix_point:
-        s, _, _ = r.midline.project(body.landmarks["fix_point"][None, [0, body.bend_axis]])
-        s_nose = float(r.midline.project(body.V[:, [0, body.bend_axis]])[0].min())
-        xf = float(s[0]) - s_nose
-    else:
-        xf = DEFAULT_FIX_FRACTION * L
-    landmarks = {**body.landmarks, "nose": np.zeros(3), "tail": np.array([L, 0.0, 0.0]),
-                 "fix_point": np.array([xf, 0.0, 0.0])}
-    return dataclasses.replace(body, V=r.V, landmarks=landmarks,
-                               notes=tuple(body.notes) + tuple(r.report()))
-
-
-def body_length(body: Body) -> tuple[float, float]:
-    """Length ``L`` (m) of a fish body, nose to tail, and its fix point as ``x_f / L``."""
-    nose = float(body.landmarks["nose"][0])
-    L = float(body.landmarks["tail"][0]) - nose
-    return L, (float(body.landmarks["fix_point"][0]) - nose) / L
-
-
-def fish_wave(settings: Settings, body: Body | None = None):
-    """The motion of a fish configuration, in body lengths unless stated otherwise.
-
-    Parameters
-    ----------
-    settings : Settings
-        ``[motion]``: ``preset`` (default ``trout``), or ``table`` (a tabulated wave
-        ``X,t,f`` with ``degree`` and ``harmonics``, (M14)), or an ``expression`` with its
-        ``parameters`` (stated units, or body lengths with ``units = "body"``), or
-        ``parameters`` alone (overrides of (M1)'s ``a``, ``b``, ``c`` in 1/m).
-    body : Body, optional
-        The body; its length and fix point scale the built-in waves (default the
-        0.40 m trout with its fix point, where the trout preset is (M1) exactly).
-
-    Returns
-    -------
-    Wave
-    """
-    L, xf = body_length(body) if body is not None else (0.40, 0.083 / 0.40)
-    table = settings.get("motion", "table")
-    if table is not None:  # a tabulated wave (M14), in its own units
-        return read_wave_table(table, degree=settings.motion["degree"],
-                               harmonics=settings.motion["harmonics"])
-    expr = settings.get("motion", "expression")
-    params = dict(settings.get("motion", "parameters", {}))
-    units = settings.get("motion", "units", "stated")
-    if expr is None:
-        if params:
-            base = trout_wave()
-            if units == "body":
-                text, base_params = body_relative(base.text, L)
-                return Wave.from_string(text, **{**dict(base.parameters), **params,
-                                                 **base_params})
-            return Wave.from_string(base.text, **{**dict(base.parameters), **params})
-        text, par = wave_expression(get_preset(settings.get("motion", "preset", "trout")), L,
-                                    fix_fraction=xf)
-        return Wave.from_string(text, **par)
-    if units == "body":
-        text, extra = body_relative(expr, L)
-        if set(extra) & set(params):
-            raise ConfigError(f"motion.parameters: {sorted(extra)[0]!r} is reserved with "
-                              "motion.units = \"body\"; rename it")
-        return Wave.from_string(text, **params, **extra)
-    return Wave.from_string(expr, **params)
-
-
-def body_relative(expression: str, length: float) -> tuple[str, dict]:
-    """Rewrite a motion in body lengths (``f/L`` of ``X/L``) as one in metres.
-
-    ``f(X, t) = L · F(X / L, t)``: every ``X`` becomes ``(X/Lbody)`` and the whole is
-    multiplied by ``Lbody``, a parameter set to the body length (METHODS §2.3).
-    """
-    text = re.sub(r"(?<![A-Za-z_0-9.])X(?![A-Za-z_0-9])", "(X/Lbody)", expression)
-    return f"Lbody*({text})", {"Lbody": float(length)}
-
-
-def build_deformation(body: Body, settings: Settings):
-    """Prepare the configured method on ``body``.
-
-    Returns
-    -------
-    Deformation
-        An object with ``name``, ``pose(t)`` and ``map_points(P0, t)``.
-    """
-    method = settings.get("method", "name", DEFAULT_METHOD[body.kind])
-    if body.kind == "fish":
-        wave = fish_wave(settings, body)
-        x_fix = float(np.asarray(body.landmarks["fix_point"]).ravel()[0])
-        check_on_body(wave, body.V[:, 0] - x_fix, float(np.ptp(body.V[:, 0])))
-        return fish_deformation(
-            body, wave, method=method,
-            solver=settings.get("method", "solver", "quadrature"),
-            tol=float(settings.get("method", "tolerance", 1e-12)),
-        )
-    return human_deformation(body, settings)
-
-
-def human_deformation(body: Body, settings) -> object:
-    """Prepare the configured human method on ``body``.
-
-    Parameters
-    ----------
-    body : Body
-        A prepared swimmer (:func:`undulate.body.swimmer.swimmer_body`).
-    settings : Settings
-        Validated configuration (``[method]`` and ``[kick]`` tables).
-
-    Returns
-    -------
-    Deformation
-    """
-    method = settings.get("method", "name", DEFAULT_METHOD["human"])
-    kick = kick_from_table(settings.kick)
-    k = settings.get("method", "k", 2.0)
-    if method == "rigid":
-        return rigid_deformation(body, kick)
-    if method == "skin-stretched":
-        return skin_stretched_deformation(body, kick, k=k)
-    if method == "volume-corrected":
-        return volume_corrected_deformation(
-            body, kick, mode=settings.get("method", "volume_mode", "exact"),
-            N=settings.get("method", "N"), k=k, k2=settings.get("method", "k2"),
-        )
-    if method == "hybrid":
-        return hybrid_deformation(body, kick, spine=settings.kick, k=k,
-                                  k2=settings.get("method", "k2"),
-                                  mode=settings.get("method", "volume_mode", "exact"),
-                                  N=settings.get("method", "N"))
-    raise ConfigError(f"method.name = {method!r}: human methods are {', '.join(HUMAN_METHODS)}")
-
-
-@dataclass(frozen=True)
-class JobOptions:
-    """How a run writes: folder, frames, formats and what to do on folds.
-
-    ``intersections`` is the self-intersection check of :func:`undulate.cycle.run_cycle`:
-    ``"auto"`` (default), ``"all"``, ``"sampled"`` or ``"none"``.
-    """
-
-    out: Path
-    frames: int = 40
-    formats: tuple = ("stl",)
-    stl_binary: bool = True
-    intersections: str = "auto"
-    on_fold: str = "warn"
-    overwrite: bool = False
-    plots: bool = False
-    progress: bool | None = None
-    repair: bool = False
-    momentum_free: bool = False
-
-
-def job_options(settings: Settings, *, out=None, frames=None, formats=None, overwrite=None,
-                on_fold=None, plots=None, intersections=None, repair=False,
-                momentum_free=False) -> JobOptions:
-    """Merge command-line overrides (not None) over the configuration's ``[output]`` table."""
-    o = settings.output
-    default_out = Path("out") / (settings.get("body", "kind", "fish"))
-    fmts = formats if formats is not None else tuple(o.get("formats", ("stl",)))
-    if frames is not None:
-        n_frames = check_count(frames, key="--frames", hi=MAX_FRAMES)
-    else:
-        n_frames = check_count(o.get("frames", 40), key="output.frames", hi=MAX_FRAMES,
-                               where=str(settings.source or "configuration"))
-    unknown = [f for f in fmts if f not in FORMATS]
-    if unknown:
-        raise ConfigError(
-            f"--formats {','.join(fmts)}: unknown {', '.join(map(repr, unknown))}; choose from "
-            f"{', '.join(FORMATS)}"
-        )
-    checks = intersections or o.get("self_intersections", "auto")
-    if checks not in SELF_INTERSECTIONS:
-        raise ConfigError(
-            f"--self-intersections {checks!r} is not one of: {', '.join(SELF_INTERSECTIONS)}"
-        )
-    return JobOptions(
-        out=Path(out if out is not None else o.get("folder", default_out)),
-        frames=n_frames,
-        formats=tuple(fmts),
-        stl_binary=o.get("stl", "binary") == "binary",
-        intersections=checks,
-        on_fold=on_fold or o.get("on_fold", "warn"),
-        overwrite=bool(overwrite if overwrite is not None else o.get("overwrite", False)),
-        plots=bool(plots if plots is not None else o.get("plots", False)),
-        repair=bool(repair),
-        momentum_free=bool(momentum_free),
-    )
-
-
-def intersection_precision(formats) -> str:
-    """The precision the self-intersections of a run are counted at, from its formats.
-
-    Parameters
-    ----------
-    formats : sequence of str
-        The run's output formats (:data:`undulate.vocabulary.FORMATS`).
-
-    Returns
-    -------
-    str
-        ``"float32"`` when any of them stores float32 coordinates (STL, glTF, USD:
-        :data:`undulate.vocabulary.FORMAT_PRECISION`), else ``"float64"`` (VTK and
-        OpenFOAM only, or nothing written).  With both kinds written the count is the
-        float32 frames'; the float64 frames (VTK, OpenFOAM) hold the same positions
-        unrounded and may differ from it where float32 rounding makes or removes a
-        contact (``self_intersections_precision`` in ``summary.json`` says which).
-    """
-    kinds = {FORMAT_PRECISION[f] for f in formats}
-    return "float32" if "float32" in kinds else "float64"
-
-
-def run_inputs(settings: Settings, body: Body | None = None) -> list:
-    """Every input file of a run: mesh, configuration, landmarks, part labels and wave table.
-
-    Parameters
-    ----------
-    settings : Settings
-        Validated configuration.
-    body : Body, optional
-        The body read, whose ``source`` is added.
-
-    Returns
-    -------
-    list of str or Path
-        The paths given (none of them may lie in the output folder).
-    """
-    landmarks = settings.get("body", "landmarks")
-    out = [settings.get("mesh", "path"), settings.source,
-           landmarks if isinstance(landmarks, str) and landmarks != LANDMARKS_AUTO else None,
-           settings.get("body", "parts"), settings.get("motion", "table")]
-    if body is not None:
-        out.append(body.source)
-    return [p for p in out if p is not None]
-
-
-def run_claims(options: JobOptions) -> list[str]:
-    """What a run writes into its output folder: the claims of its marker.
-
-    Parameters
-    ----------
-    options : JobOptions
-        Formats and figures of the run.
-
-    Returns
-    -------
-    list of str
-        Names and patterns relative to the folder (see :mod:`undulate.outputs.folder`).
-    """
-    claims = ["metrics.csv", "summary.json", "frames", "landmarks.json", "landmarks.png"]
-    if "stl" in options.formats:
-        claims.append("frames/frame_*.stl")
-    if "vtp" in options.formats:
-        claims += ["frames/frame_*.vtp", "cycle.pvd"]
-    if "foam" in options.formats:
-        claims += ["foam", "foam/*"]
-    if "glb" in options.formats:
-        claims.append("cycle.glb")
-    if "usd" in options.formats:  # and the crate USD exports before the atomic rename
-        claims += ["cycle.usdc", ".cycle.usdc.*.tmp.usdc"]
-    if options.plots:
-        claims += ["plots", "plots/*"]
-    return claims
 
 
 def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None,
@@ -594,7 +170,7 @@ def _write_run(settings: Settings, options: JobOptions, body: Body, deformation,
                          else "stopped" if result.stopped is not None else "complete")
     if isinstance(base, FishDeformation):
         summary["wave"] = wave_summary(body, base, settings)
-        places, lines = fold_summary(body, base, result)
+        places, lines = fold_summary(body, base, result.metrics)
         summary["fold_places"] = places
         summary["fold_guidance"] = lines
     write_metrics(options.out / "metrics.csv", result)
@@ -635,105 +211,6 @@ def write_found_landmarks(out: Path, body: Body, *, plot: bool = False) -> None:
                 title=f"{body.name}: landmarks found automatically")
 
 
-def wave_summary(body: Body, deformation: FishDeformation, settings: Settings) -> dict:
-    """Tail-beat amplitude, wavelength and Strouhal number of a fish run's wave (METHODS §2.3).
-
-    Parameters
-    ----------
-    body : Body
-        The fish.
-    deformation : FishDeformation
-        Its method (the wave ``f(X, t)`` in metres).
-    settings : Settings
-        ``motion.speed`` (m/s) and ``motion.frequency`` (Hz) if given; a preset's
-        frequency law otherwise.
-
-    Returns
-    -------
-    dict
-        ``preset`` (or None for an own expression), ``tail_amplitude_L``,
-        ``wavelength_L``, ``speed``, ``frequency_hz``, ``frequency_source``,
-        ``strouhal`` (None without a speed or a frequency) and ``line``, the text printed.
-    """
-    L, xf = body_length(body)
-    wave = deformation.wave
-    figs = wave_figures(lambda u, t: wave.f(u * L, t) / L, 1.0 - xf)
-    own = settings.get("motion", "expression") is not None or bool(
-        settings.get("motion", "parameters"))
-    preset = None if own else settings.get("motion", "preset", "trout")
-    speed = settings.get("motion", "speed")
-    freq = settings.get("motion", "frequency")
-    source = "motion.frequency" if freq is not None else None
-    if freq is None and preset is not None and speed is not None:
-        freq = tail_beat_frequency(get_preset(preset), speed, L)
-        source = get_preset(preset).frequency.source
-    st = (strouhal_number(figs.tail_amplitude * L, freq, speed)
-          if speed is not None and freq is not None else None)
-    # A preset's body curve is the published travelling wave (moved sideways with the fix
-    # point): its wavelength is the published one.  An own expression is measured.
-    wavelength = get_preset(preset).wavelength if preset is not None else figs.wavelength
-    lam = "no travelling wave" if not np.isfinite(wavelength) else \
-        f"wavelength {wavelength:.3g} L"
-    line = (f"wave ({preset or 'own expression'}): tail-beat amplitude "
-            f"{figs.tail_amplitude:.3g} L (peak to peak {2 * figs.tail_amplitude:.3g} L), {lam}")
-    if st is not None:
-        line += f", Strouhal {st:.3g} at U = {speed:.3g} m/s and f = {freq:.3g} Hz"
-    else:
-        line += " (give motion.speed for the Strouhal number)"
-    stated = own and settings.get("motion", "units", "stated") == "stated"
-    if stated and (wavelength < 0.5 or figs.tail_amplitude > 0.3):
-        line += (f"; note: the expression is in metres as stated, {1 / wavelength:.2g} "
-                 "wavelengths along this body: motion.units = \"body\" or a motion.preset "
-                 "scales a wave with the body")
-    return {"preset": preset, "tail_amplitude_L": figs.tail_amplitude,
-            "wavelength_L": wavelength if np.isfinite(wavelength) else None,
-            "speed": speed, "frequency_hz": freq, "frequency_source": source,
-            "strouhal": st, "line": line}
-
-
-def fold_summary(body: Body, deformation: FishDeformation, result: CycleResult
-                 ) -> tuple[list, list]:
-    """Where the frames of a fish run fold (``κ w0 >= 1``), and what would avoid it.
-
-    Parameters
-    ----------
-    body : Body
-        The fish.
-    deformation : FishDeformation
-        Its method.
-    result : CycleResult
-        The measured cycle: the frames with folds are examined.
-
-    Returns
-    -------
-    places : list of dict
-        ``x_lo``, ``x_hi`` (``x/L``), ``side`` (name), ``kappa_w0``, ``vertices``,
-        ``times``; for ``summary.json``.
-    lines : list of str
-        The terminal lines of :func:`undulate.measure.fold_report.fold_guidance`.
-    """
-    L, _ = body_length(body)
-    w = body.bend_axis
-    V0 = deformation.V0
-    xl = (V0[:, 0] - float(body.landmarks["nose"][0])) / L
-    w0 = V0[:, w]
-    found = []
-    for m in result.metrics:
-        kw = deformation.fold_kw(m.t)
-        bad = kw >= 1.0
-        if m.folds == 0 and not bad.any():
-            continue
-        found.extend(fold_places(xl[bad], np.sign(w0[bad]), kw[bad], w0=w0[bad], t=m.t))
-    places = merge_places(found)
-    other = 3 - w
-    reach = [float(np.abs(V0[(xl >= p.x_lo) & (xl <= p.x_hi), other]).max()) for p in places]
-    came_bent = False if any(n.startswith("midline curvature") for n in body.notes) else None
-    lines = fold_guidance(places, w=w, other_reach=reach, came_bent=came_bent)
-    table = [{"x_lo": p.x_lo, "x_hi": p.x_hi, "side": side_name(w, p.side),
-              "kappa_w0": p.kw, "vertices": p.count, "times": list(p.times)} for p in places]
-    return table, lines
-
-
 def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:
     extra = {"kind": body.kind, "source": str(body.source) if body.source else "built-in",
              "formats": list(options.formats), "notes": list(body.notes),
@@ -746,4 +223,3 @@ def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:
                 extra[f"pose_{key}"] = rep[key]
     extra.update(json.loads(json.dumps(deformation.report(), default=float)))
     return extra
-

@@ -29,12 +29,15 @@ from pathlib import Path
 
 import numpy as np
 
+from undulate.body.build import build_body
 from undulate.body.layout import input_faces, input_numbering
 from undulate.commands.foam import end_time
 from undulate.config import load_config, validate
+from undulate.deform.build import build_deformation
 from undulate.deform.velocity import velocity
 from undulate.errors import ConfigError, MeshReadError, OutputError
 from undulate.inputs import check_input_file
+from undulate.job import run_inputs
 from undulate.limits import (
     MAX_CYCLES,
     MAX_FRAMES,
@@ -74,7 +77,6 @@ from undulate.outputs.cfd.preflight import (
 )
 from undulate.outputs.cfd.ramp import ramp_weight
 from undulate.outputs.frames.series import cycle_frequency
-from undulate.pipeline import build_body, build_deformation, run_inputs
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 
 #: Written into every case: what ``--check`` needs to know about it.

@@ -16,6 +16,7 @@ from undulate.body.swimmer import swimmer_body
 from undulate.body.trout import trout_body
 from undulate.config import validate
 from undulate.cycle import run_cycle
+from undulate.deform.build import human_deformation
 from undulate.deform.fish.fish import fish_deformation
 from undulate.limits import MAX_FRAMES, MAX_TRIANGLES, MIN_TRIANGLES, check_count
 from undulate.motion.wave import trout_wave
@@ -27,7 +28,7 @@ from undulate.outputs.figures.backbones import (
 from undulate.outputs.figures.curves import plot_error_curves
 from undulate.outputs.figures.run_figures import time_steps
 from undulate.outputs.frames.report import summary_table
-from undulate.pipeline import human_deformation
+from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 
 #: The paper's tables (mean, max of |error| in %; length, volume, surface), for comparison.
 PAPER = {
@@ -40,8 +41,6 @@ PAPER = {
                "rigid swimmer": (0.00, 0.00, 0.02, 0.16, 0.68, 1.77),
                "hybrid swimmer": (0.00, 0.00, 0.00, 0.54, 0.60, 2.17)},
 }
-FISH = ("shift", "simple", "length-corrected")
-HUMAN = ("rigid", "skin-stretched", "volume-corrected", "hybrid")
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -107,12 +106,12 @@ def run(args: argparse.Namespace) -> int:
     trout = trout_body(triangles=triangles)
     wave = trout_wave()
     deforms = {}
-    for m in FISH:
+    for m in FISH_METHODS:
         d = fish_deformation(trout, wave, method=m)
         r = run_cycle(trout, d, frames=frames)
         results["fish"][m], summaries["fish"][m], deforms[("fish", m)] = r, r.summary(), d
     swimmer = swimmer_body()
-    for m in HUMAN:
+    for m in HUMAN_METHODS:
         d = human_deformation(swimmer, validate({"body": {"kind": "human"}, "method": {"name": m}}))
         r = run_cycle(swimmer, d, frames=frames)
         results["human"][m], summaries["human"][m], deforms[("human", m)] = r, r.summary(), d

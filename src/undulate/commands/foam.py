@@ -27,7 +27,9 @@ import shlex
 import sys
 from pathlib import Path
 
+from undulate.body.build import build_body
 from undulate.config import load_config, validate
+from undulate.deform.build import build_deformation
 from undulate.deform.reference_frame import momentum_free_deformation
 from undulate.errors import ConfigError
 from undulate.inputs import read_input_bytes
@@ -52,7 +54,6 @@ from undulate.outputs.cfd.foam_read import read_patch_points
 from undulate.outputs.cfd.ramp import ramped_samples
 from undulate.outputs.folder import OutputFolder
 from undulate.outputs.frames.series import cycle_frequency
-from undulate.pipeline import build_body, build_deformation
 from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
 
 

@@ -36,3 +36,15 @@ def row_folder(tmp_path, monkeypatch):
     root = tmp_path / "case"
     root.mkdir()
     return root
+
+
+@pytest.fixture(scope="session")
+def shuffled_trout():
+    """The built-in trout at 6,000 triangles with its vertices in a random order (as scans come)."""
+    from undulate.body.body import Body
+    from undulate.body.refine import permute_vertices
+    from undulate.body.trout import trout_body
+
+    tr = trout_body(triangles=6000)
+    V, F, _ = permute_vertices(tr.V, tr.F, seed=3)
+    return Body(kind="fish", V=V, F=F, landmarks=tr.landmarks, name="trout")

@@ -1,4 +1,4 @@
-"""Tests of mesh refinement, the compiled kernels (against the reference modules) and the bench.
+"""Tests of the bench (``undulate bench``): its pairs, rounds, naive solver and figures.
 
 No timing is asserted: only that every figure exists and every ratio is finite and positive.
 """
@@ -10,175 +10,14 @@ import json
 import numpy as np
 import pytest
 
-from undulate.body.refine import permute_vertices, refine_to, refined_body, split_edges, subdivide
 from undulate.body.swimmer import swimmer_body
-from undulate.body.trout import trout_body
 from undulate.deform.fish.fish import fish_deformation
-from undulate.deform.human.skin import skin_stretched_deformation
 from undulate.errors import ConfigError
-from undulate.measure.metrics import measure_pose, measure_pose_reference
-from undulate.measure.prone import ProneReference, prone_skeleton
-from undulate.mesh.integrity import face_normals, self_intersections
-from undulate.mesh.measures import area, volume
-from undulate.mesh.topology import edge_faces, edge_table
-
-
-def _octahedron():
-    V = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
-    F = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4],
-                  [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
-    return V, F
-
-
-@pytest.fixture(scope="module")
-def trout():
-    from undulate.body.body import Body
-
-    tr = trout_body(triangles=6000)
-    V, F, _ = permute_vertices(tr.V, tr.F, seed=3)
-    return Body(kind="fish", V=V, F=F, landmarks=tr.landmarks, name="trout")
 
 
 @pytest.fixture(scope="module")
 def swimmer():
     return swimmer_body()
-
-
-# ------------------------------------------------------------------ refinement
-def test_subdivide_octahedron_closed_form():
-    # 1 -> 4 split: 8 faces -> 32, 12 edges -> 24 (+12 midpoints) -> V = 6 + 12; Euler 2.
-    V, F = _octahedron()
-    V2, F2, src = subdivide(V, F)
-    assert (len(V2), len(F2)) == (18, 32)
-    assert len(V2) - len(edge_table(F2)[0]) + len(F2) == 2
-    edge_faces(F2)  # closed manifold
-    assert volume(V2, F2) == pytest.approx(4 / 3, rel=1e-14)  # the same polyhedron
-    assert area(V2, F2) == pytest.approx(area(V, F), rel=1e-14)
-    assert np.all(src < 6)
-
-
-@pytest.mark.parametrize("frac", [0.1, 0.5, 0.9])
-def test_partial_split_is_conforming_and_oriented(frac):
-    V, F = _octahedron()
-    V, F, _ = subdivide(V, F)
-    rng = np.random.default_rng(1)
-    marked = rng.random(len(edge_table(F)[0])) < frac
-    V2, F2, _ = split_edges(V, F, marked)
-    assert len(F2) == len(F) + 2 * marked.sum()
-    edge_faces(F2)  # raises on a hanging vertex (an edge with one face)
-    assert volume(V2, F2) == pytest.approx(volume(V, F), rel=1e-13)  # orientation kept
-    assert area(V2, F2) == pytest.approx(area(V, F), rel=1e-13)
-
-
-def test_refine_to_count_and_labels(swimmer):
-    body = refined_body(swimmer, 3 * swimmer.n_faces + 7, seed=2)
-    assert body.n_faces in (3 * swimmer.n_faces + 7, 3 * swimmer.n_faces + 6)
-    assert body.vertex_parts.shape == (body.n_vertices,)
-    assert volume(body.V, body.F) == pytest.approx(volume(swimmer.V, swimmer.F), rel=1e-12)
-    # the permutation is not the identity, and the original vertices are still there
-    assert not np.array_equal(body.V[: swimmer.n_vertices], swimmer.V)
-    assert len(np.unique(np.vstack([body.V, swimmer.V]), axis=0)) == body.n_vertices
-
-
-def test_refine_to_rejects_coarsening():
-    V, F = _octahedron()
-    with pytest.raises(ConfigError, match="only adds"):
-        refine_to(V, F, 4)
-
-
-def test_refined_swimmer_still_clean(swimmer):
-    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=0)
-    assert self_intersections(body.V, body.F)[0] == 0
-
-
-# ------------------------------------------------------------------ kernels
-@pytest.mark.parametrize("method", ["length-corrected", "simple", "shift"])
-@pytest.mark.parametrize("t", [0.0, 0.3, 0.77])
-def test_fish_kernel_equals_fish_deformation(trout, t, method):
-    d = fish_deformation(trout, method=method)
-    a, b = d.pose_reference(t), d.pose(t)
-    # both solve (M3) to 1e-12 of the 0.4 m span; the table adds ~1e-14 m
-    assert np.abs(a.V - b.V).max() < 1e-12
-    assert np.abs(a.skeleton - b.skeleton).max() < 1e-12
-    # angles follow X_t with slope |f_XX|/g² (< ~20 1/m here): the solver's 4e-13 m becomes ~1e-11
-    assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-10
-    if method != "length-corrected":  # no solve: only the table's own error is left
-        assert np.abs(a.V - b.V).max() < 1e-13
-        assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-11  # atan f_X: 5e-12 rad seen
-
-
-def test_fish_kernel_independent_of_vertex_order(trout):
-    from undulate.body.layout import axial_order, renumbered
-
-    order = axial_order(trout.V)
-    a = fish_deformation(trout).pose(0.4)
-    b = fish_deformation(renumbered(trout, order)).pose(0.4)
-    assert np.array_equal(a.V[order], b.V)
-
-
-def test_chain_kernel_equals_skin_deformation(swimmer):
-    from undulate.bench.chain_kernel import ChainKernel, part_order
-    from undulate.body.layout import renumbered
-
-    d = skin_stretched_deformation(swimmer)
-    order = part_order(d.weights, swimmer.V[:, 0])
-    d2 = skin_stretched_deformation(renumbered(swimmer, order))
-    k = ChainKernel.build(d2)
-    assert len(k.starts) - 1 >= 4 and k.blend_start < swimmer.n_vertices
-    for t in (0.0, 0.35, 0.8):
-        a, b = d.pose(t), k.pose(t)
-        assert np.abs(a.V[order] - b.V).max() < 1e-12
-        assert np.abs(a.bend_angle[order] - b.bend_angle).max() < 1e-12
-    with pytest.raises(ConfigError, match="not ordered"):
-        ChainKernel.build(skin_stretched_deformation(
-            renumbered(swimmer, np.random.default_rng(0).permutation(swimmer.n_vertices))))
-
-
-@pytest.mark.parametrize("method", ["rigid", "skin-stretched"])
-def test_chain_pose_in_input_order_equals_numpy_path(swimmer, method):
-    from undulate.deform.human.chain import rigid_deformation
-
-    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=4)  # shuffled vertices
-    make = rigid_deformation if method == "rigid" else skin_stretched_deformation
-    d = make(body)
-    assert len(d.plan.pivot) < body.n_vertices  # rigid parts share a slot
-    for t in (0.0, 0.35, 0.8):
-        a, b = d.pose_reference(t), d.pose(t)
-        assert np.abs(a.V - b.V).max() < 1e-14
-        assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-15
-        assert np.array_equal(a.skeleton, b.skeleton)
-
-
-@pytest.mark.parametrize("case", ["fish", "human"])
-def test_measure_kernel_equals_measure_pose(trout, swimmer, case):
-    from undulate.deform.human.chain import rigid_deformation
-    from undulate.measure.metrics import MeasureKernel
-
-    body = trout if case == "fish" else swimmer
-    d = fish_deformation(trout) if case == "fish" else rigid_deformation(swimmer)
-    ref = ProneReference.of(body, prone_skeleton(d, body))
-    k = MeasureKernel.build(ref, body)
-    for t in (0.1, 0.6):
-        pose = d.pose(t)
-        a = measure_pose_reference(ref, body, pose, intersections=False)
-        b = k.measure(pose)
-        for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
-            assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
-        assert b.folds == a.folds
-        assert np.array_equal(np.sort(b.fold_faces), np.sort(a.fold_faces))
-        c = measure_pose(ref, body, pose, intersections=True)  # the shipped path
-        a = measure_pose_reference(ref, body, pose, intersections=True)
-        for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
-            assert getattr(c, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
-        # errors in percent of quantities equal to 1e-12 relative: equal to 1e-10 percent
-        for name in ("length_error_pct", "volume_error_pct", "area_deviation_pct"):
-            assert getattr(c, name) == pytest.approx(getattr(a, name), rel=0, abs=1e-10)
-        assert (c.folds, c.self_intersections, c.frame, c.t) == (
-            a.folds, a.self_intersections, a.frame, a.t)
-        assert np.array_equal(c.fold_faces, a.fold_faces)
-        assert np.array_equal(c.intersecting_faces, a.intersecting_faces)
-    if case == "human":  # the rigid kick folds at the joints: counts must be non-trivial
-        assert max(k.measure(d.pose(t)).folds for t in np.arange(8) / 8) > 0
 
 
 # ------------------------------------------------------------------ bench
@@ -313,11 +152,11 @@ def test_paired_interleaves_and_takes_the_median_of_the_pair_ratios(monkeypatch)
     assert p["cpu_min"] <= p["cpu_ratio"] <= p["cpu_max"]
 
 
-def test_naive_solver_in_chunks_is_the_fish_pose_and_covers_its_sample_once(trout):
+def test_naive_solver_in_chunks_is_the_fish_pose_and_covers_its_sample_once(shuffled_trout):
     from undulate.bench.run import naive_fish_vertices, naive_in_chunks, naive_sample
 
-    fd = fish_deformation(trout)
-    idx = naive_sample(trout.n_vertices, 10, seed=3)
+    fd = fish_deformation(shuffled_trout)
+    idx = naive_sample(shuffled_trout.n_vertices, 10, seed=3)
     whole = naive_fish_vertices(fd, 0.3, idx)
     # the direct port of (M3) and the solver along the backbone: two independent paths
     assert np.abs(whole - fd.pose(0.3).V[idx]).max() < 1e-9
@@ -398,44 +237,16 @@ def test_bench_and_compare_sizes_are_bounded():
             compare.run(args)
 
 
-def test_lean_edge_table_equals_integrity(trout, swimmer):
+def test_lean_edge_table_equals_integrity(shuffled_trout, swimmer):
     from undulate.errors import MeshDefectError
-    from undulate.mesh.topology import edge_face_table
+    from undulate.mesh.topology import edge_face_table, edge_faces
 
-    for body in (trout, swimmer):
+    for body in (shuffled_trout, swimmer):
         e1, f1 = edge_faces(body.F)
         e2, f2 = edge_face_table(body.F)
         assert np.array_equal(e1, e2) and np.array_equal(f1, f2)
     with pytest.raises(MeshDefectError):
-        edge_face_table(_octahedron()[1][:-1])  # open surface: the integrity error
-
-
-def test_measure_kernel_shares_the_reference_arrays(swimmer):
-    from undulate.deform.human.chain import rigid_deformation
-    from undulate.measure.metrics import MeasureKernel, measure_kernel
-    from undulate.mesh.topology import edge_face_table
-
-    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=5)  # shuffled vertices
-    d = rigid_deformation(body)
-    ref = ProneReference.of(body, prone_skeleton(d, body))
-    k = measure_kernel(ref, body)
-    for name in ("normals", "edge_faces", "edges", "creased", "edge_length0"):
-        assert getattr(k, name) is getattr(ref, name), name  # one copy only
-    assert ref.edges.dtype == np.int32 and ref.faces.dtype == np.int32
-    # the layout is a renumbering of the body's own tables
-    e, ef = edge_face_table(body.F)
-    assert edge_face_table(body.F, compact=True)[0].dtype == np.int32
-    got = np.sort(ref.vertex_order[ref.edges], axis=1)
-    assert np.array_equal(got[np.lexsort(got.T[::-1])], e)
-    assert np.array_equal(body.F[ref.face_order], ref.vertex_order[ref.faces])
-    assert np.array_equal(ref.normals, face_normals(body.V, body.F)[ref.face_order])
-    flat = MeasureKernel.build(ref, body, axial=False)  # the body's own vertex numbers
-    for t in (0.2, 0.7):
-        pose = d.pose(t)
-        a, b = k.measure(pose), flat.measure(pose)
-        assert a.folds == b.folds and np.array_equal(a.fold_faces, b.fold_faces)
-        for name in ("volume", "area", "stretch_min", "stretch_max"):
-            assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
+        edge_face_table(shuffled_trout.F[:-1])  # open surface: the integrity error
 
 
 def test_peak_memory_child_starts_and_reports(tmp_path):

@@ -1,8 +1,10 @@
 import numpy as np
 import pytest
 
+from undulate.body.refine import refined_body
 from undulate.body.swimmer import swimmer_body
 from undulate.deform.human.chain import excursions, prone_pivots, rigid_deformation
+from undulate.deform.human.skin import skin_stretched_deformation
 from undulate.errors import ConfigError
 from undulate.motion.kick import DolphinKick
 from undulate.vocabulary import ANKLE, FEET, KNEE, THIGHS, TOE
@@ -104,3 +106,16 @@ def test_angles_in_degrees_radians_inside():
     th = k.joint_angles(0.0)
     assert th[2] == pytest.approx(np.radians(30.0 + 31.8 * np.sin(np.radians(116.0))))
     assert k.absolute_angles(0.0)[3] == pytest.approx(th[:4].sum())
+
+
+@pytest.mark.parametrize("method", ["rigid", "skin-stretched"])
+def test_compiled_chain_pose_in_input_order_equals_numpy_path(body, method):
+    fine = refined_body(body, 2 * body.n_faces, seed=4)  # shuffled vertices
+    make = rigid_deformation if method == "rigid" else skin_stretched_deformation
+    d = make(fine)
+    assert len(d.plan.pivot) < fine.n_vertices  # rigid parts share a slot
+    for t in (0.0, 0.35, 0.8):
+        a, b = d.pose_reference(t), d.pose(t)
+        assert np.abs(a.V - b.V).max() < 1e-14
+        assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-15
+        assert np.array_equal(a.skeleton, b.skeleton)

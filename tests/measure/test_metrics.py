@@ -1,0 +1,76 @@
+"""A frame's measures (:mod:`undulate.measure.metrics`): the compiled kernel and the reference."""
+
+import numpy as np
+import pytest
+
+from undulate.body.refine import refined_body
+from undulate.body.swimmer import swimmer_body
+from undulate.deform.fish.fish import fish_deformation
+from undulate.measure.metrics import measure_pose, measure_pose_reference
+from undulate.measure.prone import ProneReference, prone_skeleton
+from undulate.mesh.integrity import face_normals
+
+
+@pytest.fixture(scope="module")
+def swimmer():
+    return swimmer_body()
+
+
+@pytest.mark.parametrize("case", ["fish", "human"])
+def test_measure_kernel_equals_measure_pose(shuffled_trout, swimmer, case):
+    from undulate.deform.human.chain import rigid_deformation
+    from undulate.measure.metrics import MeasureKernel
+
+    body = shuffled_trout if case == "fish" else swimmer
+    d = fish_deformation(shuffled_trout) if case == "fish" else rigid_deformation(swimmer)
+    ref = ProneReference.of(body, prone_skeleton(d, body))
+    k = MeasureKernel.build(ref, body)
+    for t in (0.1, 0.6):
+        pose = d.pose(t)
+        a = measure_pose_reference(ref, body, pose, intersections=False)
+        b = k.measure(pose)
+        for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
+            assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
+        assert b.folds == a.folds
+        assert np.array_equal(np.sort(b.fold_faces), np.sort(a.fold_faces))
+        c = measure_pose(ref, body, pose, intersections=True)  # the shipped path
+        a = measure_pose_reference(ref, body, pose, intersections=True)
+        for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
+            assert getattr(c, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
+        # errors in percent of quantities equal to 1e-12 relative: equal to 1e-10 percent
+        for name in ("length_error_pct", "volume_error_pct", "area_deviation_pct"):
+            assert getattr(c, name) == pytest.approx(getattr(a, name), rel=0, abs=1e-10)
+        assert (c.folds, c.self_intersections, c.frame, c.t) == (
+            a.folds, a.self_intersections, a.frame, a.t)
+        assert np.array_equal(c.fold_faces, a.fold_faces)
+        assert np.array_equal(c.intersecting_faces, a.intersecting_faces)
+    if case == "human":  # the rigid kick folds at the joints: counts must be non-trivial
+        assert max(k.measure(d.pose(t)).folds for t in np.arange(8) / 8) > 0
+
+
+def test_measure_kernel_shares_the_reference_arrays(swimmer):
+    from undulate.deform.human.chain import rigid_deformation
+    from undulate.measure.metrics import MeasureKernel, measure_kernel
+    from undulate.mesh.topology import edge_face_table
+
+    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=5)  # shuffled vertices
+    d = rigid_deformation(body)
+    ref = ProneReference.of(body, prone_skeleton(d, body))
+    k = measure_kernel(ref, body)
+    for name in ("normals", "edge_faces", "edges", "creased", "edge_length0"):
+        assert getattr(k, name) is getattr(ref, name), name  # one copy only
+    assert ref.edges.dtype == np.int32 and ref.faces.dtype == np.int32
+    # the layout is a renumbering of the body's own tables
+    e, ef = edge_face_table(body.F)
+    assert edge_face_table(body.F, compact=True)[0].dtype == np.int32
+    got = np.sort(ref.vertex_order[ref.edges], axis=1)
+    assert np.array_equal(got[np.lexsort(got.T[::-1])], e)
+    assert np.array_equal(body.F[ref.face_order], ref.vertex_order[ref.faces])
+    assert np.array_equal(ref.normals, face_normals(body.V, body.F)[ref.face_order])
+    flat = MeasureKernel.build(ref, body, axial=False)  # the body's own vertex numbers
+    for t in (0.2, 0.7):
+        pose = d.pose(t)
+        a, b = k.measure(pose), flat.measure(pose)
+        assert a.folds == b.folds and np.array_equal(a.fold_faces, b.fold_faces)
+        for name in ("volume", "area", "stretch_min", "stretch_max"):
+            assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)

@@ -29,11 +29,13 @@ from undulate.limits import (
     check_point,
 )
 from undulate.vocabulary import (
+    ANGLE_NAMES,
     BEND_PLANES,
     BODY_KINDS,
     FISH_METHODS,
     FORMATS,
     HUMAN_METHODS,
+    INPUT_AXES,
     LANDMARKS_AUTO,
     MOTION_UNITS,
     ON_FOLD,
@@ -41,6 +43,7 @@ from undulate.vocabulary import (
     SELF_INTERSECTIONS,
     SOLVERS,
     STL_ENCODINGS,
+    VERTEBRAE,
 )
 
 _NUM = (int, float)
@@ -50,7 +53,7 @@ _JOINT = {"mean": _NUM, "amplitude": _HARMONICS, "phase": _HARMONICS}
 
 #: Allowed keys per section with their types (a dict is a sub-table).
 SCHEMA: dict[str, dict[str, Any]] = {
-    "mesh": {"path": str, "unit": (str, *_NUM), "axial": str, "dorsal": str},
+    "mesh": {"path": str, "unit": (str, *_NUM), **{axis: str for axis in INPUT_AXES}},
     "body": {
         "kind": str, "name": str, "fix_point": list, "nose": list, "tail": list,
         "length": _NUM, "triangles": int, "landmarks": (str, dict), "parts": str,
@@ -61,9 +64,8 @@ SCHEMA: dict[str, dict[str, Any]] = {
     "kick": {
         "frequency": _NUM,
         "shoulder_heave": {"amplitude": _HARMONICS, "phase": _HARMONICS},
-        "torso": _JOINT, "hip": _JOINT, "knee": _JOINT, "ankle": _JOINT, "arms": _JOINT,
-        "T7": {"offset": _NUM, "amplitude": _NUM, "phase": _NUM},
-        "L3": {"offset": _NUM, "amplitude": _NUM, "phase": _NUM},
+        **{angle: _JOINT for angle in ANGLE_NAMES},
+        **{v: {"offset": _NUM, "amplitude": _NUM, "phase": _NUM} for v in VERTEBRAE},
     },
     "method": {
         "name": str, "solver": str, "tolerance": _NUM, "k": (*_NUM, dict), "k2": (*_NUM, dict),
@@ -308,7 +310,7 @@ def load_config(path: str | Path) -> Settings:
         if not isinstance(data, dict) or "landmarks" not in data:
             raise ConfigError(f"{path}: a landmarks JSON needs a 'landmarks' table")
         table = {
-            "mesh": {k: data[k] for k in ("unit", "axial", "dorsal") if k in data},
+            "mesh": {k: data[k] for k in ("unit", *INPUT_AXES) if k in data},
             "body": {"kind": "human", "landmarks": str(path.resolve())},
         }
         if "mesh" in data:

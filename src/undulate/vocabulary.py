@@ -9,6 +9,13 @@ from __future__ import annotations
 # ------------------------------------------------------------------ body frame (METHODS §0)
 #: Axis indices of the body frame: ``x`` axial (head → tail), ``y`` lateral, ``z`` dorsal.
 AXIAL, LATERAL, DORSAL = 0, 1, 2
+#: Names of the body-frame axes, by index.
+AXIS_NAMES = ("axial", "lateral", "dorsal")
+#: The two axes a mesh states (``mesh.axial``: head → tail, ``mesh.dorsal``: belly → back,
+#: METHODS §7); the lateral one follows from them.
+INPUT_AXES = ("axial", "dorsal")
+#: Signed input axes those two take (``"x"`` alone reads as ``"+x"``).
+SIGNED_AXES = ("+x", "-x", "+y", "-y", "+z", "-z")
 #: Body kinds.
 BODY_KINDS = ("fish", "human")
 #: Index of the bending-plane coordinate ``w`` per body kind: fish bend sideways

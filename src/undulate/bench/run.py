@@ -54,7 +54,7 @@ from undulate.measure.prone import ProneReference, prone_skeleton
 from undulate.mesh.self_intersections import SelfIntersectionPlan, as_written
 from undulate.mesh.self_intersections import self_intersections as find_self_intersections
 from undulate.mesh.stl import write_stl
-from undulate.vocabulary import ANKLE, HIP, KNEE, SHOULDER
+from undulate.vocabulary import ANKLE, FISH_METHODS, HIP, KNEE, SHOULDER
 
 #: ``ratio: (comparison, bound)`` at 1 M triangles.
 TARGETS = {
@@ -666,7 +666,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     # every method at a new cycle time per call, as in a cycle: no state kept per
     # time (the fish's frame table, the hybrid's spine) is reused
     fd = fish_deformation(trout)
-    for name in ("shift", "simple"):
+    for name in (m for m in FISH_METHODS if m != "length-corrected"):  # no solve
         d = fish_deformation(trout, method=name)
         timed(f"fish_{name}_over_reference", f"fish_{name}", ref_trout, at_new_times(d.pose))
     timed("fish_over_reference", "fish_length_corrected", ref_trout, at_new_times(fd.pose))

@@ -16,6 +16,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from undulate.errors import LandmarkError
+from undulate.vocabulary import VERTEBRAE
 
 
 @dataclass(frozen=True)
@@ -448,7 +449,7 @@ def body_cuts(V: np.ndarray, F: np.ndarray, *, sections: int = SECTIONS,
 #: Landmark names of the result, as in the bundled landmarks file: pairs [left, right]
 #: (shape (2, 3)) and single mid-plane points (shape (3,)).
 PAIRS = ("fingertips", "wrists", "elbows", "shoulders", "hips", "knees", "ankles", "toes")
-SINGLES = ("head_top", "neck", "T7", "L3", "T7_skin", "L3_skin")
+SINGLES = ("head_top", "neck", *VERTEBRAE, *(f"{v}_skin" for v in VERTEBRAE))
 
 
 def find_landmarks(V: np.ndarray, F: np.ndarray, *, sections: int = SECTIONS,

@@ -75,7 +75,7 @@ from undulate.outputs.preflight import (
 from undulate.outputs.ramp import ramp_weight
 from undulate.outputs.series import cycle_frequency
 from undulate.pipeline import build_body, build_deformation, run_inputs
-from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
+from undulate.vocabulary import FEET, FISH_METHODS, HUMAN_METHODS, PART_NAMES, SHANKS, THIGHS, TORSO
 
 #: Written into every case: what ``--check`` needs to know about it.
 CASE_INFO = "undulate-case.json"
@@ -334,7 +334,7 @@ def _regions(body, kind: str) -> list[tuple[str, float]]:
     x0, length = float(x.min()), float(np.ptp(x))
     cuts = [(float(np.asarray(body.landmarks[k], dtype=np.float64).reshape(-1, 3)[:, 0].mean())
              - x0) / length for k in ("shoulders", "hips", "knees", "ankles")]
-    names = ("arms and head", "torso", "thighs", "shanks", "feet")
+    names = ("arms and head", *(PART_NAMES[p] for p in (TORSO, THIGHS, SHANKS, FEET)))
     return [[n, c] for n, c in zip(names, [*cuts, 1.0], strict=True)]
 
 

@@ -25,6 +25,7 @@ from undulate.body.pose_check import check_pose
 from undulate.errors import ConfigError
 from undulate.inputs import check_output_file
 from undulate.mesh.io import load_body_mesh
+from undulate.vocabulary import SIGNED_AXES
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -62,7 +63,7 @@ def glue_axes(argv: list[str]) -> list[str]:
     while i < len(argv):
         w = argv[i]
         if w in ("--axial", "--dorsal") and i + 1 < len(argv) \
-                and argv[i + 1].strip().lower() in ("-x", "-y", "-z", "+x", "+y", "+z"):
+                and argv[i + 1].strip().lower() in SIGNED_AXES:
             out.append(f"{w}={argv[i + 1]}")
             i += 2
             continue

@@ -55,14 +55,22 @@ from undulate.motion.fourier import (
     fit_fourier,
 )
 from undulate.motion.kick import DolphinKick
-from undulate.vocabulary import ANGLE_NAMES, ANKLE, FINGERTIPS, HIP, KNEE, SHOULDER, TOE
+from undulate.vocabulary import (
+    ANGLE_NAMES,
+    ANKLE,
+    FINGERTIPS,
+    HIP,
+    KNEE,
+    PIVOT_NAMES,
+    SHOULDER,
+    TOE,
+)
 
 #: Markers in chain order (the pivots of METHODS §3, fingertips to toes; the
 #: singular of :data:`undulate.vocabulary.PIVOT_NAMES`).
-MARKERS = ("fingertip", "shoulder", "hip", "knee", "ankle", "toe")
+MARKERS = tuple(name.removesuffix("s") for name in PIVOT_NAMES)
 #: Accepted header spellings of each marker (the landmark names are plural).
-ALIASES = {"fingertips": "fingertip", "shoulders": "shoulder", "hips": "hip",
-           "knees": "knee", "ankles": "ankle", "toes": "toe"}
+ALIASES = {f"{marker}s": marker for marker in MARKERS}
 #: Joint angles, in the order of the angle vector θ.
 JOINTS = ANGLE_NAMES
 FINGERTIP, SHOULDER, HIP, KNEE, ANKLE, TOE = FINGERTIPS, SHOULDER, HIP, KNEE, ANKLE, TOE

@@ -11,7 +11,7 @@ from undulate.errors import ConfigError
 from undulate.vocabulary import VERTEBRAE
 
 #: Default motion of the vertebrae (METHODS §6.3): amplitude (m) and phase (degrees) of (M11).
-DEFAULT_SPINE = {"T7": (0.010, 20.0), "L3": (0.015, 40.0)}
+DEFAULT_SPINE = dict(zip(VERTEBRAE, ((0.010, 20.0), (0.015, 40.0)), strict=True))
 
 
 @dataclass(frozen=True)

@@ -205,7 +205,7 @@ class FishDeformation(Deformation):
         t = float(t)
         X0 = self._X0
         out = np.zeros_like(self.V0)
-        if self.name in ("shift", "simple"):
+        if self.name != "length-corrected":
             ft = self.wave.dt(X0, t)
             out[:, self.bend_axis] = ft
             if self.name == "simple":

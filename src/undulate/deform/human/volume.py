@@ -69,7 +69,7 @@ from undulate.vocabulary import (
 )
 
 #: Default second factor ``k2_j`` at shoulder, hip, knee, ankle (module docstring).
-DEFAULT_K2 = {"shoulder": 0.0, "hip": 1.0, "knee": 1.0, "ankle": 0.0}
+DEFAULT_K2 = dict(zip(JOINT_NAMES, (0.0, 1.0, 1.0, 0.0), strict=True))
 #: Frames of the calibration cycle of the ``wave`` and ``static`` modes.
 CALIBRATION_FRAMES = 40
 

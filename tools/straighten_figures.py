@@ -30,6 +30,8 @@ import numpy as np  # noqa: E402
 
 import undulate  # noqa: E402
 from undulate.body import straighten as S  # noqa: E402
+from undulate.body.midline.curve import arc_midline, bend_along, unbend  # noqa: E402
+from undulate.body.midline.find import find_midline  # noqa: E402
 from undulate.config import validate  # noqa: E402
 from undulate.errors import MeshDefectError  # noqa: E402
 from undulate.mesh.io import load_mesh  # noqa: E402
@@ -55,7 +57,7 @@ def shark_cases(path: Path):
     motion = undulate.fish_deformation(body, fish_wave(validate({}), body))
     cases = {f"default wave, t = {t}": motion.pose(t).V for t in (0.0, 0.125, 0.25, 0.375)}
     for R in (1.0, 0.7):
-        cases[f"arc, R = {R} L"] = S.bend_along(V0, S.arc_midline(1.2 * L, R * L), x0=-0.05 * L)
+        cases[f"arc, R = {R} L"] = bend_along(V0, arc_midline(1.2 * L, R * L), x0=-0.05 * L)
     return body, V0, cases
 
 
@@ -68,8 +70,8 @@ def shark_figures(path: Path, out: Path) -> dict:
         r = S.straighten(P, F)
         worst, rms = _errors(r.V, V0, L)
         try:
-            sec = S.find_midline(P, F, symmetric=False)
-            U, _, s = S.unbend(P, sec)
+            sec = find_midline(P, F, symmetric=False)
+            U, _, s = unbend(P, sec)
             U[:, 0] -= s.min()
             sec_worst = _errors(U, V0, L)[0]
         except MeshDefectError:
@@ -92,7 +94,7 @@ def shark_figures(path: Path, out: Path) -> dict:
     for ax, name in zip(axes, ("default wave, t = 0.25", "arc, R = 0.7 L"), strict=True):
         P = cases[name]
         r = S.straighten(P, F)
-        sec = S.find_midline(P, F, symmetric=False) if name.startswith("default") else None
+        sec = find_midline(P, F, symmetric=False) if name.startswith("default") else None
         ax.plot(P[:, 0], P[:, 1], ".", ms=1, color="0.6", label=f"bent ({name})")
         ax.plot(r.midline.B[:, 0], r.midline.B[:, 1], "-", color="C3", lw=1,
                 label="midline found (mirror symmetry)")
@@ -132,7 +134,7 @@ def dolphin_figure(path: Path, out: Path) -> dict:
         "midline": r.midline.source,
     }
     print("dolphin:", "; ".join(r.report()))
-    again = S.find_midline(r.V, body.F, bend="dorsoventral")
+    again = find_midline(r.V, body.F, bend="dorsoventral")
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.2), sharey=True)
     V0 = body.V - [body.V[:, 0].min(), 0.0, 0.0]
     m = r.midline

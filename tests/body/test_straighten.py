@@ -6,6 +6,9 @@ import pytest
 import undulate
 from undulate.body import straighten as S
 from undulate.body.cetacean import cetacean_mesh
+from undulate.body.midline.curve import Midline, arc_midline, bend_along
+from undulate.body.midline.find import find_midline
+from undulate.body.midline.sections import section_centroids
 from undulate.body.trout import trout_half_width
 from undulate.config import validate
 from undulate.errors import ConfigError, MeshDefectError
@@ -24,54 +27,6 @@ def trout():
 def _err(U, V0):
     e = np.linalg.norm(U - V0, axis=1) / L
     return float(e.max()), float(np.sqrt((e**2).mean()))
-
-
-# ----------------------------------------------------------------- sections
-def test_section_at_a_ring_is_the_ring_polygon(trout):
-    # Cutting the trout mesh through one of its rings gives exactly that ring's polygon:
-    # area by the shoelace formula, centroid at the ring's centre (y = 0).
-    V, F, _ = trout
-    xs = np.unique(np.round(V[1:-1, 0], 12))
-    ring_x = xs[len(xs) // 3]
-    ring = V[np.isclose(V[:, 0], ring_x, atol=1e-12)]
-    th = np.arctan2(ring[:, 2], ring[:, 1])
-    ring = ring[np.argsort(th)]
-    y, z = ring[:, 1], ring[:, 2]
-    area = 0.5 * abs(np.dot(y, np.roll(z, -1)) - np.dot(np.roll(y, -1), z))
-    # cut just behind the ring plane (the plane through it leaves the ring on one side)
-    sec = S.section_centroids(V, F, [[ring_x + 1e-13, 0, 0]], [[1, 0, 0]], [[0, 1, 0]])
-    assert sec.area[0] == pytest.approx(area, rel=1e-9)
-    assert abs(sec.offset[0]) <= 1e-12 * L
-    assert sec.hi[0] == pytest.approx(y.max(), rel=1e-9)
-
-
-def test_section_centroid_follows_a_translation(trout):
-    V, F, _ = trout
-    shifted = V + np.array([0.0, 0.0123, 0.0])
-    o = np.zeros((5, 3))
-    o[:, 0] = np.linspace(0.05, 0.35, 5)
-    sec = S.section_centroids(shifted, F, o, np.tile([1.0, 0, 0], (5, 1)),
-                              np.tile([0, 1.0, 0], (5, 1)))
-    assert np.allclose(sec.offset, 0.0123, atol=1e-12)
-
-
-# ------------------------------------------------------------------- unbend
-def test_unbend_inverts_bend_along_exactly():
-    rng = np.random.default_rng(3)
-    P = np.column_stack([rng.uniform(0.0, 0.4, 500), rng.uniform(-0.05, 0.05, 500),
-                         rng.uniform(-0.05, 0.05, 500)])
-    arc = S.arc_midline(0.5, 0.3)  # κ n ≤ 0.05/0.3 < 1
-    Q = S.bend_along(P, arc, x0=-0.05)
-    U, kn, _ = S.unbend(Q, arc)
-    U[:, 0] -= 0.05
-    assert np.max(np.abs(U - P)) <= 1e-12
-    assert kn.max() < 1.0
-
-
-def test_arc_midline_is_closed_form():
-    arc = S.arc_midline(1.0, 0.5)
-    assert np.allclose(np.hypot(arc.B[:, 0], arc.B[:, 1] - 0.5), 0.5, atol=1e-15)
-    assert arc.polyline_length() == pytest.approx(1.0, rel=1e-9)
 
 
 # --------------------------------------------------------------- straighten
@@ -116,8 +71,8 @@ def test_skeleton_given_is_exact_to_discretisation(trout, t):
 def test_arc_bent_trout_straightens_back(trout, R):
     # constant curvature: the found midline turns by Δs/R over its middle 60 %
     V, F, _ = trout
-    arc = S.arc_midline(0.5, R)
-    r = S.straighten(S.bend_along(V, arc, x0=-0.05), F)
+    arc = arc_midline(0.5, R)
+    r = S.straighten(bend_along(V, arc, x0=-0.05), F)
     worst, rms = _err(r.V, V)
     assert worst <= 1e-4 and rms <= 2e-5  # measured 4.5e-7 and 9.2e-6 L
     u = (r.midline.s - r.midline.s[0]) / r.midline.length
@@ -154,7 +109,7 @@ def test_finned_real_body_straightens_back(hammerhead, bend):
     if bend == "wave":
         P = undulate.fish_deformation(b, fish_wave(validate({}), b)).pose(0.25).V
     else:
-        P = S.bend_along(V0, S.arc_midline(1.2 * Lh, 0.7 * Lh), x0=-0.05 * Lh)
+        P = bend_along(V0, arc_midline(1.2 * Lh, 0.7 * Lh), x0=-0.05 * Lh)
     r = S.straighten(P, b.F)
     e = np.linalg.norm(r.V - V0, axis=1) / Lh
     assert r.midline.source == "mirror"
@@ -166,15 +121,15 @@ def test_finned_real_body_straightens_back(hammerhead, bend):
 
 def test_dorsoventral_bend(trout):
     V, F, _ = trout
-    arc = S.arc_midline(0.5, 0.8, w=2)
-    bent = S.bend_along(V, arc, x0=-0.05)
+    arc = arc_midline(0.5, 0.8, w=2)
+    bent = bend_along(V, arc, x0=-0.05)
     assert np.ptp(bent[:, 1]) == pytest.approx(np.ptp(V[:, 1]))  # y carried unchanged
     r = S.straighten(bent, F, bend="dorsoventral")
     worst, _ = _err(r.V, V)
     assert worst <= 1e-3
     with pytest.raises(MeshDefectError, match="skeleton"):
         # read in the wrong plane, the strongly bent body cannot be cut across x cleanly
-        S.straighten(S.bend_along(V, S.arc_midline(0.5, 0.2, w=2), x0=-0.05), F, bend=2)
+        S.straighten(bend_along(V, arc_midline(0.5, 0.2, w=2), x0=-0.05), F, bend=2)
 
 
 def test_c_shaped_bend_without_a_skeleton(trout):
@@ -182,20 +137,20 @@ def test_c_shaped_bend_without_a_skeleton(trout):
     # across the axis follow (60°); the mirror refinement follows it from a first estimate
     # cut across the chord nose tip -> tail tip (measured 9.1e-5 L)
     V, F, _ = trout
-    r = S.straighten(S.bend_along(V, S.arc_midline(0.5, 0.2), x0=-0.05), F)
+    r = S.straighten(bend_along(V, arc_midline(0.5, 0.2), x0=-0.05), F)
     worst, _ = _err(r.V, V)
     assert r.midline.source == "mirror" and worst <= 2e-4
     with pytest.raises(MeshDefectError, match="skeleton"):
-        S.find_midline(S.bend_along(V, S.arc_midline(0.5, 0.2), x0=-0.05), F, symmetric=False)
+        find_midline(bend_along(V, arc_midline(0.5, 0.2), x0=-0.05), F, symmetric=False)
 
 
 def test_strong_bend_needs_a_skeleton_and_works_with_one(trout):
     V, F, _ = trout
-    arc = S.arc_midline(0.5, 0.14)  # the tail turns 170°: a U
-    bent = S.bend_along(V, arc, x0=-0.05)
+    arc = arc_midline(0.5, 0.14)  # the tail turns 170°: a U
+    bent = bend_along(V, arc, x0=-0.05)
     with pytest.raises(MeshDefectError, match="skeleton"):
         S.straighten(bent, F)
-    sk = S.bend_along(np.column_stack([np.linspace(-0.01, 0.41, 211), np.zeros((211, 2))]),
+    sk = bend_along(np.column_stack([np.linspace(-0.01, 0.41, 211), np.zeros((211, 2))]),
                       arc, x0=-0.05)
     r = S.straighten(bent, F, skeleton=sk)
     worst, _ = _err(r.V, V)
@@ -221,8 +176,8 @@ def test_where_it_cannot_unbend_without_folding(trout):
                          np.concatenate([[0], np.cumsum(np.sin(theta[:-1]) * np.diff(s))])])
     T = np.column_stack([np.cos(theta), np.sin(theta)])
     kappa = np.where((s >= 0.29) & (s < 0.31), 1.0 / R, 0.0)
-    mid = S.Midline(w=1, s=s - s[0], B=B, T=T, kappa=kappa)
-    bent = S.bend_along(wide, mid, x0=-0.01)
+    mid = Midline(w=1, s=s - s[0], B=B, T=T, kappa=kappa)
+    bent = bend_along(wide, mid, x0=-0.01)
     r = S.straighten(bent, F, skeleton=np.column_stack([B[::20], np.zeros(len(B[::20]))]))
     assert r.folds, "the fin past the centre of curvature must be reported"
     assert all(f.side == 1 for f in r.folds)
@@ -231,7 +186,7 @@ def test_where_it_cannot_unbend_without_folding(trout):
     text = "\n".join(r.report())
     assert "cannot unbend without folding at x/L = 0.7" in text and "+y side" in text
     # the same body bent gently (radius 2.5 L, κ n = 0.04) unbends cleanly
-    gentle = S.straighten(S.bend_along(wide, S.arc_midline(0.5, 2.5 * L), x0=-0.05), F)
+    gentle = S.straighten(bend_along(wide, arc_midline(0.5, 2.5 * L), x0=-0.05), F)
     assert not gentle.folds
 
 
@@ -279,8 +234,8 @@ def test_dorsal_fin_in_the_bend_plane():
     # a tenth of that before.  Takes 10-25 s.
     Lc = 2.5
     V0, F = _finned_cetacean(Lc)
-    arc = S.arc_midline(1.2 * Lc, Lc, w=2)
-    r = S.straighten(S.bend_along(V0, arc, x0=-0.05 * Lc), F, bend="dorsoventral", stations=80)
+    arc = arc_midline(1.2 * Lc, Lc, w=2)
+    r = S.straighten(bend_along(V0, arc, x0=-0.05 * Lc), F, bend="dorsoventral", stations=80)
     e = np.linalg.norm(r.V - V0, axis=1) / Lc
     assert r.midline.source == "sections"
     assert e.max() <= 1e-3
@@ -291,6 +246,6 @@ def test_dorsal_fin_in_the_bend_plane():
     # symmetric about z = 0; cuts between the rings interpolate the fin's raised vertices)
     o = np.zeros((5, 3))
     o[:, 0] = np.linspace(0.46, 0.54, 5) * Lc
-    sec = S.section_centroids(V0, F, o, np.tile([1.0, 0, 0], (5, 1)),
+    sec = section_centroids(V0, F, o, np.tile([1.0, 0, 0], (5, 1)),
                               np.tile([0, 0, 1.0], (5, 1)), core=True)
     assert np.all(sec.offset > 2e-3 * Lc) and np.all(np.abs(sec.core) <= 2e-4 * Lc)

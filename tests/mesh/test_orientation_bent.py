@@ -5,7 +5,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import undulate
-from undulate.body import straighten as S
+from undulate.body.midline.curve import arc_midline, bend_along
 from undulate.mesh.io import load_mesh
 from undulate.mesh.orientation import _midline, axis_vector, guess_orientation
 
@@ -47,9 +47,9 @@ def hammerhead(external):
 def _bent(V, how):
     L = np.ptp(V[:, 0])
     kind, deg = how
-    m = S.arc_midline(1.1 * L, L / np.radians(deg), w=1 if kind == "lateral" else 2)
+    m = arc_midline(1.1 * L, L / np.radians(deg), w=1 if kind == "lateral" else 2)
     ends = np.array([[0.0, 0, 0], [L, 0, 0]])
-    return S.bend_along(V, m, x0=-0.05 * L), S.bend_along(ends, m, x0=-0.05 * L)
+    return bend_along(V, m, x0=-0.05 * L), bend_along(ends, m, x0=-0.05 * L)
 
 
 @pytest.mark.parametrize("how", [("lateral", 120), ("dorsoventral", 90)])

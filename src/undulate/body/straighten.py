@@ -34,7 +34,7 @@ import numpy as np
 
 from undulate.body.midline.curve import DENSE, Midline, unbend
 from undulate.body.midline.find import STATIONS, bend_axis, find_midline
-from undulate.body.midline.sections import _check, section_centroids
+from undulate.body.midline.sections import checked_mesh, section_centroids
 from undulate.errors import MeshDefectError
 from undulate.mesh.measures import volume
 
@@ -218,16 +218,8 @@ def concave_reach(V, F, midline: Midline, *, radius: float, stations: int = STAT
         (0 for empty sections).  Unbending folds where ``kn >= 1`` (METHODS §2.2).
     """
     s_k = np.linspace(midline.s[0], midline.s[-1], int(stations))
-    B, T, k = midline._at(s_k)
-    N = np.column_stack([-T[:, 1], T[:, 0]])
-    w = midline.w
-    org = np.zeros((len(s_k), 3))
-    org[:, 0], org[:, w] = B[:, 0], B[:, 1]
-    nrm = np.zeros_like(org)
-    nrm[:, 0], nrm[:, w] = T[:, 0], T[:, 1]
-    bd = np.zeros_like(org)
-    bd[:, 0], bd[:, w] = N[:, 0], N[:, 1]
-    sec = section_centroids(V, F, org, nrm, bd, radius=radius)
+    _, _, k = midline.at(s_k)
+    sec = section_centroids(V, F, *midline.normal_planes(s_k), radius=radius)
     reach = np.where(k > 0, sec.hi, -sec.lo)
     kn = np.where(np.isfinite(reach), np.abs(k) * np.nan_to_num(reach), 0.0)
     return s_k, np.where(k > 0, 1, -1), kn
@@ -276,7 +268,7 @@ def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: in
     and a face check: a face's normal, rotated back by the midline angle at its
     centroid, against the straightened face's normal.
     """
-    V, F = _check(V, F)
+    V, F = checked_mesh(V, F)
     w = bend_axis(bend)
     mid = find_midline(V, F, bend=w, skeleton=skeleton, stations=stations, passes=passes)
     U, kn, s = unbend(V, mid)
@@ -285,7 +277,7 @@ def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: in
     L_after = float(U[:, 0].max())
     # length before: the midline's polyline between the nose and tail projections
     sl = np.linspace(s_nose, float(s.max()), DENSE)
-    Bl, _, _ = mid._at(sl)
+    Bl, _, _ = mid.at(sl)
     L_before = float(np.linalg.norm(np.diff(Bl, axis=0), axis=1).sum())
     # folds: sections reaching past the centre of curvature, vertices, and flipped faces
     bad = kn >= 1.0
@@ -301,7 +293,7 @@ def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: in
     n0 = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
     n1 = np.cross(U[F[:, 1]] - U[F[:, 0]], U[F[:, 2]] - U[F[:, 0]])
     sc = s[F].mean(axis=1)
-    _, T, _ = mid._at(sc)
+    _, T, _ = mid.at(sc)
     c, sn = T[:, 0], T[:, 1]  # rotation by −θ in the (x, w) plane
     r = n0.copy()
     r[:, 0] = c * n0[:, 0] + sn * n0[:, w]

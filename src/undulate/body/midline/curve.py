@@ -78,7 +78,7 @@ class Midline:
         """Length of the polyline through the samples (m): an independent check of ``length``."""
         return float(np.linalg.norm(np.diff(self.B, axis=0), axis=1).sum())
 
-    def _at(self, s: np.ndarray):
+    def at(self, s: np.ndarray):
         """Position, tangent and curvature at ``s``, extended along the end tangents."""
         s = np.asarray(s, dtype=np.float64)
         h = self.s[1] - self.s[0]
@@ -102,6 +102,26 @@ class Midline:
         k = np.where(inside, k, 0.0)
         return B, T, k
 
+    def normal_planes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The planes normal to the midline at arc lengths ``s`` (k,), in the body frame.
+
+        Returns
+        -------
+        origins, normals, bend_dirs : ndarray, shape (k, 3)
+            ``B(s)``, ``T(s)`` and ``N(s)`` in the bend plane, the third coordinate 0
+            (the arguments of :func:`undulate.body.midline.sections.section_centroids`).
+        """
+        B, T, _ = self.at(s)
+        N = np.column_stack([-T[:, 1], T[:, 0]])
+        w = self.w
+        org = np.zeros((len(s), 3))
+        org[:, 0], org[:, w] = B[:, 0], B[:, 1]
+        nrm = np.zeros_like(org)
+        nrm[:, 0], nrm[:, w] = T[:, 0], T[:, 1]
+        bd = np.zeros_like(org)
+        bd[:, 0], bd[:, w] = N[:, 0], N[:, 1]
+        return org, nrm, bd
+
     def project(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Arc length ``s``, normal offset ``n`` and ``κ(s)`` of points ``Q`` (p, 2).
 
@@ -115,12 +135,12 @@ class Midline:
         _, j = cKDTree(self.B).query(Q)
         s = self.s[j].astype(np.float64)
         for _ in range(NEWTON_STEPS):
-            B, T, k = self._at(s)
+            B, T, k = self.at(s)
             r = Q - B
             n = r[:, 0] * -T[:, 1] + r[:, 1] * T[:, 0]
             den = np.where(np.abs(1.0 - k * n) > 1e-3, 1.0 - k * n, 1e-3)
             s = s + (r * T).sum(axis=1) / den
-        B, T, k = self._at(s)
+        B, T, k = self.at(s)
         r = Q - B
         n = r[:, 0] * -T[:, 1] + r[:, 1] * T[:, 0]
         return s, n, k
@@ -153,7 +173,7 @@ def _fit(sigma: np.ndarray, values: np.ndarray, weights, spacing: float = None) 
     return _Scaled(spl)
 
 
-def _midline_from_points(w: int, sigma, X, W, weights=None, spacing: float = None,
+def midline_from_points(w: int, sigma, X, W, weights=None, spacing: float = None,
                          dense: int = DENSE, source: str = "sections") -> Midline:
     """Fit parametric points ``(X(σ), W(σ))`` by splines and resample them by arc length."""
     sigma = np.asarray(sigma, dtype=np.float64)
@@ -230,7 +250,7 @@ def bend_along(V, midline: Midline, *, x0: float = 0.0) -> np.ndarray:
     """
     V = np.asarray(V, dtype=np.float64)
     w = midline.w
-    B, T, _ = midline._at(V[:, 0] - x0)
+    B, T, _ = midline.at(V[:, 0] - x0)
     N = np.column_stack([-T[:, 1], T[:, 0]])
     P = V.copy()
     Q = B + V[:, w][:, None] * N

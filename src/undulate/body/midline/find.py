@@ -29,12 +29,11 @@ import igl
 import numpy as np
 from scipy.interpolate import BSpline
 
-from undulate.body.midline.curve import DENSE, Midline, _midline_from_points, unbend
-from undulate.body.midline.sections import _check, section_centroids
+from undulate.body.midline.curve import DENSE, Midline, midline_from_points, unbend
+from undulate.body.midline.sections import checked_mesh, section_centroids
 from undulate.errors import ConfigError, MeshDefectError
+from undulate.vocabulary import BEND_PLANE_AXIS, DORSAL, LATERAL
 
-#: Bend planes and the body-frame index of their ``w`` coordinate (METHODS §0).
-BEND_AXES = {"lateral": 1, "dorsoventral": 2}
 #: Cross-section stations along the body in each pass.
 STATIONS = 160
 #: Passes normal to the midline, and the fraction of each pass's correction applied, for
@@ -90,11 +89,11 @@ MIRROR_DENSE = 4001
 
 def bend_axis(bend: str | int) -> int:
     """Body-frame index of the bend coordinate ``w``: 1 ``"lateral"``, 2 ``"dorsoventral"``."""
-    if bend in (1, 2):
+    if bend in (LATERAL, DORSAL):
         return int(bend)
-    if bend not in BEND_AXES:
+    if bend not in BEND_PLANE_AXIS:
         raise ConfigError(f"body.bend = {bend!r}: choose 'lateral' or 'dorsoventral'")
-    return BEND_AXES[bend]
+    return BEND_PLANE_AXIS[bend]
 
 
 def _initial_midline_x(V, F, w: int, stations: int, trim: float = 0.0,
@@ -142,7 +141,7 @@ def _initial_midline_x(V, F, w: int, stations: int, trim: float = 0.0,
             "across the axis cannot find its midline; give the midline as a skeleton "
             "(body.skeleton, nose to tail) or check mesh.axial"
         )
-    mid = _midline_from_points(w, xs[good], xs[good], centre[good],
+    mid = midline_from_points(w, xs[good], xs[good], centre[good],
                                weights=None, spacing=INITIAL_KNOT_SPACING)
     return mid, 0.75 * spread + 1e-12
 
@@ -197,7 +196,7 @@ def mirror_midline(V, F, midline: Midline, *, stages=None, iterations: int | Non
     libigl's ``point_mesh_squared_distance`` on the body unbent along the
     estimate.
     """
-    V, F = _check(V, F)
+    V, F = checked_mesh(V, F)
     F = np.ascontiguousarray(F, dtype=np.int64)
     w = midline.w
     mid = midline
@@ -238,10 +237,10 @@ def mirror_midline(V, F, midline: Midline, *, stages=None, iterations: int | Non
             step = min(1.0, MIRROR_MAX_TURN / max(turn, 1e-300),
                        MIRROR_MAX_SHIFT * Lb / max(c_max, 1e-300))
             s_k = np.linspace(lo, hi, 4 * STATIONS)
-            Bk, Tk, _ = mid._at(s_k)
+            Bk, Tk, _ = mid.at(s_k)
             P = Bk + (step * (basis(s_k) @ coef))[:, None] * np.column_stack([-Tk[:, 1], Tk[:, 0]])
             done = step * c_max <= MIRROR_TOLERANCE * Lb or it == int(iterations) - 1
-            mid = _midline_from_points(w, s_k, P[:, 0], P[:, 1],
+            mid = midline_from_points(w, s_k, P[:, 0], P[:, 1],
                                        dense=DENSE if (last_stage and done) else MIRROR_DENSE,
                                        source="mirror")
             if done:
@@ -296,43 +295,73 @@ def find_midline(V, F, *, bend: str | int = "lateral", skeleton=None, stations: 
         L behind the nose to ``TIP_MARGIN`` L before the tail (cross-sections),
         or the skeleton's ends; :meth:`Midline.project` extends it.
     """
-    V, F = _check(V, F)
+    V, F = checked_mesh(V, F)
     w = bend_axis(bend)
     if skeleton is not None:
-        sk = np.asarray(skeleton, dtype=np.float64)
-        if sk.ndim != 2 or sk.shape[1] not in (2, 3) or len(sk) < 4:
-            raise ConfigError(f"skeleton: expected (k, 3) or (k, 2) points, k >= 4, got {sk.shape}")
-        xw = sk if sk.shape[1] == 2 else sk[:, [0, w]]
-        seg = np.linalg.norm(np.diff(xw, axis=0), axis=1)
-        if not np.all(seg > 0):
-            raise ConfigError("skeleton: repeated consecutive points; remove them")
-        sigma = np.concatenate([[0.0], np.cumsum(seg)])
-        return _midline_from_points(w, sigma, xw[:, 0], xw[:, 1], source="skeleton")
+        return _from_skeleton(skeleton, w)
     tried = math.nan
-    if (w == 1) if symmetric is None else symmetric:
-        # first estimate by cuts across the axis; if that cannot be made or does not lead
-        # to a symmetric result, by cuts across the chord from nose tip to tail tip (a C
-        # turning 115° or 135° is then cut within 60° of its midline)
-        i0, i1 = int(np.argmin(V[:, 0])), int(np.argmax(V[:, 0]))
-        chord = V[i1, [0, w]] - V[i0, [0, w]]
-        L = float(V[:, 0].max() - V[:, 0].min())
-        for phi in (0.0, math.atan2(chord[1], chord[0])):
-            c, sn = math.cos(phi), math.sin(phi)
-            Vr = V.copy()
-            Vr[:, 0], Vr[:, w] = c * V[:, 0] + sn * V[:, w], -sn * V[:, 0] + c * V[:, w]
-            try:
-                first, _ = _initial_midline_x(Vr, F, w, int(stations), trim=INITIAL_TRIM,
-                                              steep=False)
-            except MeshDefectError:
-                continue
-            rot = np.array([[c, -sn], [sn, c]])
-            first = Midline(w=w, s=first.s, B=first.B @ rot.T, T=first.T @ rot.T,
-                            kappa=first.kappa)
-            mid = mirror_midline(V, F, first)
-            if mid.mirror_residual <= MIRROR_RESIDUAL * L:
-                return mid
-            tried = min(mid.mirror_residual, tried) if tried == tried else mid.mirror_residual
-    mid, radius = _initial_midline_x(V, F, w, int(stations))
+    if (w == LATERAL) if symmetric is None else symmetric:
+        mid, tried = _by_mirror_symmetry(V, F, w, int(stations))
+        if mid is not None:
+            return mid
+    mid = _by_sections(V, F, w, int(stations), passes)
+    return Midline(w=w, s=mid.s, B=mid.B, T=mid.T, kappa=mid.kappa, source="sections",
+                   mirror_residual=tried)
+
+
+def _from_skeleton(skeleton, w: int) -> Midline:
+    """The midline through a given polyline nose → tail, ``(k, 3)`` or ``(k, 2)`` points."""
+    sk = np.asarray(skeleton, dtype=np.float64)
+    if sk.ndim != 2 or sk.shape[1] not in (2, 3) or len(sk) < 4:
+        raise ConfigError(f"skeleton: expected (k, 3) or (k, 2) points, k >= 4, got {sk.shape}")
+    xw = sk if sk.shape[1] == 2 else sk[:, [0, w]]
+    seg = np.linalg.norm(np.diff(xw, axis=0), axis=1)
+    if not np.all(seg > 0):
+        raise ConfigError("skeleton: repeated consecutive points; remove them")
+    sigma = np.concatenate([[0.0], np.cumsum(seg)])
+    return midline_from_points(w, sigma, xw[:, 0], xw[:, 1], source="skeleton")
+
+
+def _by_mirror_symmetry(V, F, w: int, stations: int) -> tuple[Midline | None, float]:
+    """The midline by (M20) when the body is mirror symmetric about it, and the residual tried.
+
+    Returns the refined midline when its mirror images lie within
+    :data:`MIRROR_RESIDUAL` L (rms) of the surface, else None and the smallest residual
+    reached (NaN when no first estimate could be made).
+    """
+    tried = math.nan
+    # first estimate by cuts across the axis; if that cannot be made or does not lead
+    # to a symmetric result, by cuts across the chord from nose tip to tail tip (a C
+    # turning 115° or 135° is then cut within 60° of its midline)
+    i0, i1 = int(np.argmin(V[:, 0])), int(np.argmax(V[:, 0]))
+    chord = V[i1, [0, w]] - V[i0, [0, w]]
+    L = float(V[:, 0].max() - V[:, 0].min())
+    for phi in (0.0, math.atan2(chord[1], chord[0])):
+        c, sn = math.cos(phi), math.sin(phi)
+        Vr = V.copy()
+        Vr[:, 0], Vr[:, w] = c * V[:, 0] + sn * V[:, w], -sn * V[:, 0] + c * V[:, w]
+        try:
+            first, _ = _initial_midline_x(Vr, F, w, stations, trim=INITIAL_TRIM, steep=False)
+        except MeshDefectError:
+            continue
+        rot = np.array([[c, -sn], [sn, c]])
+        first = Midline(w=w, s=first.s, B=first.B @ rot.T, T=first.T @ rot.T,
+                        kappa=first.kappa)
+        mid = mirror_midline(V, F, first)
+        if mid.mirror_residual <= MIRROR_RESIDUAL * L:
+            return mid, tried
+        tried = min(mid.mirror_residual, tried) if tried == tried else mid.mirror_residual
+    return None, tried
+
+
+def _by_sections(V, F, w: int, stations: int, passes: int | None) -> Midline:
+    """The midline through the centres of cross-sections: across the axis, then normal to it.
+
+    Each pass after the first cuts normal to the previous midline and moves it by
+    :data:`DV_RELAX` (dorsoventral) or all of the sections' offsets; the passes stop
+    when the largest correction no longer shrinks, keeping the midline measured best.
+    """
+    mid, radius = _initial_midline_x(V, F, w, stations)
     best, previous = np.inf, mid
     if passes is None:
         passes = DV_PASSES if w == 2 else 6
@@ -343,16 +372,10 @@ def find_midline(V, F, *, bend: str | int = "lateral", skeleton=None, stations: 
         s_v, _, _ = mid.project(V[:, [0, w]])
         lo, hi = float(s_v.min()), float(s_v.max())
         margin = TIP_MARGIN * (hi - lo)
-        s_k = np.linspace(lo + margin, hi - margin, int(stations))
-        B, T, _ = mid._at(s_k)
+        s_k = np.linspace(lo + margin, hi - margin, stations)
+        B, T, _ = mid.at(s_k)
         N = np.column_stack([-T[:, 1], T[:, 0]])
-        org = np.zeros((len(s_k), 3))
-        org[:, 0], org[:, w] = B[:, 0], B[:, 1]
-        nrm = np.zeros_like(org)
-        nrm[:, 0], nrm[:, w] = T[:, 0], T[:, 1]
-        bd = np.zeros_like(org)
-        bd[:, 0], bd[:, w] = N[:, 0], N[:, 1]
-        sec = section_centroids(V, F, org, nrm, bd, radius=radius, core=w == 2)
+        sec = section_centroids(V, F, *mid.normal_planes(s_k), radius=radius, core=w == 2)
         centre = sec.core if w == 2 else sec.offset
         good = np.isfinite(centre)
         if good.sum() < 8:
@@ -367,9 +390,8 @@ def find_midline(V, F, *, bend: str | int = "lateral", skeleton=None, stations: 
             break
         best, previous = change, mid
         P = B[good] + (relax * centre[good])[:, None] * N[good]
-        mid = _midline_from_points(w, s_k[good], P[:, 0], P[:, 1],
+        mid = midline_from_points(w, s_k[good], P[:, 0], P[:, 1],
                                    weights=None)
         if change <= 1e-7 * mid.length:
             break
-    return Midline(w=w, s=mid.s, B=mid.B, T=mid.T, kappa=mid.kappa, source="sections",
-                   mirror_residual=tried)
+    return mid

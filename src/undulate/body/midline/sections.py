@@ -25,7 +25,16 @@ CORE_TRIM = 0.5
 CORE_LEVELS = 200
 
 
-def _check(V, F) -> tuple[np.ndarray, np.ndarray]:
+def checked_mesh(V, F) -> tuple[np.ndarray, np.ndarray]:
+    """``V`` as float64 (n, 3) and ``F`` as integers (m, 3) indexing it, or the error that says why.
+
+    Raises
+    ------
+    ConfigError
+        A shape, an integer type or a face index is wrong.
+    MeshDefectError
+        A vertex is not finite.
+    """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F)
     if V.ndim != 2 or V.shape[1] != 3:
@@ -162,7 +171,7 @@ def section_centroids(V, F, origins, normals, bend_dirs, *, radius: float | None
     ``A ā = ⅙ Σ (a_p + a_q)(a_p b_q − a_q b_p)`` exactly for the polygonal cut.
     One pass over the faces per plane (the planes are few, the faces vectorised).
     """
-    V, F = _check(V, F)
+    V, F = checked_mesh(V, F)
     origins = np.atleast_2d(np.asarray(origins, dtype=np.float64))
     normals = np.atleast_2d(np.asarray(normals, dtype=np.float64))
     bend_dirs = np.atleast_2d(np.asarray(bend_dirs, dtype=np.float64))

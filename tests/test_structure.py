@@ -43,8 +43,7 @@ LONG = {
     "undulate.outputs.usd.write_usd": _SPLIT_OUTPUTS + "; one function per part of the file",
     "undulate.motion.fit_wave": "being split: its figure moves to the figures stage, the "
                                 "reading of the measurements apart from the fit",
-    "undulate.bench.run": "being split: the pairs, the timings of one size, the run",
-    "undulate.bench.run.size_figures": "being split: the timings of one size set up in parts",
+    "undulate.bench.timings.size_figures": "being split: the timings of one size set up in parts",
 }
 
 

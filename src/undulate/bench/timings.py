@@ -1,0 +1,453 @@
+"""The timings of ``undulate bench`` at one mesh size: the bodies, each ratio's two sides.
+
+Bodies: the built-in trout at ``faces`` triangles and the built-in swimmer
+refined to ``faces`` triangles (:mod:`undulate.body.refine`), both with their
+vertices shuffled, as scans come, then laid out in memory as a run does at load
+(:mod:`undulate.body.layout`; that one-time cost is reported as ``layout_*``).
+The ``*_kernel`` figures are compiled kernels on bodies ordered for them alone
+(along the axis, by part).  Every method is timed at a new cycle time on every
+call, as in a cycle, so that no state kept per time (the fish's frame table, the
+hybrid's spine) is reused.  The reference is ``V @ R.T + t`` on all vertices in
+numpy, the least work any deformation must do per frame.  The figures are the
+medians of each side, in seconds per frame unless their name says otherwise.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from undulate.bench.chain_kernel import ChainKernel, part_order
+from undulate.bench.machine import cpu_counters, steal_share
+from undulate.bench.pairs import Paired, _scaled, _spread_of, at_new_times, in_rounds
+from undulate.body.body import Body
+from undulate.body.layout import axial_order, laid_out, renumbered
+from undulate.body.refine import permute_vertices, refined_body
+from undulate.body.swimmer import swimmer_body
+from undulate.body.trout import trout_body
+from undulate.deform.fish.fish import fish_deformation
+from undulate.deform.human.chain import rigid_deformation
+from undulate.deform.human.hybrid import hybrid_deformation
+from undulate.deform.human.skin import skin_stretched_deformation
+from undulate.deform.human.volume import volume_corrected_deformation
+from undulate.measure.metrics import MeasureKernel, measure_pose
+from undulate.measure.prone import ProneReference, prone_skeleton
+from undulate.mesh.self_intersections import SelfIntersectionPlan, as_written
+from undulate.mesh.self_intersections import self_intersections as find_self_intersections
+from undulate.mesh.stl import write_stl
+from undulate.vocabulary import ANKLE, FISH_METHODS, HIP, KNEE, SHOULDER
+
+NAIVE_SAMPLE = 64
+#: Pairs per ratio: ``PAIRS_PER_REPEAT * repeats + 1`` (49 at the default 12 repeats;
+#: odd, so the median is one pair's ratio).  A pair's ratio spreads by 5 to 17 % (one
+#: standard deviation) on this 2-vCPU machine; with 21 pairs, three pairs of back-to-back
+#: runs had 2, 0 and 4 ratios of 21 more than 10 % apart.  libigl's
+#: self-intersection test (seconds a call at 1 M triangles) takes ``pairs // 7`` pairs,
+#: at least ``SLOW_PAIRS``.
+PAIRS_PER_REPEAT = 4
+SLOW_PAIRS = 3
+#: Pairs of the STL writers at most: each pair writes two new frame files, kept until
+#: the end as a run keeps its frames; 49 pairs at 1 M triangles (4.9 GB) met the
+#: kernel's write-back throttling (the writer 135 ms a frame against 86 ms with 21).
+STL_PAIRS = 21
+#: Calls the naive solver's sample is split into (a naive side, the whole sample,
+#: lasts about 0.6 s at 1 M triangles).
+NAIVE_CHUNKS = 16
+#: Shortest side of a pair (s): a call shorter than this is repeated in a batch
+#: (:class:`Paired`), so that a side spans many scheduler slices of a loaded machine.
+SIDE_SECONDS = 0.2
+
+
+def shuffled_trout(faces: int, *, seed: int = 0):
+    """The built-in trout at ``faces`` triangles with its vertices in a random order."""
+    tr = trout_body(triangles=int(faces))
+    V, F, _ = permute_vertices(tr.V, tr.F, seed=seed)
+    return Body(kind="fish", V=V, F=F, frame=tr.frame, landmarks=tr.landmarks, name="trout")
+
+
+def bench_bodies(faces: int, *, seed: int = 0):
+    """The trout and the refined swimmer at ``faces`` triangles, vertices shuffled."""
+    trout = shuffled_trout(faces, seed=seed)
+    base = swimmer_body()
+    swimmer = refined_body(base, max(int(faces), base.n_faces), seed=seed)
+    return trout, swimmer
+
+
+def reference_fn(V: np.ndarray) -> Callable[[], np.ndarray]:
+    """The reference pass: ``V @ R.T + t`` (a rigid motion in numpy) on all vertices."""
+    a = 0.3
+    R = np.array([[np.cos(a), 0.0, -np.sin(a)], [0.0, 1.0, 0.0], [np.sin(a), 0.0, np.cos(a)]])
+    tv = np.array([0.01, 0.0, 0.02])
+    return lambda: V @ R.T + tv
+
+
+def intersection_timings(swimmer: Body, trout: Body, V_skin: np.ndarray, V_rigid: np.ndarray,
+                         V_fish: np.ndarray, reference: Callable[[], object],
+                         pairs: int) -> tuple[dict, dict]:
+    """The self-intersection detector against the reference pass and against libigl.
+
+    The detector runs as a run does: its plan of the faces built once (the one-time
+    ``self_intersections_plan``), then each frame on its float32 coordinates (the STL
+    frames').  It is timed on the skin-stretched swimmer in ``pairs // 2 + 1`` pairs
+    with the reference pass (``self_intersections_over_reference``; each of its calls
+    lasts hundreds of reference passes) and in ``pairs // 7`` pairs (at least
+    :data:`SLOW_PAIRS`) with
+    libigl's ``find_self_intersections`` on the same coordinates
+    (``self_intersections_over_igl``).  The pair sets of the two are compared on that
+    frame, on the rigid swimmer (whose parts cross at the joints) and on the trout.
+
+    Returns
+    -------
+    fig : dict
+        The plan's seconds and the pair-set comparison.
+    timings : dict
+        The two ratios' :class:`Paired`, to run in rounds.
+    """
+    import igl.predicates
+
+    fig: dict = {}
+    t0 = time.perf_counter()
+    plan = SelfIntersectionPlan.build(swimmer.V, swimmer.F)
+    fig["self_intersections_plan"] = time.perf_counter() - t0
+    F64 = np.ascontiguousarray(swimmer.F, dtype=np.int64)
+    W = as_written(V_skin, "float32")
+
+    def fast():
+        return find_self_intersections(V_skin, swimmer.F, plan=plan, precision="float32")
+
+    def igl_pairs(V, F):
+        P = np.asarray(igl.predicates.find_self_intersections(V, F, False)[1],
+                       dtype=np.int64).reshape(-1, 2)
+        P = np.unique(np.sort(P, axis=1), axis=0) if len(P) else np.empty((0, 2), np.int64)
+        return P
+
+    checks = {}
+    for name, body, V in (("swimmer_skin", swimmer, V_skin), ("swimmer_rigid", swimmer, V_rigid),
+                          ("trout", trout, V_fish)):
+        Wc = as_written(V, "float32")
+        mine = (fast() if name == "swimmer_skin" else
+                find_self_intersections(Wc, body.F, plan=plan if body is swimmer else None))
+        ref = igl_pairs(Wc, np.ascontiguousarray(body.F, dtype=np.int64))
+        checks[name] = {"pairs": int(len(ref)), "identical": bool(np.array_equal(mine, ref))}
+    fig["self_intersections_pair_sets"] = checks
+    fig["self_intersections_identical"] = all(c["identical"] for c in checks.values())
+    timings = {
+        "self_intersections_over_reference": Paired(reference, fast, pairs // 2 + 1,
+                                                    min_seconds=SIDE_SECONDS),
+        "self_intersections_over_igl": Paired(
+            lambda: igl.predicates.find_self_intersections(W, F64, False), fast,
+            max(SLOW_PAIRS, pairs // 7))}
+    return fig, timings
+
+
+def naive_sample(n: int, sample: int, *, seed: int = 0) -> np.ndarray:
+    """The vertices the naive solver is timed on: ``sample`` of ``n`` drawn without repeats."""
+    rng = np.random.default_rng(seed)
+    return rng.choice(n, size=min(sample, n), replace=False)
+
+
+def naive_fish_vertices(deformation, t: float, idx: np.ndarray) -> np.ndarray:
+    """A direct port of (M3) on the vertices ``idx``: Newton on ``quad`` of ``g`` for each.
+
+    Returns
+    -------
+    ndarray, shape (len(idx), 3)
+        Their posed positions (m).
+
+    Notes
+    -----
+    ``X ← X − (∫_0^X g − X0)/g(X)`` with the integral by ``scipy.integrate.quad`` at
+    every step, to ``1e-12`` relative, then (P6) for the one point.  Its cost grows
+    with the vertex's distance from the head (quad subdivides more): on the 1 M
+    trout from 1.4 to 28 ms a vertex.
+    """
+    from scipy.integrate import quad
+
+    fx = deformation.wave.derivative(1)
+    f = deformation.wave.f
+
+    def g(x):
+        return float(np.sqrt(1.0 + fx(np.float64(x), t) ** 2))
+
+    out = np.empty((len(idx), 3))
+    for row, k in enumerate(idx):
+        p = deformation.V0[k]
+        X0 = p[0] - deformation.x_f
+        X = X0
+        for _ in range(50):
+            r = quad(g, 0.0, X, epsabs=1e-14, epsrel=1e-12)[0] - X0
+            X -= r / g(X)
+            if abs(r) < 1e-13:
+                break
+        s = float(fx(np.float64(X), t))
+        gg = np.sqrt(1.0 + s * s)
+        out[row] = (deformation.x_f + X - p[1] * s / gg, float(f(np.float64(X), t)) + p[1] / gg,
+                    p[2])
+    return out
+
+
+def naive_in_chunks(deformation, t: float, idx: np.ndarray, chunks: int) -> Callable[[], object]:
+    """:func:`naive_fish_vertices` on the next of ``chunks`` slices of ``idx`` at each call.
+
+    ``chunks`` calls in a row cover ``idx`` once, so a side of that many calls does the
+    same work whichever call it starts on.
+    """
+    parts = np.array_split(np.asarray(idx), chunks)
+    turn = iter(range(10**12))
+    return lambda: naive_fish_vertices(deformation, t, parts[next(turn) % len(parts)])
+
+
+def lbs_setup(deformation):
+    """Linear blend skinning (libigl) of a chain method: sparse ``M`` and the bone transforms.
+
+    Bones: torso (shoulder), arms (shoulder), thigh (hip), shank (knee), foot (ankle).
+    A vertex in blend zone ``j`` with step ``β`` weighs the bone distal to ``j`` by
+    ``β`` and the proximal one by ``1 − β``; elsewhere its part's bone has weight 1.
+    """
+    import igl
+    import scipy.sparse as sp
+
+    w = deformation.weights
+    V = deformation.body.V
+    n = len(V)
+    # bone ids: 0 torso, 1 arms, 2 thigh, 3 shank, 4 foot; coeff columns 1..3 are the
+    # hip, knee, ankle blends, column 4 minus the arm blend.
+    W = np.zeros((n, 5))
+    arm = w.coeff[:, 4] != 0.0
+    arm |= (w.pivot == SHOULDER) & (np.asarray(deformation.body.vertex_parts) == 1)
+    W[arm, 1] = -w.coeff[arm, 4]
+    W[arm, 0] = 1.0 - W[arm, 1]
+    legs = ~arm
+    c = w.coeff[legs]
+    W[legs, 0] = 1.0 - c[:, 1]
+    W[legs, 2] = c[:, 1] - c[:, 2]
+    W[legs, 3] = c[:, 2] - c[:, 3]
+    W[legs, 4] = c[:, 3]
+    M = sp.csr_matrix(igl.lbs_matrix(V, W))
+    M.eliminate_zeros()
+    pivot_of = (SHOULDER, SHOULDER, HIP, KNEE, ANKLE)
+
+    def transforms(t: float) -> np.ndarray:
+        Pt = deformation.kick.pivots(t, deformation.prone)
+        a = deformation.kick.absolute_angles(t)  # torso, thigh, shank, foot, arms
+        angle = (a[0], a[4], a[1], a[2], a[3])
+        T = np.zeros((4 * 5, 3))
+        for b in range(5):
+            ca, sa = np.cos(angle[b]), np.sin(angle[b])
+            R = np.array([[ca, 0.0, -sa], [0.0, 1.0, 0.0], [sa, 0.0, ca]])
+            P0, P1 = deformation.prone[pivot_of[b]], Pt[pivot_of[b]]
+            A = np.hstack([R, (P1 - R @ P0)[:, None]])
+            # lbs_matrix layout: column b*(dim + 1) + d multiplies coordinate d (x, y, z, 1).
+            for d in range(4):
+                T[b * 4 + d] = A[:, d]
+        return T
+
+    return M, transforms
+
+
+def stl_figures(V: np.ndarray, F: np.ndarray, folder: Path, repeats: int) -> dict:
+    """Median seconds of ``write_stl`` of a frame and of ``ndarray.tofile`` of the same bytes.
+
+    ``stl_write`` / ``stl_tofile``: as a run writes its frame series, each call onto a
+    new file name, the files kept until the end (an output folder is emptied before a
+    run, so a frame never replaces a file).  The two writers run in pairs, in
+    alternating order, each pair from a quiet disk (``os.sync`` before it, not
+    timed), so that neither meets the other's write-back; ``stl_write_over_tofile``
+    is the median of the pairs' ratios.  ``stl_write_same_name`` /
+    ``stl_tofile_same_name``: one name rewritten, where the atomic writer's rename
+    over an existing file makes ext4 allocate and start writing the new blocks at
+    once (``auto_da_alloc``), which a plain rewrite in place does not; timed in
+    pairs the same way.  The spread of both ratios is under ``spread_stl``.
+    """
+    out = folder / "frame.stl"
+    write_stl(out, V, F)
+    payload = np.fromfile(out, dtype=np.uint8)
+    k = iter(range(10**9))
+    raw = folder / "raw.bin"
+    fig: dict = {}
+    spread: dict = {}
+    for same, suffix in ((False, ""), (True, "_same_name")):
+        times: dict = {"stl_write": [], "stl_tofile": []}
+        if same:
+            writers = [("stl_write", lambda p: write_stl(out, V, F)),
+                       ("stl_tofile", lambda p: payload.tofile(raw))]
+        else:
+            writers = [("stl_write", lambda p: write_stl(p, V, F)),
+                       ("stl_tofile", payload.tofile)]
+        for r in range(max(int(repeats), 1) + 1):
+            _flush_file_system()
+            for name, fn in (writers if r % 2 else writers[::-1]):
+                t0 = time.perf_counter()
+                fn(folder / f"s_{next(k)}.bin")
+                if r:  # the first pair warms up
+                    times[name].append(time.perf_counter() - t0)
+        for p in folder.glob("s_*.bin"):
+            p.unlink()
+        for name, v in times.items():
+            fig[name + suffix] = float(np.median(v))
+        r = np.array(times["stl_write"]) / np.array(times["stl_tofile"])
+        spread["stl_write_over_tofile" + suffix] = _spread_of(
+            r, fig["stl_tofile" + suffix], fig["stl_write" + suffix])
+    fig["stl_write_over_tofile_pairs"] = spread["stl_write_over_tofile"]["ratio"]
+    fig["spread_stl"] = spread
+    return fig
+
+
+def _flush_file_system() -> None:
+    """Write back every dirty page (``os.sync``) so that a figure starts from a quiet disk."""
+    if hasattr(os, "sync"):
+        os.sync()
+
+
+def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
+                 heavy: bool = True, folder: Path | None = None) -> dict:
+    """All per-frame figures at one mesh size (see the module docstring).
+
+    Every timing is set up first, then all run in rounds (:func:`in_rounds`); the
+    STL writers, which need a quiet disk, run after them.
+    """
+    t = 0.3
+    fig: dict = {"faces_requested": int(faces)}
+    trout_in, swimmer_in = bench_bodies(faces)
+    t0 = time.perf_counter()
+    trout = laid_out(trout_in)
+    fig["layout_trout"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    swimmer = laid_out(swimmer_in)
+    fig["layout_swimmer"] = time.perf_counter() - t0
+    del trout_in, swimmer_in
+    fig.update(trout_faces=trout.n_faces, trout_vertices=trout.n_vertices,
+               swimmer_faces=swimmer.n_faces, swimmer_vertices=swimmer.n_vertices)
+    log(f"  bodies: trout {trout.n_faces} faces, swimmer {swimmer.n_faces} faces")
+    pairs = PAIRS_PER_REPEAT * max(int(repeats), 1) + 1
+    ref_trout, ref_swimmer = reference_fn(trout.V), reference_fn(swimmer.V)
+    timings: dict = {}
+    #: timing name -> (figure its method side gives or None, kept as a ratio under
+    #: "spread", factor on its method side)
+    use: dict = {}
+
+    def timed(name: str, figure: str | None, reference, method, n=pairs, *,
+              ratio: bool = True, scale: float = 1.0, method_calls: int | None = None):
+        timings[name] = Paired(reference, method, n, min_seconds=SIDE_SECONDS,
+                               method_calls=method_calls)
+        use[name] = (figure, ratio, scale)
+
+    for name, ref_fn in (("reference_pass_trout", ref_trout),
+                         ("reference_pass_swimmer", ref_swimmer)):
+        timed(name, name, ref_fn, ref_fn, ratio=False)
+    # every method at a new cycle time per call, as in a cycle: no state kept per
+    # time (the fish's frame table, the hybrid's spine) is reused
+    fd = fish_deformation(trout)
+    for name in (m for m in FISH_METHODS if m != "length-corrected"):  # no solve
+        d = fish_deformation(trout, method=name)
+        timed(f"fish_{name}_over_reference", f"fish_{name}", ref_trout, at_new_times(d.pose))
+    timed("fish_over_reference", "fish_length_corrected", ref_trout, at_new_times(fd.pose))
+    trout_k = renumbered(trout, axial_order(trout.V))
+    fdk = fish_deformation(trout_k)
+    timed("fish_kernel_over_reference", "fish_length_corrected_kernel", ref_trout,
+          at_new_times(fdk.pose))
+    rd = rigid_deformation(swimmer)
+    timed("rigid_over_reference", "rigid", ref_swimmer, at_new_times(rd.pose))
+    sd = skin_stretched_deformation(swimmer)
+    timed("skin_over_reference", "skin_stretched", ref_swimmer, at_new_times(sd.pose))
+    order = part_order(sd.weights, swimmer.V[:, 0])
+    swimmer_k = renumbered(swimmer, order)
+    sdk = skin_stretched_deformation(swimmer_k)
+    ck = ChainKernel.build(sdk)
+    timed("skin_kernel_over_reference", "skin_stretched_kernel", ref_swimmer,
+          at_new_times(ck.pose))
+    fig["volume_corrected"] = fig["hybrid"] = None
+    try:
+        vd = volume_corrected_deformation(swimmer)
+        timed("volume_corrected_over_reference", "volume_corrected", ref_swimmer,
+              at_new_times(vd.pose))
+    except Exception as exc:  # report, do not stop the bench
+        log(f"  volume-corrected: {type(exc).__name__}: {exc}")
+    try:
+        hd = hybrid_deformation(swimmer, sd.kick)
+        timed("hybrid_over_reference", "hybrid", ref_swimmer, at_new_times(hd.pose))
+        # the spine alone at a new time: u_H, lengths and the backbone tables
+        timed("hybrid_spine_over_reference", "hybrid_spine", ref_swimmer,
+              at_new_times(lambda tt: hd.state(tt).table, t0=0.6), ratio=False)
+    except ImportError:
+        fig["hybrid_status"] = "missing"
+    except Exception as exc:
+        fig["hybrid_status"] = f"error: {type(exc).__name__}: {exc}"
+
+    pose = sd.pose(t)
+    ref = ProneReference.of(swimmer, prone_skeleton(sd, swimmer))
+    timed("measures_over_reference", "measures", ref_swimmer,
+          lambda: measure_pose(ref, swimmer, pose, intersections=False))
+    pose_k = ck.pose(t)
+    ref_k = ProneReference.of(swimmer_k, prone_skeleton(sdk, swimmer_k))
+    mk = MeasureKernel.build(ref_k, swimmer_k)
+    timed("measures_kernel_over_reference", "measures_kernel", ref_swimmer,
+          lambda: mk.measure(pose_k))
+    fpose = fd.pose(t)
+    fref = ProneReference.of(trout, prone_skeleton(fd, trout))
+    timed("measures_fish_over_reference", "measures_fish", ref_trout,
+          lambda: measure_pose(fref, trout, fpose, intersections=False))
+    if heavy:
+        fig_si, si = intersection_timings(swimmer, trout, pose.V, rd.pose(t).V, fpose.V,
+                                          ref_swimmer, pairs)
+        fig.update(fig_si)
+        timings.update(si)
+        use["self_intersections_over_reference"] = ("self_intersections", True, 1.0)
+        use["self_intersections_over_igl"] = (None, True, 1.0)
+        # the naive solver on its vertex sample against the fish frame it replaces (the
+        # method's and the kernel's): each pair's naive side is the whole sample in
+        # NAIVE_CHUNKS calls, merged one by one with as long a side of fish frames (the
+        # machine's speed for such compute-bound Python code swings by up to 2x from
+        # one second to the next); the ratio scales the sample to all vertices
+        sample = naive_sample(trout.n_vertices, NAIVE_SAMPLE)
+        for name, pose_at in (("naive_over_fish", at_new_times(fd.pose)),
+                              ("naive_over_fish_kernel", at_new_times(fdk.pose, t0=0.5))):
+            timed(name, None, pose_at, naive_in_chunks(fd, t, sample, NAIVE_CHUNKS),
+                  method_calls=NAIVE_CHUNKS,  # a call: one chunk of the sample
+                  scale=NAIVE_CHUNKS * trout.n_vertices / len(sample))
+        M, transforms = lbs_setup(sd)
+        T = transforms(t)
+        timed("skin_over_igl_lbs", None, lambda: M @ transforms(t), at_new_times(sd.pose))
+        timed("skin_kernel_over_igl_lbs", None, lambda: M @ transforms(t),
+              at_new_times(ck.pose))
+        fig["igl_lbs_vs_skin_max_m"] = float(np.abs(M @ T - pose.V).max())
+    log(f"  {len(timings)} timings set up; their pairs in rounds")
+    counters = cpu_counters()
+    t0 = time.perf_counter()
+    results = in_rounds(timings, log)
+    fig["rounds_seconds"] = time.perf_counter() - t0
+    fig["rounds_cpu_steal"] = steal_share(counters, cpu_counters())
+    spread: dict = {}
+    fig["spread"] = spread
+    for name, res in results.items():
+        if isinstance(res, str):
+            fig.setdefault("errors", {})[name] = res
+            if name == "hybrid_over_reference":
+                fig["hybrid_status"] = res
+            continue
+        figure, ratio, scale = use[name]
+        if scale != 1.0:
+            res = _scaled(res, scale)
+        if figure is not None:
+            fig[figure] = res["method"]
+        if ratio:
+            spread[name] = res
+    fig["reference_pass"] = fig.get("reference_pass_swimmer")
+    if "self_intersections_over_igl" in spread:
+        fig["self_intersections_igl"] = spread["self_intersections_over_igl"]["reference"]
+    if "naive_over_fish" in spread:
+        fig["naive_fish"] = spread["naive_over_fish"]["method"]
+        fig["naive_fish_per_vertex"] = fig["naive_fish"] / trout.n_vertices
+    if "skin_over_igl_lbs" in spread:
+        fig["igl_lbs"] = spread["skin_over_igl_lbs"]["reference"]
+    if not heavy:
+        return fig
+    stl = stl_figures(pose.V, swimmer.F, folder, min(pairs, STL_PAIRS))
+    spread.update(stl.pop("spread_stl"))
+    fig.update(stl)
+    fig["mesh_bytes_swimmer"] = int(swimmer.V.nbytes + swimmer.F.nbytes)
+    return fig

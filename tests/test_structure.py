@@ -43,7 +43,6 @@ LONG = {
     "undulate.outputs.usd.write_usd": _SPLIT_OUTPUTS + "; one function per part of the file",
     "undulate.motion.fit_wave": "being split: its figure moves to the figures stage, the "
                                 "reading of the measurements apart from the fit",
-    "undulate.bench.timings.size_figures": "being split: the timings of one size set up in parts",
 }
 
 

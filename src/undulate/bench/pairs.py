@@ -125,7 +125,7 @@ class Paired:
         ref_t, m_t = np.array(self.wall[0]), np.array(self.wall[1])
         r = m_t / ref_t
         rc = np.array(self.cpu[1]) / np.maximum(np.array(self.cpu[0]), 1e-12)
-        out = _spread_of(r, float(np.median(ref_t)), float(np.median(m_t)))
+        out = spread_of(r, float(np.median(ref_t)), float(np.median(m_t)))
         out.update(calls=list(self.calls), cpu_ratio=float(np.median(rc)),
                    cpu_min=float(rc.min()), cpu_max=float(rc.max()),
                    reference_s=[float(x) for x in ref_t], method_s=[float(x) for x in m_t])
@@ -197,7 +197,7 @@ def at_new_times(pose: Callable[[float], object], t0: float = 0.3) -> Callable[[
     return lambda: pose(float(next(ts)))
 
 
-def _spread_of(r: np.ndarray, reference: float, method: float) -> dict:
+def spread_of(r: np.ndarray, reference: float, method: float) -> dict:
     """The median of the pair ratios ``r``, their spread and count, and each side's median."""
     q1, med, q3 = np.percentile(r, [25, 50, 75])
     return {"reference": float(reference), "method": float(method), "ratio": float(med),
@@ -205,7 +205,7 @@ def _spread_of(r: np.ndarray, reference: float, method: float) -> dict:
             "pairs": len(r)}
 
 
-def _scaled(result: dict, factor: float) -> dict:
+def scaled(result: dict, factor: float) -> dict:
     """A :class:`Paired` result with the method side (and so the ratio) times ``factor``."""
     out = dict(result)
     for k in ("method", "ratio", "min", "q1", "q3", "max", "cpu_ratio", "cpu_min", "cpu_max"):

@@ -17,13 +17,14 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from undulate.bench.chain_kernel import ChainKernel, part_order
 from undulate.bench.machine import cpu_counters, steal_share
-from undulate.bench.pairs import Paired, _scaled, _spread_of, at_new_times, in_rounds
+from undulate.bench.pairs import Paired, at_new_times, in_rounds, scaled, spread_of
 from undulate.body.body import Body
 from undulate.body.layout import axial_order, laid_out, renumbered
 from undulate.body.refine import permute_vertices, refined_body
@@ -290,7 +291,7 @@ def stl_figures(V: np.ndarray, F: np.ndarray, folder: Path, repeats: int) -> dic
         for name, v in times.items():
             fig[name + suffix] = float(np.median(v))
         r = np.array(times["stl_write"]) / np.array(times["stl_tofile"])
-        spread["stl_write_over_tofile" + suffix] = _spread_of(
+        spread["stl_write_over_tofile" + suffix] = spread_of(
             r, fig["stl_tofile" + suffix], fig["stl_write" + suffix])
     fig["stl_write_over_tofile_pairs"] = spread["stl_write_over_tofile"]["ratio"]
     fig["spread_stl"] = spread
@@ -303,6 +304,59 @@ def _flush_file_system() -> None:
         os.sync()
 
 
+@dataclass
+class TimingSet:
+    """The timings of one size as they are set up, to run in rounds together.
+
+    Attributes
+    ----------
+    pairs : int
+        Timed pairs of each ratio added by :meth:`add`.
+    timings : dict
+        Timing name -> :class:`~undulate.bench.pairs.Paired`, in the order added.
+    use : dict
+        Timing name -> ``(figure, ratio, scale)``: the figure its method side gives (or
+        None), whether it is kept as a ratio under ``"spread"``, the factor on its
+        method side.
+    """
+
+    pairs: int
+    timings: dict = field(default_factory=dict)
+    use: dict = field(default_factory=dict)
+
+    def add(self, name: str, figure: str | None, reference, method, *, ratio: bool = True,
+            scale: float = 1.0, method_calls: int | None = None) -> None:
+        """Time ``method`` against ``reference`` in :attr:`pairs` pairs, sides of 0.2 s at least."""
+        self.timings[name] = Paired(reference, method, self.pairs, min_seconds=SIDE_SECONDS,
+                                    method_calls=method_calls)
+        self.use[name] = (figure, ratio, scale)
+
+
+@dataclass(frozen=True)
+class Methods:
+    """The deformations one size times: the paths a run takes and the compiled kernels.
+
+    Attributes
+    ----------
+    fish, fish_kernel : FishDeformation
+        The length-corrected trout as laid out at load, and on the trout ordered along
+        its axis.
+    rigid, skin : ChainDeformation
+        The swimmer's rigid and skin-stretched chains.
+    kernel_swimmer : Body
+        The swimmer ordered by part, and ``kernel_skin`` its skin-stretched chain, which
+        ``skin_kernel`` (:class:`~undulate.bench.chain_kernel.ChainKernel`) runs.
+    """
+
+    fish: object
+    fish_kernel: object
+    rigid: object
+    skin: object
+    kernel_swimmer: Body
+    kernel_skin: object
+    skin_kernel: ChainKernel
+
+
 def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
                  heavy: bool = True, folder: Path | None = None) -> dict:
     """All per-frame figures at one mesh size (see the module docstring).
@@ -312,6 +366,37 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     """
     t = 0.3
     fig: dict = {"faces_requested": int(faces)}
+    trout, swimmer = _laid_out_bodies(faces, fig, log)
+    pairs = PAIRS_PER_REPEAT * max(int(repeats), 1) + 1
+    ref_trout, ref_swimmer = reference_fn(trout.V), reference_fn(swimmer.V)
+    ts = TimingSet(pairs)
+    for name, ref_fn in (("reference_pass_trout", ref_trout),
+                         ("reference_pass_swimmer", ref_swimmer)):
+        ts.add(name, name, ref_fn, ref_fn, ratio=False)
+    # every method at a new cycle time per call, as in a cycle: no state kept per
+    # time (the fish's frame table, the hybrid's spine) is reused
+    m = _method_timings(ts, trout, swimmer, ref_trout, ref_swimmer, fig, log)
+    pose, fpose = _measure_timings(ts, m, trout, swimmer, ref_trout, ref_swimmer, t)
+    if heavy:
+        _heavy_timings(ts, m, trout, swimmer, pose, fpose, ref_swimmer, t, fig)
+    log(f"  {len(ts.timings)} timings set up; their pairs in rounds")
+    counters = cpu_counters()
+    t0 = time.perf_counter()
+    results = in_rounds(ts.timings, log)
+    fig["rounds_seconds"] = time.perf_counter() - t0
+    fig["rounds_cpu_steal"] = steal_share(counters, cpu_counters())
+    spread = _gathered(results, ts.use, trout, fig)
+    if not heavy:
+        return fig
+    stl = stl_figures(pose.V, swimmer.F, folder, min(pairs, STL_PAIRS))
+    spread.update(stl.pop("spread_stl"))
+    fig.update(stl)
+    fig["mesh_bytes_swimmer"] = int(swimmer.V.nbytes + swimmer.F.nbytes)
+    return fig
+
+
+def _laid_out_bodies(faces: int, fig: dict, log: Callable[[str], None]) -> tuple[Body, Body]:
+    """The bench's trout and swimmer laid out as at load; the layout's seconds into ``fig``."""
     trout_in, swimmer_in = bench_bodies(faces)
     t0 = time.perf_counter()
     trout = laid_out(trout_in)
@@ -323,104 +408,105 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     fig.update(trout_faces=trout.n_faces, trout_vertices=trout.n_vertices,
                swimmer_faces=swimmer.n_faces, swimmer_vertices=swimmer.n_vertices)
     log(f"  bodies: trout {trout.n_faces} faces, swimmer {swimmer.n_faces} faces")
-    pairs = PAIRS_PER_REPEAT * max(int(repeats), 1) + 1
-    ref_trout, ref_swimmer = reference_fn(trout.V), reference_fn(swimmer.V)
-    timings: dict = {}
-    #: timing name -> (figure its method side gives or None, kept as a ratio under
-    #: "spread", factor on its method side)
-    use: dict = {}
+    return trout, swimmer
 
-    def timed(name: str, figure: str | None, reference, method, n=pairs, *,
-              ratio: bool = True, scale: float = 1.0, method_calls: int | None = None):
-        timings[name] = Paired(reference, method, n, min_seconds=SIDE_SECONDS,
-                               method_calls=method_calls)
-        use[name] = (figure, ratio, scale)
 
-    for name, ref_fn in (("reference_pass_trout", ref_trout),
-                         ("reference_pass_swimmer", ref_swimmer)):
-        timed(name, name, ref_fn, ref_fn, ratio=False)
-    # every method at a new cycle time per call, as in a cycle: no state kept per
-    # time (the fish's frame table, the hybrid's spine) is reused
+def _method_timings(ts: TimingSet, trout: Body, swimmer: Body, ref_trout, ref_swimmer,
+                    fig: dict, log: Callable[[str], None]) -> Methods:
+    """Every method's frame against the reference pass, the compiled kernels' too."""
     fd = fish_deformation(trout)
     for name in (m for m in FISH_METHODS if m != "length-corrected"):  # no solve
         d = fish_deformation(trout, method=name)
-        timed(f"fish_{name}_over_reference", f"fish_{name}", ref_trout, at_new_times(d.pose))
-    timed("fish_over_reference", "fish_length_corrected", ref_trout, at_new_times(fd.pose))
+        ts.add(f"fish_{name}_over_reference", f"fish_{name}", ref_trout, at_new_times(d.pose))
+    ts.add("fish_over_reference", "fish_length_corrected", ref_trout, at_new_times(fd.pose))
     trout_k = renumbered(trout, axial_order(trout.V))
     fdk = fish_deformation(trout_k)
-    timed("fish_kernel_over_reference", "fish_length_corrected_kernel", ref_trout,
-          at_new_times(fdk.pose))
+    ts.add("fish_kernel_over_reference", "fish_length_corrected_kernel", ref_trout,
+           at_new_times(fdk.pose))
     rd = rigid_deformation(swimmer)
-    timed("rigid_over_reference", "rigid", ref_swimmer, at_new_times(rd.pose))
+    ts.add("rigid_over_reference", "rigid", ref_swimmer, at_new_times(rd.pose))
     sd = skin_stretched_deformation(swimmer)
-    timed("skin_over_reference", "skin_stretched", ref_swimmer, at_new_times(sd.pose))
+    ts.add("skin_over_reference", "skin_stretched", ref_swimmer, at_new_times(sd.pose))
     order = part_order(sd.weights, swimmer.V[:, 0])
     swimmer_k = renumbered(swimmer, order)
     sdk = skin_stretched_deformation(swimmer_k)
     ck = ChainKernel.build(sdk)
-    timed("skin_kernel_over_reference", "skin_stretched_kernel", ref_swimmer,
-          at_new_times(ck.pose))
+    ts.add("skin_kernel_over_reference", "skin_stretched_kernel", ref_swimmer,
+           at_new_times(ck.pose))
     fig["volume_corrected"] = fig["hybrid"] = None
     try:
         vd = volume_corrected_deformation(swimmer)
-        timed("volume_corrected_over_reference", "volume_corrected", ref_swimmer,
-              at_new_times(vd.pose))
+        ts.add("volume_corrected_over_reference", "volume_corrected", ref_swimmer,
+               at_new_times(vd.pose))
     except Exception as exc:  # report, do not stop the bench
         log(f"  volume-corrected: {type(exc).__name__}: {exc}")
     try:
         hd = hybrid_deformation(swimmer, sd.kick)
-        timed("hybrid_over_reference", "hybrid", ref_swimmer, at_new_times(hd.pose))
+        ts.add("hybrid_over_reference", "hybrid", ref_swimmer, at_new_times(hd.pose))
         # the spine alone at a new time: u_H, lengths and the backbone tables
-        timed("hybrid_spine_over_reference", "hybrid_spine", ref_swimmer,
-              at_new_times(lambda tt: hd.state(tt).table, t0=0.6), ratio=False)
+        ts.add("hybrid_spine_over_reference", "hybrid_spine", ref_swimmer,
+               at_new_times(lambda tt: hd.state(tt).table, t0=0.6), ratio=False)
     except ImportError:
         fig["hybrid_status"] = "missing"
     except Exception as exc:
         fig["hybrid_status"] = f"error: {type(exc).__name__}: {exc}"
+    return Methods(fish=fd, fish_kernel=fdk, rigid=rd, skin=sd, kernel_swimmer=swimmer_k,
+                   kernel_skin=sdk, skin_kernel=ck)
 
-    pose = sd.pose(t)
-    ref = ProneReference.of(swimmer, prone_skeleton(sd, swimmer))
-    timed("measures_over_reference", "measures", ref_swimmer,
-          lambda: measure_pose(ref, swimmer, pose, intersections=False))
-    pose_k = ck.pose(t)
-    ref_k = ProneReference.of(swimmer_k, prone_skeleton(sdk, swimmer_k))
+
+def _measure_timings(ts: TimingSet, m: Methods, trout: Body, swimmer: Body, ref_trout,
+                     ref_swimmer, t: float) -> tuple:
+    """The measures of one frame (shipped path and kernel) against the reference pass.
+
+    Returns the skin-stretched swimmer's and the trout's poses at ``t`` they measure.
+    """
+    pose = m.skin.pose(t)
+    ref = ProneReference.of(swimmer, prone_skeleton(m.skin, swimmer))
+    ts.add("measures_over_reference", "measures", ref_swimmer,
+           lambda: measure_pose(ref, swimmer, pose, intersections=False))
+    pose_k = m.skin_kernel.pose(t)
+    swimmer_k = m.kernel_swimmer
+    ref_k = ProneReference.of(swimmer_k, prone_skeleton(m.kernel_skin, swimmer_k))
     mk = MeasureKernel.build(ref_k, swimmer_k)
-    timed("measures_kernel_over_reference", "measures_kernel", ref_swimmer,
-          lambda: mk.measure(pose_k))
-    fpose = fd.pose(t)
-    fref = ProneReference.of(trout, prone_skeleton(fd, trout))
-    timed("measures_fish_over_reference", "measures_fish", ref_trout,
-          lambda: measure_pose(fref, trout, fpose, intersections=False))
-    if heavy:
-        fig_si, si = intersection_timings(swimmer, trout, pose.V, rd.pose(t).V, fpose.V,
-                                          ref_swimmer, pairs)
-        fig.update(fig_si)
-        timings.update(si)
-        use["self_intersections_over_reference"] = ("self_intersections", True, 1.0)
-        use["self_intersections_over_igl"] = (None, True, 1.0)
-        # the naive solver on its vertex sample against the fish frame it replaces (the
-        # method's and the kernel's): each pair's naive side is the whole sample in
-        # NAIVE_CHUNKS calls, merged one by one with as long a side of fish frames (the
-        # machine's speed for such compute-bound Python code swings by up to 2x from
-        # one second to the next); the ratio scales the sample to all vertices
-        sample = naive_sample(trout.n_vertices, NAIVE_SAMPLE)
-        for name, pose_at in (("naive_over_fish", at_new_times(fd.pose)),
-                              ("naive_over_fish_kernel", at_new_times(fdk.pose, t0=0.5))):
-            timed(name, None, pose_at, naive_in_chunks(fd, t, sample, NAIVE_CHUNKS),
-                  method_calls=NAIVE_CHUNKS,  # a call: one chunk of the sample
-                  scale=NAIVE_CHUNKS * trout.n_vertices / len(sample))
-        M, transforms = lbs_setup(sd)
-        T = transforms(t)
-        timed("skin_over_igl_lbs", None, lambda: M @ transforms(t), at_new_times(sd.pose))
-        timed("skin_kernel_over_igl_lbs", None, lambda: M @ transforms(t),
-              at_new_times(ck.pose))
-        fig["igl_lbs_vs_skin_max_m"] = float(np.abs(M @ T - pose.V).max())
-    log(f"  {len(timings)} timings set up; their pairs in rounds")
-    counters = cpu_counters()
-    t0 = time.perf_counter()
-    results = in_rounds(timings, log)
-    fig["rounds_seconds"] = time.perf_counter() - t0
-    fig["rounds_cpu_steal"] = steal_share(counters, cpu_counters())
+    ts.add("measures_kernel_over_reference", "measures_kernel", ref_swimmer,
+           lambda: mk.measure(pose_k))
+    fpose = m.fish.pose(t)
+    fref = ProneReference.of(trout, prone_skeleton(m.fish, trout))
+    ts.add("measures_fish_over_reference", "measures_fish", ref_trout,
+           lambda: measure_pose(fref, trout, fpose, intersections=False))
+    return pose, fpose
+
+
+def _heavy_timings(ts: TimingSet, m: Methods, trout: Body, swimmer: Body, pose, fpose,
+                   ref_swimmer, t: float, fig: dict) -> None:
+    """The self-intersection detector, the naive solver and libigl's skinning, against theirs."""
+    fig_si, si = intersection_timings(swimmer, trout, pose.V, m.rigid.pose(t).V, fpose.V,
+                                      ref_swimmer, ts.pairs)
+    fig.update(fig_si)
+    ts.timings.update(si)
+    ts.use["self_intersections_over_reference"] = ("self_intersections", True, 1.0)
+    ts.use["self_intersections_over_igl"] = (None, True, 1.0)
+    # the naive solver on its vertex sample against the fish frame it replaces (the
+    # method's and the kernel's): each pair's naive side is the whole sample in
+    # NAIVE_CHUNKS calls, merged one by one with as long a side of fish frames (the
+    # machine's speed for such compute-bound Python code swings by up to 2x from
+    # one second to the next); the ratio scales the sample to all vertices
+    sample = naive_sample(trout.n_vertices, NAIVE_SAMPLE)
+    for name, pose_at in (("naive_over_fish", at_new_times(m.fish.pose)),
+                          ("naive_over_fish_kernel", at_new_times(m.fish_kernel.pose, t0=0.5))):
+        ts.add(name, None, pose_at, naive_in_chunks(m.fish, t, sample, NAIVE_CHUNKS),
+               method_calls=NAIVE_CHUNKS,  # a call: one chunk of the sample
+               scale=NAIVE_CHUNKS * trout.n_vertices / len(sample))
+    M, transforms = lbs_setup(m.skin)
+    T = transforms(t)
+    ts.add("skin_over_igl_lbs", None, lambda: M @ transforms(t), at_new_times(m.skin.pose))
+    ts.add("skin_kernel_over_igl_lbs", None, lambda: M @ transforms(t),
+           at_new_times(m.skin_kernel.pose))
+    fig["igl_lbs_vs_skin_max_m"] = float(np.abs(M @ T - pose.V).max())
+
+
+def _gathered(results: dict, use: dict, trout: Body, fig: dict) -> dict:
+    """The rounds' results into ``fig`` (figures, errors) and its ``"spread"`` (the ratios)."""
     spread: dict = {}
     fig["spread"] = spread
     for name, res in results.items():
@@ -431,7 +517,7 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
             continue
         figure, ratio, scale = use[name]
         if scale != 1.0:
-            res = _scaled(res, scale)
+            res = scaled(res, scale)
         if figure is not None:
             fig[figure] = res["method"]
         if ratio:
@@ -444,10 +530,4 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
         fig["naive_fish_per_vertex"] = fig["naive_fish"] / trout.n_vertices
     if "skin_over_igl_lbs" in spread:
         fig["igl_lbs"] = spread["skin_over_igl_lbs"]["reference"]
-    if not heavy:
-        return fig
-    stl = stl_figures(pose.V, swimmer.F, folder, min(pairs, STL_PAIRS))
-    spread.update(stl.pop("spread_stl"))
-    fig.update(stl)
-    fig["mesh_bytes_swimmer"] = int(swimmer.V.nbytes + swimmer.F.nbytes)
-    return fig
+    return spread

@@ -17,9 +17,9 @@ def test_readme_starts_with_the_setup_commands_and_the_flow_case():
     assert "undulate case fish --out" in block[2] and "/Allrun" in block[2]
     assert "pip install ." in block[0]
     assert "undulate fish" in block[0] and "undulate human" in block[0]
-    assert "pip install '.[test]'" in block[1] and "pytest" in block[1]
+    assert "pip install '.[test,prepare]'" in block[1] and "pytest" in block[1]
     ci = (ROOT / ".ci" / "run").read_text()
-    assert ".venv/bin/python -m pytest" in ci and "'.[test]'" in ci
+    assert ".venv/bin/python -m pytest" in ci and "'.[test,prepare]'" in ci
 
 
 def test_readme_python_example_runs():

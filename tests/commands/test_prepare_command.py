@@ -114,6 +114,26 @@ def test_faces_refines_a_coarse_fish(tmp_path, capsys):
     assert len(F) == 3000 and surface_defects(V, F) == ()
 
 
+def test_faces_without_meshlab_is_refused_before_the_mesh_is_read(tmp_path, capsys, monkeypatch):
+    # pymeshlab is an extra (prepare): without it --faces stops at once with the command
+    # that installs it, before the mesh (here a file that does not exist) is looked at
+    import sys
+
+    from undulate.commands.prepare import MESHLAB_HINT, have_meshlab
+
+    monkeypatch.setitem(sys.modules, "pymeshlab", None)  # import pymeshlab raises ImportError
+    assert not have_meshlab()
+    missing = tmp_path / "nowhere.stl"
+    code, text, err = prepare(missing, "--out", tmp_path / "o.stl", "--faces", "500",
+                              capsys=capsys)
+    assert code == MeshDefectError.exit_code and text == ""
+    assert err.count("\n") == 1 and "--faces" in err and MESHLAB_HINT in err
+    assert "nowhere.stl" not in err and not (tmp_path / "o.stl").exists()
+    src = fish_in(tmp_path)  # and without --faces prepare needs no MeshLab
+    code, _, err = prepare(src, "--out", tmp_path / "o.stl", capsys=capsys)
+    assert code == 0, err
+
+
 def test_keep_all_refuses_several_components_and_nothing_is_written(tmp_path, capsys):
     src = fish_in(tmp_path)
     out = tmp_path / "no.stl"

@@ -33,6 +33,9 @@ from undulate.vocabulary import BEND_PLANES, BODY_KINDS, PREPARE_KEEP
 
 #: The straightening of a bent body: ``(V, F, *, bend) -> (V, F, report)`` in the body frame.
 STRAIGHTEN = straighten_mesh
+#: How to install MeshLab's ``pymeshlab``, which ``--faces`` resamples through (about 280 MB,
+#: so an extra of undulate: ``prepare``, installed only from a checkout).
+MESHLAB_HINT = "pip install pymeshlab (or, in a checkout of undulate, pip install '.[prepare]')"
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -62,6 +65,29 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bend", choices=BEND_PLANES, default="lateral",
                         help="plane in which the body is bent, for --straighten (default "
                         "lateral: sideways, like a fish; dorsoventral for a whale)")
+
+
+def have_meshlab() -> bool:
+    """Whether MeshLab's ``pymeshlab`` can be imported."""
+    try:
+        import pymeshlab  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def require_meshlab() -> None:
+    """Refuse ``--faces`` before any work when ``pymeshlab`` cannot be imported.
+
+    Raises
+    ------
+    MeshDefectError
+        Naming the missing package and :data:`MESHLAB_HINT` (the status resampling
+        itself would end with).
+    """
+    if not have_meshlab():
+        raise MeshDefectError("--faces resamples through MeshLab's pymeshlab, which is not "
+                              f"installed; {MESHLAB_HINT}, or leave out --faces")
 
 
 def _unit(text) -> float:
@@ -121,6 +147,7 @@ def _run(args: argparse.Namespace, out) -> int:
                               "found from the shape)")
     if args.faces is not None:  # a closed surface needs 4; the memory bounds the rest
         check_count(args.faces, key="--faces", lo=4, hi=MAX_PREPARE_FACES, error=MeshDefectError)
+        require_meshlab()  # an optional dependency: missing, refused before any work
     scale = 1.0 if args.unit is None else _unit(args.unit)
     V, F, kind = _read(path)
     print(f"mesh: {path} ({kind}, {len(F)} triangles, {len(V)} vertices after merging equal "

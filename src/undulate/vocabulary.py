@@ -9,6 +9,19 @@ from __future__ import annotations
 # ------------------------------------------------------------------ body frame (METHODS §0)
 #: Axis indices of the body frame: ``x`` axial (head → tail), ``y`` lateral, ``z`` dorsal.
 AXIAL, LATERAL, DORSAL = 0, 1, 2
+#: Names of the body-frame axes, by index.
+AXIS_NAMES = ("axial", "lateral", "dorsal")
+#: The two axes a mesh states (``mesh.axial``: head → tail, ``mesh.dorsal``: belly → back,
+#: METHODS §7); the lateral one follows from them.
+INPUT_AXES = ("axial", "dorsal")
+#: Signed input axes those two take (``"x"`` alone reads as ``"+x"``).
+SIGNED_AXES = ("+x", "-x", "+y", "-y", "+z", "-z")
+#: The input axes of a mesh that states none and whose shape does not decide them: the
+#: body frame itself.
+DEFAULT_AXES = {"axial": "+x", "dorsal": "+z"}
+#: The views of a body in figures, each along the body axis it is named after: from the
+#: back (``x–y`` plane), from the side (``x–z``) and from the front (``y–z``).
+VIEW_NAMES = DORSAL_VIEW, LATERAL_VIEW, ANTERIOR_VIEW = ("dorsal", "lateral", "anterior")
 #: Body kinds.
 BODY_KINDS = ("fish", "human")
 #: Index of the bending-plane coordinate ``w`` per body kind: fish bend sideways
@@ -30,8 +43,9 @@ PRESET_BEND_PLANE = {"trout": "lateral", "anguilliform": "lateral", "carangiform
 MOTION_UNITS = ("stated", "body")
 
 # ------------------------------------------------------------------ methods (METHODS §7)
-FISH_METHODS = ("shift", "simple", "length-corrected")
-HUMAN_METHODS = ("rigid", "skin-stretched", "volume-corrected", "hybrid")
+FISH_METHODS = SHIFT, SIMPLE, LENGTH_CORRECTED = ("shift", "simple", "length-corrected")
+HUMAN_METHODS = RIGID, SKIN_STRETCHED, VOLUME_CORRECTED, HYBRID = (
+    "rigid", "skin-stretched", "volume-corrected", "hybrid")
 #: The method a run uses when none is named.
 DEFAULT_METHOD = {"fish": "length-corrected", "human": "volume-corrected"}
 #: Solvers of the arc-length equation (M3).
@@ -90,3 +104,29 @@ VERTEBRAE = ("T7", "L3")
 #: ``body.landmarks`` value that finds a swimmer's landmarks from its geometry
 #: (:mod:`undulate.body.landmarks_auto`) instead of reading a file.
 LANDMARKS_AUTO = "auto"
+
+# ------------------------------------------------------------------ landmarks (docs/human.md)
+#: Landmark names a landmarks file may give (plural for a left/right pair, or singular),
+#: by the name of the body's mid-plane point they give.
+LANDMARK_SPELLINGS = {
+    "fingertips": ("fingertips", "fingertip"),
+    "shoulder": ("shoulders", "shoulder"),
+    "hip": ("hips", "hip"),
+    "knee": ("knees", "knee"),
+    "ankle": ("ankles", "ankle"),
+    "toe": ("toes", "toe"),
+    "T7": ("T7",),
+    "L3": ("L3",),
+    "neck": ("neck",),
+    "head_top": ("head_top",),
+    "elbow": ("elbows", "elbow"),
+    "wrist": ("wrists", "wrist"),
+}
+#: Name under which a left/right pair is kept in ``Body.landmarks`` ("fingertips" is the
+#: mid point).
+LANDMARK_PAIR_KEY = {"fingertips": "fingertips_pair", "shoulder": "shoulders", "hip": "hips",
+                     "knee": "knees", "ankle": "ankles", "toe": "toes", "elbow": "elbows",
+                     "wrist": "wrists"}
+#: Landmarks that are joint centres, hence inside the closed surface (the tips,
+#: fingertips and toes, lie on it, and the mid-plane points between the legs outside).
+INTERIOR_LANDMARKS = ("shoulders", "elbows", "wrists", "hips", "knees", "ankles", "T7", "L3")

@@ -1,4 +1,4 @@
-"""Tests of mesh refinement, the compiled kernels (against the reference modules) and the bench.
+"""Tests of the whole bench (``undulate bench``): its figures, ratios, bounds and peak memory.
 
 No timing is asserted: only that every figure exists and every ratio is finite and positive.
 """
@@ -10,175 +10,13 @@ import json
 import numpy as np
 import pytest
 
-from undulate.body.refine import permute_vertices, refine_to, refined_body, split_edges, subdivide
 from undulate.body.swimmer import swimmer_body
-from undulate.body.trout import trout_body
-from undulate.deform.fish.fish import fish_deformation
-from undulate.deform.human.skin import skin_stretched_deformation
 from undulate.errors import ConfigError
-from undulate.measure.metrics import measure_pose, measure_pose_reference
-from undulate.measure.prone import ProneReference, prone_skeleton
-from undulate.mesh.integrity import face_normals, self_intersections
-from undulate.mesh.measures import area, volume
-from undulate.mesh.topology import edge_faces, edge_table
-
-
-def _octahedron():
-    V = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
-    F = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4],
-                  [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
-    return V, F
-
-
-@pytest.fixture(scope="module")
-def trout():
-    from undulate.body.body import Body
-
-    tr = trout_body(triangles=6000)
-    V, F, _ = permute_vertices(tr.V, tr.F, seed=3)
-    return Body(kind="fish", V=V, F=F, landmarks=tr.landmarks, name="trout")
 
 
 @pytest.fixture(scope="module")
 def swimmer():
     return swimmer_body()
-
-
-# ------------------------------------------------------------------ refinement
-def test_subdivide_octahedron_closed_form():
-    # 1 -> 4 split: 8 faces -> 32, 12 edges -> 24 (+12 midpoints) -> V = 6 + 12; Euler 2.
-    V, F = _octahedron()
-    V2, F2, src = subdivide(V, F)
-    assert (len(V2), len(F2)) == (18, 32)
-    assert len(V2) - len(edge_table(F2)[0]) + len(F2) == 2
-    edge_faces(F2)  # closed manifold
-    assert volume(V2, F2) == pytest.approx(4 / 3, rel=1e-14)  # the same polyhedron
-    assert area(V2, F2) == pytest.approx(area(V, F), rel=1e-14)
-    assert np.all(src < 6)
-
-
-@pytest.mark.parametrize("frac", [0.1, 0.5, 0.9])
-def test_partial_split_is_conforming_and_oriented(frac):
-    V, F = _octahedron()
-    V, F, _ = subdivide(V, F)
-    rng = np.random.default_rng(1)
-    marked = rng.random(len(edge_table(F)[0])) < frac
-    V2, F2, _ = split_edges(V, F, marked)
-    assert len(F2) == len(F) + 2 * marked.sum()
-    edge_faces(F2)  # raises on a hanging vertex (an edge with one face)
-    assert volume(V2, F2) == pytest.approx(volume(V, F), rel=1e-13)  # orientation kept
-    assert area(V2, F2) == pytest.approx(area(V, F), rel=1e-13)
-
-
-def test_refine_to_count_and_labels(swimmer):
-    body = refined_body(swimmer, 3 * swimmer.n_faces + 7, seed=2)
-    assert body.n_faces in (3 * swimmer.n_faces + 7, 3 * swimmer.n_faces + 6)
-    assert body.vertex_parts.shape == (body.n_vertices,)
-    assert volume(body.V, body.F) == pytest.approx(volume(swimmer.V, swimmer.F), rel=1e-12)
-    # the permutation is not the identity, and the original vertices are still there
-    assert not np.array_equal(body.V[: swimmer.n_vertices], swimmer.V)
-    assert len(np.unique(np.vstack([body.V, swimmer.V]), axis=0)) == body.n_vertices
-
-
-def test_refine_to_rejects_coarsening():
-    V, F = _octahedron()
-    with pytest.raises(ConfigError, match="only adds"):
-        refine_to(V, F, 4)
-
-
-def test_refined_swimmer_still_clean(swimmer):
-    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=0)
-    assert self_intersections(body.V, body.F)[0] == 0
-
-
-# ------------------------------------------------------------------ kernels
-@pytest.mark.parametrize("method", ["length-corrected", "simple", "shift"])
-@pytest.mark.parametrize("t", [0.0, 0.3, 0.77])
-def test_fish_kernel_equals_fish_deformation(trout, t, method):
-    d = fish_deformation(trout, method=method)
-    a, b = d.pose_reference(t), d.pose(t)
-    # both solve (M3) to 1e-12 of the 0.4 m span; the table adds ~1e-14 m
-    assert np.abs(a.V - b.V).max() < 1e-12
-    assert np.abs(a.skeleton - b.skeleton).max() < 1e-12
-    # angles follow X_t with slope |f_XX|/g² (< ~20 1/m here): the solver's 4e-13 m becomes ~1e-11
-    assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-10
-    if method != "length-corrected":  # no solve: only the table's own error is left
-        assert np.abs(a.V - b.V).max() < 1e-13
-        assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-11  # atan f_X: 5e-12 rad seen
-
-
-def test_fish_kernel_independent_of_vertex_order(trout):
-    from undulate.body.layout import axial_order, renumbered
-
-    order = axial_order(trout.V)
-    a = fish_deformation(trout).pose(0.4)
-    b = fish_deformation(renumbered(trout, order)).pose(0.4)
-    assert np.array_equal(a.V[order], b.V)
-
-
-def test_chain_kernel_equals_skin_deformation(swimmer):
-    from undulate.bench.chain_kernel import ChainKernel, part_order
-    from undulate.body.layout import renumbered
-
-    d = skin_stretched_deformation(swimmer)
-    order = part_order(d.weights, swimmer.V[:, 0])
-    d2 = skin_stretched_deformation(renumbered(swimmer, order))
-    k = ChainKernel.build(d2)
-    assert len(k.starts) - 1 >= 4 and k.blend_start < swimmer.n_vertices
-    for t in (0.0, 0.35, 0.8):
-        a, b = d.pose(t), k.pose(t)
-        assert np.abs(a.V[order] - b.V).max() < 1e-12
-        assert np.abs(a.bend_angle[order] - b.bend_angle).max() < 1e-12
-    with pytest.raises(ConfigError, match="not ordered"):
-        ChainKernel.build(skin_stretched_deformation(
-            renumbered(swimmer, np.random.default_rng(0).permutation(swimmer.n_vertices))))
-
-
-@pytest.mark.parametrize("method", ["rigid", "skin-stretched"])
-def test_chain_pose_in_input_order_equals_numpy_path(swimmer, method):
-    from undulate.deform.human.chain import rigid_deformation
-
-    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=4)  # shuffled vertices
-    make = rigid_deformation if method == "rigid" else skin_stretched_deformation
-    d = make(body)
-    assert len(d.plan.pivot) < body.n_vertices  # rigid parts share a slot
-    for t in (0.0, 0.35, 0.8):
-        a, b = d.pose_reference(t), d.pose(t)
-        assert np.abs(a.V - b.V).max() < 1e-14
-        assert np.abs(a.bend_angle - b.bend_angle).max() < 1e-15
-        assert np.array_equal(a.skeleton, b.skeleton)
-
-
-@pytest.mark.parametrize("case", ["fish", "human"])
-def test_measure_kernel_equals_measure_pose(trout, swimmer, case):
-    from undulate.deform.human.chain import rigid_deformation
-    from undulate.measure.metrics import MeasureKernel
-
-    body = trout if case == "fish" else swimmer
-    d = fish_deformation(trout) if case == "fish" else rigid_deformation(swimmer)
-    ref = ProneReference.of(body, prone_skeleton(d, body))
-    k = MeasureKernel.build(ref, body)
-    for t in (0.1, 0.6):
-        pose = d.pose(t)
-        a = measure_pose_reference(ref, body, pose, intersections=False)
-        b = k.measure(pose)
-        for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
-            assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
-        assert b.folds == a.folds
-        assert np.array_equal(np.sort(b.fold_faces), np.sort(a.fold_faces))
-        c = measure_pose(ref, body, pose, intersections=True)  # the shipped path
-        a = measure_pose_reference(ref, body, pose, intersections=True)
-        for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
-            assert getattr(c, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
-        # errors in percent of quantities equal to 1e-12 relative: equal to 1e-10 percent
-        for name in ("length_error_pct", "volume_error_pct", "area_deviation_pct"):
-            assert getattr(c, name) == pytest.approx(getattr(a, name), rel=0, abs=1e-10)
-        assert (c.folds, c.self_intersections, c.frame, c.t) == (
-            a.folds, a.self_intersections, a.frame, a.t)
-        assert np.array_equal(c.fold_faces, a.fold_faces)
-        assert np.array_equal(c.intersecting_faces, a.intersecting_faces)
-    if case == "human":  # the rigid kick folds at the joints: counts must be non-trivial
-        assert max(k.measure(d.pose(t)).folds for t in np.arange(8) / 8) > 0
 
 
 # ------------------------------------------------------------------ bench
@@ -249,136 +87,6 @@ def test_bench_smoke(tmp_path):
     assert red2 > 1000 and green2 < green // 10 and red2 > red
 
 
-class FakeClock:
-    """``perf_counter`` and ``process_time`` of a machine where a call takes what it says.
-
-    Put in place of the bench's ``time`` module, it makes the batch sizes and the pairing
-    independent of the machine's load and of the scheduler (a real sleep of 5 ms can
-    overrun by a scheduler slice on a loaded machine).
-    """
-
-    def __init__(self):
-        self.now = 0.0
-
-    def perf_counter(self) -> float:
-        return self.now
-
-    def process_time(self) -> float:
-        return self.now
-
-    def call(self, seconds: float, record: list, name: str):
-        """A function that records ``name`` and takes ``seconds`` on this clock."""
-        def fn():
-            record.append(name)
-            self.now += seconds
-        return fn
-
-
-def _one_ratio(reference, method, pairs, **kw):
-    from undulate.bench.run import Paired, in_rounds
-
-    return in_rounds({"x": Paired(reference, method, pairs, **kw)}, lambda s: None)["x"]
-
-
-def test_paired_interleaves_and_takes_the_median_of_the_pair_ratios(monkeypatch):
-    import undulate.bench.run as bench_run
-
-    calls = []
-    p = _one_ratio(lambda: calls.append("r"), lambda: calls.append("m"), 5)
-    assert calls == ["r", "m"] * 6                       # one warm-up pair, then 5 pairs
-    r = np.array(p["method_s"]) / np.array(p["reference_s"])
-    assert p["pairs"] == len(r) == 5
-    assert p["ratio"] == float(np.median(r))
-    assert (p["min"], p["max"]) == (r.min(), r.max())
-    assert p["q1"] == np.percentile(r, 25) and p["q3"] == np.percentile(r, 75)
-    assert p["reference"] == float(np.median(p["reference_s"]))
-    assert p["calls"] == [1, 1]
-    # batches: each side called k times per pair, k set from one more (untimed) call,
-    # and the calls of a pair merged by the share of its count each side has done
-    # (the reference first on a tie), not one side's batch then the other's
-    calls.clear()
-    # a 15 us call against a 4 ms one, sides of 0.25 s, on a clock of their own (binary
-    # fractions of a second, added exactly): the counts are 10,000 (the cap, for 16,384)
-    # and 64 whatever the load of the machine
-    clock = FakeClock()
-    monkeypatch.setattr(bench_run, "time", clock)
-    p = _one_ratio(clock.call(2**-16, calls, "r"), clock.call(2**-8, calls, "m"), 3,
-                   min_seconds=0.25)
-    k_r, k_m = p["calls"]
-    assert (k_r, k_m) == (10_000, 64)  # the method's calls are the slower
-    pair = [side for _, _, side in sorted([(i / k_r, 0, "r") for i in range(k_r)]
-                                          + [(j / k_m, 1, "m") for j in range(k_m)])]
-    assert calls == ["r", "m", "r", "m"] + pair * 3
-    assert pair[:2] == ["r", "m"] and pair[-1] == "r"  # interleaved from the start
-    assert p["cpu_min"] <= p["cpu_ratio"] <= p["cpu_max"]
-
-
-def test_naive_solver_in_chunks_is_the_fish_pose_and_covers_its_sample_once(trout):
-    from undulate.bench.run import naive_fish_vertices, naive_in_chunks, naive_sample
-
-    fd = fish_deformation(trout)
-    idx = naive_sample(trout.n_vertices, 10, seed=3)
-    whole = naive_fish_vertices(fd, 0.3, idx)
-    # the direct port of (M3) and the solver along the backbone: two independent paths
-    assert np.abs(whole - fd.pose(0.3).V[idx]).max() < 1e-9
-    chunked = naive_in_chunks(fd, 0.3, idx, 4)
-    assert np.array_equal(np.concatenate([chunked() for _ in range(4)]), whole)
-    assert np.array_equal(np.concatenate([chunked() for _ in range(4)]), whole)
-
-
-def test_paired_with_fixed_method_calls_makes_both_sides_as_long(monkeypatch):
-    import undulate.bench.run as bench_run
-    from undulate.bench.run import Paired
-
-    calls, clock = [], FakeClock()
-    monkeypatch.setattr(bench_run, "time", clock)  # the calls' times, not the machine's
-    p = Paired(clock.call(2**-16, calls, "r"), clock.call(2**-9, calls, "m"), 2, method_calls=3)
-    p.start()
-    k_r, k_m = p.calls
-    assert k_m == 3 and k_r == 3 * 2**7    # the reference side as long as 3 slow calls
-    calls.clear()
-    p.pair()
-    assert calls.count("m") == 3 and calls.count("r") == k_r
-
-
-def test_round_plan_gives_each_timing_its_pairs_spread_over_the_run():
-    from undulate.bench.run import round_plan
-
-    pairs = [21, 11, 7, 3, 1]
-    plan = round_plan(pairs)
-    assert len(plan) == 21
-    for i, n in enumerate(pairs):
-        rounds = [r for r, members in enumerate(plan) if i in members]
-        assert len(rounds) == n, i
-        # evenly spaced: no gap between its rounds (or to the run's ends) above R / n + 1
-        gaps = np.diff([-1] + rounds + [21])
-        assert gaps.max() <= 21 / n + 1, (i, rounds)
-    assert round_plan([]) == []
-
-
-def test_in_rounds_takes_turns_and_reports_a_timing_that_fails():
-    from undulate.bench.run import Paired, in_rounds
-
-    calls = []
-    count = {"n": 0}
-
-    def failing():
-        count["n"] += 1
-        if count["n"] > 3:  # warm-up and two pairs pass, then it breaks
-            raise RuntimeError("gone")
-
-    timings = {"a": Paired(lambda: calls.append("ar"), lambda: calls.append("am"), 3),
-               "b": Paired(lambda: calls.append("br"), lambda: calls.append("bm"), 3),
-               "c": Paired(lambda: None, failing, 3)}
-    lines = []
-    out = in_rounds(timings, lines.append)
-    # warm-ups first, then one pair of each timing in turn
-    assert calls == ["ar", "am", "br", "bm"] + ["ar", "am", "br", "bm"] * 3
-    assert out["a"]["pairs"] == out["b"]["pairs"] == 3
-    assert out["c"] == "error: RuntimeError: gone"
-    assert any("c: error" in s for s in lines)
-
-
 def test_bench_and_compare_sizes_are_bounded():
     import argparse
 
@@ -398,44 +106,16 @@ def test_bench_and_compare_sizes_are_bounded():
             compare.run(args)
 
 
-def test_lean_edge_table_equals_integrity(trout, swimmer):
+def test_lean_edge_table_equals_integrity(shuffled_trout, swimmer):
     from undulate.errors import MeshDefectError
-    from undulate.mesh.topology import edge_face_table
+    from undulate.mesh.topology import edge_face_table, edge_faces
 
-    for body in (trout, swimmer):
+    for body in (shuffled_trout, swimmer):
         e1, f1 = edge_faces(body.F)
         e2, f2 = edge_face_table(body.F)
         assert np.array_equal(e1, e2) and np.array_equal(f1, f2)
     with pytest.raises(MeshDefectError):
-        edge_face_table(_octahedron()[1][:-1])  # open surface: the integrity error
-
-
-def test_measure_kernel_shares_the_reference_arrays(swimmer):
-    from undulate.deform.human.chain import rigid_deformation
-    from undulate.measure.metrics import MeasureKernel, measure_kernel
-    from undulate.mesh.topology import edge_face_table
-
-    body = refined_body(swimmer, 2 * swimmer.n_faces, seed=5)  # shuffled vertices
-    d = rigid_deformation(body)
-    ref = ProneReference.of(body, prone_skeleton(d, body))
-    k = measure_kernel(ref, body)
-    for name in ("normals", "edge_faces", "edges", "creased", "edge_length0"):
-        assert getattr(k, name) is getattr(ref, name), name  # one copy only
-    assert ref.edges.dtype == np.int32 and ref.faces.dtype == np.int32
-    # the layout is a renumbering of the body's own tables
-    e, ef = edge_face_table(body.F)
-    assert edge_face_table(body.F, compact=True)[0].dtype == np.int32
-    got = np.sort(ref.vertex_order[ref.edges], axis=1)
-    assert np.array_equal(got[np.lexsort(got.T[::-1])], e)
-    assert np.array_equal(body.F[ref.face_order], ref.vertex_order[ref.faces])
-    assert np.array_equal(ref.normals, face_normals(body.V, body.F)[ref.face_order])
-    flat = MeasureKernel.build(ref, body, axial=False)  # the body's own vertex numbers
-    for t in (0.2, 0.7):
-        pose = d.pose(t)
-        a, b = k.measure(pose), flat.measure(pose)
-        assert a.folds == b.folds and np.array_equal(a.fold_faces, b.fold_faces)
-        for name in ("volume", "area", "stretch_min", "stretch_max"):
-            assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
+        edge_face_table(shuffled_trout.F[:-1])  # open surface: the integrity error
 
 
 def test_peak_memory_child_starts_and_reports(tmp_path):

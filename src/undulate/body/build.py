@@ -21,7 +21,7 @@ from undulate.body.swimmer import swimmer_body
 from undulate.body.trout import trout_body
 from undulate.config import Settings
 from undulate.mesh.repair.load import load_body_mesh
-from undulate.vocabulary import PRESET_BEND_PLANE
+from undulate.vocabulary import DEFAULT_AXES, INPUT_AXES, PRESET_BEND_PLANE
 
 
 def build_body(settings: Settings, *, repair: bool = False) -> Body:
@@ -109,21 +109,21 @@ def fish_axes(V, F, settings: Settings, notes: list) -> tuple[str, str]:
     if axial is not None and dorsal is not None:
         notes.extend(f"warning: {w}" for w in check_orientation(V, F, axial, dorsal, kind="fish"))
         return axial, dorsal
-    given = {"axial": axial, "dorsal": dorsal}
+    given = dict(zip(INPUT_AXES, (axial, dorsal), strict=True))
     if settings.get("body", "straighten", False):
         # a bent body is not mirror symmetric: the shape rules would read the bend as
         # the back (measured: a trout bent sideways guessed dorsal = +y, "high confidence")
-        pick = {k: given[k] or {"axial": "+x", "dorsal": "+z"}[k] for k in given}
+        pick = {k: given[k] or DEFAULT_AXES[k] for k in given}
         notes.append(f"warning: body.straighten with mesh axes not given: the shape of a bent "
                      f"body cannot tell them; used axial = {pick['axial']!r}, dorsal = "
                      f"{pick['dorsal']!r}: give mesh.axial and mesh.dorsal")
         return pick["axial"], pick["dorsal"]
     g = guess_orientation(V, F, kind="fish")
-    found = {"axial": g.axial, "dorsal": g.dorsal}
-    pick = {k: given[k] or (found[k] if g.confident else {"axial": "+x", "dorsal": "+z"}[k])
+    found = dict(zip(INPUT_AXES, (g.axial, g.dorsal), strict=True))
+    pick = {k: given[k] or (found[k] if g.confident else DEFAULT_AXES[k])
             for k in given}
     if pick["axial"][-1] == pick["dorsal"][-1]:  # a given axis clashes with a found one
-        pick = found if g.confident else {"axial": "+x", "dorsal": "+z"}
+        pick = found if g.confident else DEFAULT_AXES
     missing = " and ".join(f"mesh.{k}" for k in given if given[k] is None)
     if g.confident:
         notes.append(f"{missing} not given: found from the shape, {g.summary()}")

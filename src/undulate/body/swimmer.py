@@ -39,35 +39,21 @@ from undulate.mesh.repair.load import load_body_mesh
 from undulate.vocabulary import (
     ARMS,
     FEET,
+    INPUT_AXES,
+    INTERIOR_LANDMARKS,
+    LANDMARK_PAIR_KEY,
+    LANDMARK_SPELLINGS,
     LANDMARKS_AUTO,
     PART_NAMES,
     PIVOT_NAMES,
     SHANKS,
     THIGHS,
     TORSO,
+    VERTEBRAE,
 )
 
-# Landmark names accepted in a landmarks file (singular or plural) → body mid-plane name.
-_MID_NAMES = {
-    "fingertips": ("fingertips", "fingertip"),
-    "shoulder": ("shoulders", "shoulder"),
-    "hip": ("hips", "hip"),
-    "knee": ("knees", "knee"),
-    "ankle": ("ankles", "ankle"),
-    "toe": ("toes", "toe"),
-    "T7": ("T7",),
-    "L3": ("L3",),
-    "neck": ("neck",),
-    "head_top": ("head_top",),
-    "elbow": ("elbows", "elbow"),
-    "wrist": ("wrists", "wrist"),
-}
 #: Every landmark name a file may give: a value under one of them must be a point.
-_KNOWN_NAMES = frozenset(n for names in _MID_NAMES.values() for n in names)
-# Name under which a left/right pair is kept in Body.landmarks ("fingertips" is the mid point).
-_PAIR_KEY = {"fingertips": "fingertips_pair", "shoulder": "shoulders", "hip": "hips",
-             "knee": "knees", "ankle": "ankles", "toe": "toes", "elbow": "elbows",
-             "wrist": "wrists"}
+_KNOWN_NAMES = frozenset(n for names in LANDMARK_SPELLINGS.values() for n in names)
 
 #: Fraction of the shoulder–hip distance by which the head top lies in front of the
 #: shoulders when no ``head_top`` landmark is given (adult proportions, about 0.5).
@@ -163,7 +149,7 @@ def read_landmarks(source) -> tuple[dict, dict]:
         if not np.all(np.isfinite(a)):
             raise LandmarkError(f"{where}: landmark {name!r} is not finite: {value!r}")
         points[str(name)] = a
-    meta = {k: data[k] for k in ("unit", "axial", "dorsal") if k in data}
+    meta = {k: data[k] for k in ("unit", *INPUT_AXES) if k in data}
     _check_frame(meta, where)
     if "mesh" in data and isinstance(data["mesh"], str):
         meta["mesh"] = Path(data["mesh"]) if base is None else base / data["mesh"]
@@ -176,7 +162,7 @@ def _check_frame(meta: dict, where: str) -> None:
     try:
         if "unit" in meta:
             parse_unit(meta["unit"], where="'unit'")
-        for key in ("axial", "dorsal"):
+        for key in INPUT_AXES:
             if key in meta:
                 if not isinstance(meta[key], str):
                     raise ConfigError(f"'{key}' = {meta[key]!r}: expected one of +x, -x, +y, "
@@ -215,7 +201,7 @@ def _has_number(value) -> bool:
 
 
 def _pick(points: dict, canonical: str):
-    for n in _MID_NAMES[canonical]:
+    for n in LANDMARK_SPELLINGS[canonical]:
         if n in points:
             return points[n]
     return None
@@ -250,7 +236,7 @@ def body_landmarks(points: dict, frame: BodyFrame, *, where: str = "body.landmar
         )
     out = {}
     used = set()
-    for canonical, names in _MID_NAMES.items():
+    for canonical, names in LANDMARK_SPELLINGS.items():
         a = _pick(points, canonical)
         if a is None:
             continue
@@ -259,8 +245,8 @@ def body_landmarks(points: dict, frame: BodyFrame, *, where: str = "body.landmar
         mid = b.mean(axis=0)
         mid[1] = 0.0
         out[canonical] = mid
-        if canonical in _PAIR_KEY:
-            out[_PAIR_KEY[canonical]] = b if b.shape[0] == 2 else np.vstack([b, b])
+        if canonical in LANDMARK_PAIR_KEY:
+            out[LANDMARK_PAIR_KEY[canonical]] = b if b.shape[0] == 2 else np.vstack([b, b])
     for name, a in points.items():
         if name not in used:
             out[name] = frame.to_body(np.atleast_2d(a)).reshape(a.shape)
@@ -269,11 +255,6 @@ def body_landmarks(points: dict, frame: BodyFrame, *, where: str = "body.landmar
     out.setdefault("neck", S.copy())
     out.setdefault("head_top", S - np.array([HEAD_FRACTION * (H[0] - S[0]), 0.0, 0.0]))
     return out
-
-
-#: Landmarks that are joint centres, hence inside the closed surface (the tips,
-#: fingertips and toes, lie on it, and the mid-plane points between the legs outside).
-INTERIOR_LANDMARKS = ("shoulders", "elbows", "wrists", "hips", "knees", "ankles", "T7", "L3")
 
 
 def check_landmarks(lm: dict, V: np.ndarray, *, where: str = "body.landmarks",
@@ -366,7 +347,7 @@ def bone_segments(lm: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         arm.append(lm["fingertips_pair"][s])
         chain(arm, ARMS)
     torso = [lm["head_top"], lm["neck"], lm["shoulder"]]
-    torso += [lm[n] for n in ("T7", "L3") if n in lm]
+    torso += [lm[n] for n in VERTEBRAE if n in lm]
     torso.append(lm["hip"])
     chain(torso, TORSO)
     for s in (0, 1):

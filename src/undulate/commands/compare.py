@@ -28,15 +28,23 @@ from undulate.outputs.figures.backbones import (
 from undulate.outputs.figures.curves import plot_error_curves
 from undulate.outputs.figures.run_figures import time_steps
 from undulate.outputs.frames.report import summary_table
-from undulate.vocabulary import FISH_METHODS, HUMAN_METHODS
+from undulate.vocabulary import (
+    FISH_METHODS,
+    HUMAN_METHODS,
+    LENGTH_CORRECTED,
+    RIGID,
+    SIMPLE,
+    SKIN_STRETCHED,
+    VOLUME_CORRECTED,
+)
 
 #: The paper's tables (mean, max of |error| in %; length, volume, surface), for comparison.
 PAPER = {
-    "table2": {"simple": (10.21, 12.55, 5.47, 6.43, 8.10, 9.40),
-               "length-corrected": (0.08, 0.15, 0.28, 0.58, 0.01, 0.03)},
-    "table3": {"rigid": (None, None, 2.24, 2.58, 1.21, 2.71),
-               "skin-stretched": (None, None, 2.15, 2.77, 1.53, 2.70),
-               "volume-corrected": (None, None, 0.02, 0.16, 0.68, 1.77)},
+    "table2": {SIMPLE: (10.21, 12.55, 5.47, 6.43, 8.10, 9.40),
+               LENGTH_CORRECTED: (0.08, 0.15, 0.28, 0.58, 0.01, 0.03)},
+    "table3": {RIGID: (None, None, 2.24, 2.58, 1.21, 2.71),
+               SKIN_STRETCHED: (None, None, 2.15, 2.77, 1.53, 2.70),
+               VOLUME_CORRECTED: (None, None, 0.02, 0.16, 0.68, 1.77)},
     "table4": {"flexible fish": (0.08, 0.15, 0.28, 0.58, 0.01, 0.03),
                "rigid swimmer": (0.00, 0.00, 0.02, 0.16, 0.68, 1.77),
                "hybrid swimmer": (0.00, 0.00, 0.00, 0.54, 0.60, 2.17)},

@@ -16,7 +16,7 @@ from undulate.deform.human.hybrid import HybridDeformation
 from undulate.errors import ConfigError, OutputError
 from undulate.outputs.figures.render import AXIS_LABELS
 from undulate.outputs.figures.style import method_colors, new_figure, save_png
-from undulate.vocabulary import DORSAL, HIP, SHOULDER
+from undulate.vocabulary import DORSAL, HIP, HYBRID, RIGID, SHOULDER
 
 
 def backbone_curves(deformation_hybrid: HybridDeformation, deformation_rigid,
@@ -40,14 +40,14 @@ def backbone_curves(deformation_hybrid: HybridDeformation, deformation_rigid,
         S to H (the rigid bone sampled at the same arc lengths), the format of
         :func:`plot_backbones`.
     """
-    out = {"rigid": {}, "hybrid": {}}
+    out = {RIGID: {}, HYBRID: {}}
     for t in times:
         t = float(t)
         s, P = deformation_hybrid.backbone(t)
-        out["hybrid"][t] = P
+        out[HYBRID][t] = P
         piv = deformation_rigid.pose(t).skeleton
         S, H = piv[SHOULDER], piv[HIP]
-        out["rigid"][t] = S + (s / s[-1])[:, None] * (H - S)
+        out[RIGID][t] = S + (s / s[-1])[:, None] * (H - S)
     return out
 
 

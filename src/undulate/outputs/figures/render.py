@@ -36,6 +36,7 @@ from matplotlib.collections import PolyCollection
 from matplotlib.colors import to_rgb
 
 from undulate.errors import ConfigError
+from undulate.vocabulary import ANTERIOR_VIEW, DORSAL_VIEW, LATERAL_VIEW
 
 __all__ = ["VIEWS", "View", "get_view", "project", "render_view", "set_view_limits",
            "view_limits"]
@@ -73,9 +74,12 @@ class View:
 
 
 VIEWS = {
-    "dorsal": View("dorsal", (0, 1), np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1]]), False),
-    "lateral": View("lateral", (0, 2), np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]]), False),
-    "anterior": View("anterior", (1, 2), np.array([[0, -1.0, 0], [0, 0, 1], [-1, 0, 0]]), True),
+    DORSAL_VIEW: View(DORSAL_VIEW, (0, 1), np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1]]),
+                      False),
+    LATERAL_VIEW: View(LATERAL_VIEW, (0, 2), np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]]),
+                       False),
+    ANTERIOR_VIEW: View(ANTERIOR_VIEW, (1, 2), np.array([[0, -1.0, 0], [0, 0, 1], [-1, 0, 0]]),
+                        True),
 }
 
 #: Axis labels of the body-frame coordinates.

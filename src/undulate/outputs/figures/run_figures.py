@@ -16,9 +16,10 @@ from undulate.cycle import CycleResult
 from undulate.measure.metrics import measure_pose
 from undulate.outputs.figures import curves, sheets
 from undulate.outputs.figures.render import view_limits
+from undulate.vocabulary import DORSAL_VIEW, LATERAL_VIEW
 
 #: View of the animation per body kind: the plane the body bends in.
-ANIMATION_VIEW = {"fish": "dorsal", "human": "lateral"}
+ANIMATION_VIEW = {"fish": DORSAL_VIEW, "human": LATERAL_VIEW}
 
 
 def time_steps(deformation, body: Body) -> dict:

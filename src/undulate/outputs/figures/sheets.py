@@ -25,7 +25,7 @@ from undulate.outputs.figures.render import (
     view_limits,
 )
 from undulate.outputs.figures.style import BODY_COLOR, SHADE_COLOR, new_figure, save_png
-from undulate.vocabulary import BEND_AXIS
+from undulate.vocabulary import ANTERIOR_VIEW, BEND_AXIS, DORSAL_VIEW, LATERAL_VIEW
 
 __all__ = ["default_views", "plot_defects", "plot_motion_sheet", "write_animation"]
 
@@ -41,7 +41,7 @@ def default_views(kind: str, bend_axis: int | None = None) -> tuple[str, str]:
     if kind not in BEND_AXIS:
         raise ConfigError(f"kind = {kind!r}: expected one of {sorted(BEND_AXIS)}")
     w = BEND_AXIS[kind] if bend_axis is None else int(bend_axis)
-    return ("anterior", "dorsal") if w == 1 else ("anterior", "lateral")
+    return (ANTERIOR_VIEW, DORSAL_VIEW) if w == 1 else (ANTERIOR_VIEW, LATERAL_VIEW)
 
 
 def plot_motion_sheet(

@@ -19,6 +19,15 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from undulate.atomic import atomic_path
+from undulate.vocabulary import (
+    HYBRID,
+    LENGTH_CORRECTED,
+    RIGID,
+    SHIFT,
+    SIMPLE,
+    SKIN_STRETCHED,
+    VOLUME_CORRECTED,
+)
 
 __all__ = [
     "BODY_COLOR", "IDEAL_COLOR", "METHOD_COLORS", "QUANTITIES", "SHADE_COLOR", "STEPS",
@@ -37,9 +46,9 @@ QUANTITIES = {
 
 #: Line colour of each method (the paper's: simple blue, refined red, volume-corrected green).
 METHOD_COLORS = {
-    "shift": "tab:gray", "simple": "tab:blue", "length-corrected": "tab:red",
-    "rigid": "tab:blue", "skin-stretched": "tab:red", "volume-corrected": "tab:green",
-    "hybrid": "tab:purple",
+    SHIFT: "tab:gray", SIMPLE: "tab:blue", LENGTH_CORRECTED: "tab:red",
+    RIGID: "tab:blue", SKIN_STRETCHED: "tab:red", VOLUME_CORRECTED: "tab:green",
+    HYBRID: "tab:purple",
 }
 #: Colour of the ideal value (the paper's yellow line).
 IDEAL_COLOR = "gold"

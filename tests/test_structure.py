@@ -124,13 +124,9 @@ def test_one_vocabulary():
 
 
 # ------------------------------------------------------------------ kernels
-#: Kernels whose mirrored test file is only required to exist and import them: their stages
-#: are being restructured, and their tests with them (the gaps they leave are listed).
-KERNEL_NAME_UNCHECKED = {
-    "undulate.mesh": "being moved: mesh/stl_nb's byte-for-byte test and the detector's "
-                     "comparisons with the numpy reference and libigl carry other names",
-    "undulate.outputs": "being moved with outputs/",
-}
+#: Stages whose kernels' mirrored test file is only required to exist and import them (no
+#: test named for the comparison): none today.
+KERNEL_NAME_UNCHECKED: dict[str, str] = {}
 #: Words of the name of a kernel-against-reference test (``pytest -k "kernel or compiled"``
 #: runs them all).
 KERNEL_TEST_WORDS = ("kernel", "compiled")
@@ -189,6 +185,17 @@ def kernel_test_gaps(kernel: Path) -> list[str]:
 def test_kernel_has_its_reference_test(kernel):
     gaps = kernel_test_gaps(kernel)
     assert not gaps, f"{module_name(kernel)}: {'; '.join(gaps)}"
+
+
+# ------------------------------------------------------------------ test files
+def test_test_file_names_are_unique():
+    # pytest imports each test file by its base name (tests/ has no packages): two files
+    # of one name in two folders stop the whole collection ("import file mismatch")
+    seen: dict[str, list[str]] = {}
+    for path in sorted(TESTS.rglob("test_*.py")):
+        seen.setdefault(path.name, []).append(str(path.relative_to(ROOT)))
+    twice = {name: paths for name, paths in seen.items() if len(paths) > 1}
+    assert not twice, f"test files of one name: {twice}; name them after their folder too"
 
 
 # ------------------------------------------------------------------ the checks themselves

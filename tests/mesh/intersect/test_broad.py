@@ -4,7 +4,9 @@
 against numpy face boxes (the float32 boxes must hold the float64 ones and be at most a
 few float32 steps wider), normals and the node boxes merged up the heap; ``far_pairs``
 against every pair of faces, found by a brute-force all-pairs box test in numpy, sharing
-no vertex, decided by libigl's ``find_self_intersections``.
+no vertex, decided by libigl's ``find_self_intersections``, with and without the patch
+certificates, in one traversal task or many.  Meshes: two overlapping spheres (pairs
+across patches), a soup of loose triangles and a crumpled grid (pairs within a patch).
 """
 
 import numpy as np
@@ -30,6 +32,20 @@ def soup(seed=0, n=400, scale=0.25):
     return (c + scale * (T - c)).reshape(-1, 3), np.arange(3 * n).reshape(-1, 3)
 
 
+def crumpled(seed=5, n=16):
+    """A grid of n x n squares jittered until faces of one patch pass through each other."""
+    x, y = np.meshgrid(np.arange(n + 1.0), np.arange(n + 1.0), indexing="ij")
+    V = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
+    i = np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]
+    a, b, c, d = i, i + n + 1, i + n + 2, i + 1
+    F = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3),
+                        np.stack([a, c, d], -1).reshape(-1, 3)])
+    return V + np.random.default_rng(seed).normal(size=V.shape) * [0.9, 0.9, 0.3], F
+
+
+MESHES = [two_spheres, soup, crumpled]
+
+
 def test_compiled_gather_vertices_equals_numpy_indexing_and_float32_rounding():
     rng = np.random.default_rng(1)
     V = rng.normal(size=(500, 3)) * 10.0 ** rng.integers(-30, 30, size=(500, 3))
@@ -52,7 +68,7 @@ def plan_frame(V, F):
     return plan, Vr, broad_nb.frame_faces(Vr, plan.Fo, plan.patch_ptr, plan.leaves_pow2)
 
 
-@pytest.mark.parametrize("mesh", [two_spheres, soup])
+@pytest.mark.parametrize("mesh", MESHES)
 def test_compiled_frame_faces_equal_numpy_boxes_normals_and_heap(mesh):
     plan, Vr, (FB, FN, NB, PD) = plan_frame(*mesh())
     T = Vr[plan.Fo]  # (m, 3 corners, 3) in hierarchy order
@@ -105,7 +121,7 @@ def far_rows(plan, Vr, FB, NB, cert, depth):
     return found
 
 
-@pytest.mark.parametrize("mesh", [two_spheres, soup])
+@pytest.mark.parametrize("mesh", MESHES)
 def test_compiled_far_pairs_equal_brute_force_pairs_decided_by_libigl(mesh):
     igl_predicates = pytest.importorskip("igl.predicates")
     V, F = mesh()

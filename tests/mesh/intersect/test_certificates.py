@@ -7,10 +7,17 @@ from undulate.mesh.intersect.certificates_nb import ATAN_ERROR
 from undulate.mesh.intersect.plan_nb import MAX_LOOP
 
 
-def test_polynomial_angle_is_within_its_stated_error():
+def test_compiled_polynomial_angle_is_within_its_stated_error_of_arctan2():
+    # the compiled angle of (x, y), y > 0, against numpy.arctan2 on the same points: the
+    # upper half circle, and points of every scale and direction
     theta = np.linspace(1e-6, np.pi - 1e-6, 20001)
-    got = np.array([certificates_nb._atan2_upper(np.sin(a), np.cos(a)) for a in theta])
-    assert np.abs(got - theta).max() < ATAN_ERROR
+    rng = np.random.default_rng(8)
+    r = 10.0 ** rng.uniform(-12, 12, 5000)
+    x = np.concatenate([np.cos(theta), r * rng.normal(size=5000)])
+    y = np.concatenate([np.sin(theta), np.abs(r * rng.normal(size=5000)) + 1e-300])
+    got = np.array([certificates_nb._atan2_upper(b, a)
+                    for a, b in zip(x.tolist(), y.tolist(), strict=True)])
+    assert np.abs(got - np.arctan2(y, x)).max() < ATAN_ERROR
     # the turn of a loop of MAX_LOOP edges stays closer to 2 pi than to 4 pi
     assert MAX_LOOP * ATAN_ERROR < 0.5 * np.pi
 

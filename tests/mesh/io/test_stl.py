@@ -193,13 +193,21 @@ def test_write_refuses_protected_input_and_is_atomic(tmp_path, sphere):
 
 @pytest.mark.parametrize("index_dtype,block", [(np.int32, None), (np.int64, None),
                                                (np.int32, 64)])
-def test_binary_writer_bytes_equal_the_record_layout(tmp_path, monkeypatch, index_dtype, block):
-    """The streamed records are the numpy record layout byte for byte, in one block or many."""
-    from undulate.mesh.io import stl
+def test_compiled_binary_writer_bytes_equal_the_numpy_record_layout(tmp_path, monkeypatch,
+                                                                    index_dtype, block):
+    """The records the compiled pass streams are the numpy record layout byte for byte.
+
+    In one block or many; the numpy side is :data:`RECORD_DTYPE` filled with
+    :func:`stl_normals` and the float32 corners.
+    """
+    from undulate.mesh.io import stl, stl_nb
     from undulate.mesh.io.stl import RECORD_DTYPE, stl_normals, write_stl
 
     if block is not None:  # 1001 faces: 15 full blocks and an odd tail of 41
         monkeypatch.setattr(stl, "RECORD_BLOCK", block)
+    calls = []
+    kernel = stl_nb.stl_records
+    monkeypatch.setattr(stl_nb, "stl_records", lambda *a: calls.append(len(a[1])) or kernel(*a))
 
     rng = np.random.default_rng(5)
     V = rng.normal(size=(300, 3)) * 1e-1 + 7.0
@@ -213,6 +221,7 @@ def test_binary_writer_bytes_equal_the_record_layout(tmp_path, monkeypatch, inde
     rec["vertices"] = V32[F]
     head = b"hdr".ljust(80, b"\0") + np.uint32(len(F)).astype("<u4").tobytes()
     assert path.read_bytes() == head + rec.tobytes()
+    assert sum(calls) == len(F)  # every record came from the compiled pass
     assert not np.any(rec["normal"][:5])
     bad = F.copy()
     bad[500, 2] = 300

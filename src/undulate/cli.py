@@ -181,7 +181,8 @@ def _run(args, kind: str | None) -> int:
                         f"{summary['faces']} triangles -> {options.out}"))
     if "L0" in summary:
         unit = settings.get("mesh", "unit")
-        how = "" if settings.get("mesh", "path") is None else (
+        how = f" ({summary['length_from']})" if summary.get("length_from") else (
+            "" if settings.get("mesh", "path") is None else
             f" (mesh.unit = {unit!r})" if unit is not None
             else " (mesh.unit not given: the file is taken to be in metres)")
         print(f"body length: {summary['L0']:.4g} m{how}")

@@ -32,6 +32,7 @@ from undulate.vocabulary import (
     ANGLE_NAMES,
     BEND_PLANES,
     BODY_KINDS,
+    DEFAULT_METHOD,
     FISH_METHODS,
     FORMATS,
     HUMAN_METHODS,
@@ -47,6 +48,7 @@ from undulate.vocabulary import (
 )
 
 _NUM = (int, float)
+DEFAULT_HUMAN_METHOD = DEFAULT_METHOD["human"]
 #: A joint's amplitude and phase: a number (one sinusoid) or a list (a Fourier series).
 _HARMONICS = (*_NUM, list)
 _JOINT = {"mean": _NUM, "amplitude": _HARMONICS, "phase": _HARMONICS}
@@ -101,6 +103,9 @@ class Settings:
         The sections as given (validated), missing keys absent.
     source : Path or None
         The configuration file.
+    warnings : tuple of str
+        Keys given that the run does not read but that are not refused (a human
+        method's keys under another method), one ``warning:`` line each.
     """
 
     mesh: dict = field(default_factory=dict)
@@ -110,6 +115,7 @@ class Settings:
     method: dict = field(default_factory=dict)
     output: dict = field(default_factory=dict)
     source: Path | None = None
+    warnings: tuple = ()
 
     def get(self, section: str, key: str, default=None):
         """Value of ``section.key`` or ``default``."""
@@ -196,7 +202,7 @@ def validate(data: dict, *, where: str = "configuration", base: Path | None = No
     """
     _check_table(data, SCHEMA, "", where)
     sections = {k: dict(v) for k, v in data.items()}
-    _check_kind_keys(sections, where)
+    warnings = _check_kind_keys(sections, where)
     for sec, key in (("mesh", "path"), ("body", "landmarks"), ("body", "parts"),
                      ("motion", "table"), ("output", "folder")):
         value = sections.get(sec, {}).get(key)
@@ -245,23 +251,121 @@ def validate(data: dict, *, where: str = "configuration", base: Path | None = No
             f"{where}: method.name = {method!r} is not a {kind} method; use one of "
             f"{', '.join(allowed)}"
         )
-    return Settings(**sections, source=Path(where) if base is not None else None)
+    return Settings(**sections, source=Path(where) if base is not None else None,
+                    warnings=warnings)
 
 
 #: Keys only a human body reads (a section alone: the whole table).
 HUMAN_ONLY = ("body.landmarks", "body.parts", "kick")
+#: Keys only a fish reads: its landmarks, size, bend and straightening, its motion (a whole
+#: section) and the arc-length solver of the fish methods.
+FISH_ONLY = ("body.fix_point", "body.nose", "body.tail", "body.length", "body.triangles",
+             "body.bend", "body.straighten", "body.skeleton", "motion", "method.solver",
+             "method.tolerance")
+#: The human methods that read each of the ``[method]`` keys of the human methods.
+HUMAN_METHOD_KEYS = {"k": HUMAN_METHODS[1:], "k2": HUMAN_METHODS[2:],
+                     "volume_mode": HUMAN_METHODS[2:], "N": HUMAN_METHODS[2:]}
 
 
-def _check_kind_keys(sections: dict, where: str) -> None:
-    """Refuse a key a fish would ignore: the landmarks, labels and kick of a human."""
-    if sections.get("body", {}).get("kind", "fish") != "fish":
-        return
-    for name in HUMAN_ONLY:
-        sec, _, key = name.partition(".")
-        if (key in sections.get(sec, {})) if key else (sec in sections):
-            raise ConfigError(
-                f"{where}: '{name}' belongs to a human body (body.kind = \"human\") and a "
-                "fish does not read it; remove it, or set body.kind = \"human\"")
+def _given(sections: dict, name: str) -> bool:
+    sec, _, key = name.partition(".")
+    return (key in sections.get(sec, {})) if key else (sec in sections)
+
+
+def unused_keys(sections: dict) -> list[tuple[str, str]]:
+    """The keys a run of these sections would not read, each with why and the fix.
+
+    Parameters
+    ----------
+    sections : dict
+        The sections of a configuration (types already checked).
+
+    Returns
+    -------
+    list of (str, str)
+        ``(key, reason and fix)``, in the order of :data:`SCHEMA`; empty when every key
+        given is read.
+
+    Notes
+    -----
+    The situations: the body kind (a fish or a human), a mesh file or the built-in
+    body, the method, the motion's kind (a preset, an expression, a table), the
+    formats.  ``validate`` refuses the first (a key that does nothing is a mistake: a
+    length that is not applied, a resolution that is not used), except the keys of
+    :func:`method_unread`, which it only warns about.
+    """
+    body, mesh = sections.get("body", {}), sections.get("mesh", {})
+    motion, method = sections.get("motion", {}), sections.get("method", {})
+    kind, has_mesh = body.get("kind", "fish"), "path" in mesh
+    out: list[tuple[str, str]] = []
+    if kind == "fish":
+        out += [(n, 'belongs to a human body (body.kind = "human") and a fish does not read '
+                 'it; remove it, or set body.kind = "human"')
+                for n in HUMAN_ONLY if _given(sections, n)]
+        if not has_mesh:
+            out += [(f"mesh.{k}", "describes a mesh file and the built-in trout reads none; "
+                     "give mesh.path or remove it") for k in mesh]
+            out += [(f"body.{k}", "is a point of a mesh file; the built-in trout's nose and "
+                     "tail are its tips; give mesh.path or remove it")
+                    for k in ("nose", "tail") if k in body]
+        elif "triangles" in body:
+            out.append(("body.triangles", "sets the built-in trout's resolution and a mesh "
+                        "file keeps its own; remove it (prepare --faces N resamples a mesh)"))
+        out += [(f"method.{k}", "belongs to the human methods; remove it")
+                for k in HUMAN_METHOD_KEYS if k in method]
+    else:
+        out += [(n, "belongs to a fish (body.kind = \"fish\") and a human body does not "
+                 "read it" + ("; a human moves by [kick]" if n == "motion" else "")
+                 + "; remove it, or set body.kind = \"fish\"")
+                for n in FISH_ONLY if _given(sections, n)]
+        out += method_unread(sections)
+    if "skeleton" in body and body.get("straighten") is not True and kind == "fish":
+        out.append(("body.skeleton", "is read only to straighten the body; set "
+                    "body.straighten = true or remove it"))
+    if kind == "fish" and "units" in motion and not {"expression", "parameters"} & set(motion):
+        out.append(("motion.units", "says how motion.expression or motion.parameters are "
+                    "written; a preset and a table carry their own; remove it"))
+    if kind == "fish" and "preset" in motion and "parameters" in motion \
+            and "expression" not in motion:
+        out.append(("motion.preset", "is not used with motion.parameters alone (they change "
+                    "(M1)'s trout wave); remove one of them"))
+    out_sec = sections.get("output", {})
+    if "stl" in out_sec and "formats" in out_sec and "stl" not in out_sec["formats"]:
+        out.append(("output.stl", "is the encoding of STL frames and output.formats writes "
+                    "none; add \"stl\" to output.formats or remove it"))
+    return out
+
+
+def method_unread(sections: dict) -> list[tuple[str, str]]:
+    """The keys of the human methods that the configured one does not read, with why.
+
+    These are warnings, not errors: a configuration written for one method (the
+    ``hybrid`` swimmer of ``examples/swimmer.toml``) is meant to be run with another
+    by ``--method`` too.
+    """
+    method = sections.get("method", {})
+    name = method.get("name", DEFAULT_HUMAN_METHOD)
+    out = [(f"method.{k}", f"is not read by the method {name!r} (only by "
+            f"{', '.join(users)}); it is ignored") for k, users in HUMAN_METHOD_KEYS.items()
+           if k in method and name not in users]
+    out += [(f"kick.{v}", f"is the spine of the method {HUMAN_METHODS[3]!r} and {name!r} "
+             "does not read it; it is ignored") for v in VERTEBRAE
+            if v in sections.get("kick", {}) and name != HUMAN_METHODS[3]]
+    return out
+
+
+def _check_kind_keys(sections: dict, where: str) -> tuple[str, ...]:
+    """Refuse a key the run would not read (:func:`unused_keys`), naming it and the fix.
+
+    Returns the warnings of the keys that only the configured human method does not
+    read (:func:`method_unread`), one line each.
+    """
+    soft = method_unread(sections) if sections.get("body", {}).get("kind") == "human" else []
+    unused = [u for u in unused_keys(sections) if u not in soft]
+    if unused:
+        key, why = unused[0]
+        raise ConfigError(f"{where}: '{key}' {why}")
+    return tuple(f"warning: {where}: '{key}' {why}" for key, why in soft)
 
 
 def _check_motion(motion: dict, where: str) -> None:

@@ -215,6 +215,8 @@ def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:
     extra = {"kind": body.kind, "source": str(body.source) if body.source else "built-in",
              "formats": list(options.formats), "notes": list(body.notes),
              "reference_frame": "momentum-free" if options.momentum_free else "paper"}
+    if body.length_from:
+        extra["length_from"] = body.length_from
     rep = body.landmark_report
     if rep:
         extra["landmarks"] = rep["source"]

@@ -29,3 +29,45 @@ def test_length_and_fix_point_as_configured():
 @pytest.mark.parametrize("preset", PRESET_NAMES)
 def test_every_preset_names_its_plane(preset):
     assert bend_plane(validate({"motion": {"preset": preset}})) == PRESET_BEND_PLANE[preset]
+
+
+def _ellipsoid_stl(tmp_path):
+    import trimesh
+
+    m = trimesh.creation.icosphere(2)
+    m.vertices = m.vertices * [20.0, 3.0, 5.0]  # 40 model units long
+    path = tmp_path / "e.stl"
+    m.export(path)
+    return str(path)
+
+
+def test_body_length_scales_a_mesh_and_says_so(tmp_path):
+    path = _ellipsoid_stl(tmp_path)
+    mesh = {"path": path, "axial": "+x", "dorsal": "+z"}
+    body = read_body(validate({"mesh": mesh, "body": {"length": 2.5}}))
+    L, xf = body_length(body)
+    assert L == pytest.approx(2.5, rel=1e-12) and xf == pytest.approx(0.2, rel=1e-9)
+    L_file = body_length(read_body(validate({"mesh": mesh})))[0]  # taken as metres
+    unit = 2.5 / L_file
+    assert body.frame.scale == pytest.approx(unit, rel=1e-12)
+    # the same body as mesh.unit = 2.5 / L_file gives, vertex for vertex
+    same = read_body(validate({"mesh": {**mesh, "unit": unit}}))
+    assert np.allclose(body.V, same.V, rtol=0, atol=1e-12 * 2.5)
+    assert body.length_from == f"body.length = 2.5: the mesh scaled by {unit:.6g} m per file unit"
+    assert f"mesh.unit = {unit!r}" in same.length_from
+
+
+def test_body_length_and_a_conflicting_unit_are_refused(tmp_path):
+    from undulate.errors import ConfigError
+
+    mesh = {"path": _ellipsoid_stl(tmp_path), "axial": "+x", "dorsal": "+z"}
+    with pytest.raises(ConfigError, match="body.length = 2.5 and mesh.unit = 'mm' scale the mesh"):
+        read_body(validate({"mesh": {**mesh, "unit": "mm"}, "body": {"length": 2.5}}))
+    L_cm = body_length(read_body(validate({"mesh": {**mesh, "unit": "cm"}})))[0]
+    ok = read_body(validate({"mesh": {**mesh, "unit": "cm"}, "body": {"length": L_cm}}))
+    assert body_length(ok)[0] == L_cm and "as mesh.unit = 'cm'" in ok.length_from
+
+
+def test_the_built_in_trout_takes_its_name():
+    body = read_body(validate({"body": {"triangles": 2000, "name": "brown"}}))
+    assert body.name == "brown" and body.length_from == "the built-in trout's own length"

@@ -145,3 +145,30 @@ def test_command_line_dispatch(tmp_path, sphere_stl, capsys):
     assert "CFD-clean: yes" in capsys.readouterr().out
     assert main(["check", str(tmp_path / "missing.stl")]) == MeshReadError.exit_code
     assert "missing.stl" in capsys.readouterr().err
+
+
+def test_preview_draws_the_mesh_in_the_frame_found(tmp_path):
+    from matplotlib.image import imread
+
+    from undulate.outputs.figures.preview import PREVIEW_DPI, PREVIEW_SIZE
+
+    m = trimesh.creation.icosphere(subdivisions=2)
+    m.vertices = m.vertices * [0.05, 0.2, 0.03]  # long along y
+    src = write_stl(tmp_path / "long.stl", m.vertices, m.faces)
+    for argv in ([], ["--axial", "+y", "--dorsal", "+z"]):
+        png = tmp_path / f"p{len(argv)}.png"
+        code, text = run(src, "--preview", png, *argv)
+        assert code == 0 and f"preview: {png}" in text
+        img = imread(png)
+        assert img.shape[:2] == (round(PREVIEW_SIZE[1] * PREVIEW_DPI),
+                                 round(PREVIEW_SIZE[0] * PREVIEW_DPI))
+        assert img[..., :3].std() > 0.05
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+@pytest.mark.parametrize("argv,error", [
+    (["--preview", "p.jpg"], OutputError), (["--preview", "p.png", "--axial", "+x"], ConfigError)])
+def test_preview_refusals(sphere_stl, tmp_path, argv, error):
+    argv = [str(tmp_path / a) if a.startswith("p.") else a for a in argv]
+    with pytest.raises(error):
+        run(sphere_stl, *argv)

@@ -83,7 +83,7 @@ def test_clean_mesh_in_the_body_frame_is_written_unchanged(tmp_path, capsys):
     code, text, _ = prepare(moved, "--out", out, capsys=capsys)
     assert code == 0 and "found: no defects" in text
     assert "body frame: already x head -> tail, z back" in text
-    assert "model units (give --unit for metres)" in text
+    assert "model units (give --unit or --length for metres)" in text
     V, F = deduplicate(read_stl(out).triangles)
     assert np.array_equal(V, Vb) and np.array_equal(F, Fb)
 
@@ -218,3 +218,95 @@ def test_every_format_prepare_reads_runs_as_a_fish(tmp_path, capsys):
         assert "body length: 0.4 m (mesh.unit not given: the file is taken to be in metres)" \
             in text.out
         assert (tmp_path / f"out_{name}" / "frames" / "frame_0001.stl").is_file()
+
+
+# ------------------------------------------------------------------ the record, the length
+def run_body(cfg_mesh: dict, body=None):
+    from undulate.body.build import read_body
+    from undulate.config import validate
+
+    return read_body(validate({"mesh": cfg_mesh, "body": {"kind": "fish", **(body or {})}}))
+
+
+def test_prepare_writes_its_record_and_preview_and_a_run_does_not_guess(tmp_path, capsys,
+                                                                        monkeypatch):
+    from undulate.body.prepared import file_sha256, read_record
+    from undulate.outputs.figures.preview import PREVIEW_DPI, PREVIEW_SIZE
+
+    src = fish_in(tmp_path)
+    out = tmp_path / "fish_b.stl"
+    code, text, err = prepare(src, "--out", out, "--length", "0.5", capsys=capsys)
+    assert code == 0, err
+    assert "length: scaled by 0.25 to a nose-to-tail length of 0.5 m" in text
+    assert "body length: 0.5 m (x extent of the written surface; --length 0.5)" in text
+    assert "its record fish_b.undulate.json" in text and "the preview fish_b.png" in text
+    rec = read_record(out)
+    assert rec is not None and rec.source == str(src) and rec.source_sha256 == file_sha256(src)
+    assert (rec.axial, rec.dorsal, rec.frame_from, rec.metres) == ("-z", "+y", "shape", True)
+    assert rec.unit == pytest.approx(0.25) and rec.length == pytest.approx(0.5, rel=1e-6)
+    assert np.allclose(rec.R, [[0, 0, -1], [-1, 0, 0], [0, 1, 0]])
+    from matplotlib.image import imread
+    img = imread(tmp_path / "fish_b.png")
+    assert img.shape[:2] == (round(PREVIEW_SIZE[1] * PREVIEW_DPI),
+                             round(PREVIEW_SIZE[0] * PREVIEW_DPI))
+    assert img[..., :3].std() > 0.05 and not list(tmp_path.glob(".*.tmp"))
+    # a run on the prepared file reads the record: no guess, the record's unit and length
+    import undulate.body.build as bb
+
+    def no_guess(*a, **kw):
+        raise AssertionError("the orientation was guessed again")
+
+    monkeypatch.setattr(bb, "guess_orientation", no_guess)
+    body = run_body({"path": str(out)})
+    L = body.landmarks["tail"][0] - body.landmarks["nose"][0]
+    assert L == pytest.approx(0.5, rel=1e-6)
+    assert any("not guessed" in n for n in body.notes)
+    assert "as prepared, --length 0.5" in body.length_from
+    assert run_body({"path": str(out), "axial": "+x", "dorsal": "+z", "unit": "m"}).frame.scale == 1
+
+
+def test_a_run_refuses_axes_or_a_unit_that_contradict_the_record(tmp_path, capsys):
+    from undulate.errors import ConfigError
+
+    src = fish_in(tmp_path)
+    out = tmp_path / "p.stl"
+    assert prepare(src, "--out", out, "--unit", "0.2", capsys=capsys)[0] == 0
+    with pytest.raises(ConfigError, match=r"mesh.axial = '-z' conflicts with p.undulate.json"):
+        run_body({"path": str(out), "axial": "-z", "dorsal": "+y"})
+    with pytest.raises(ConfigError, match=r"mesh.unit = 'mm' conflicts with p.undulate.json"):
+        run_body({"path": str(out), "unit": "mm"})
+
+
+def test_a_changed_stl_loses_its_record_with_a_warning(tmp_path, capsys):
+    src = fish_in(tmp_path)
+    out = tmp_path / "p.stl"
+    assert prepare(src, "--out", out, "--unit", "0.2", capsys=capsys)[0] == 0
+    V, F = deduplicate(read_stl(out).triangles)
+    write_stl(out, V * 1.5, F)  # edited after prepare
+    body = run_body({"path": str(out), "axial": "+x", "dorsal": "+z"})
+    assert any(n.startswith("warning:") and "SHA-256 differs" in n for n in body.notes)
+    assert "mesh.unit not given" in body.length_from
+
+
+def test_length_and_a_unit_that_disagree_are_refused(tmp_path, capsys):
+    src = fish_in(tmp_path, defects=False)
+    code, _, err = prepare(src, "--out", tmp_path / "o.stl", "--unit", "0.2", "--length", "1.0",
+                           capsys=capsys)
+    assert code == 5 and "--length 1 and --unit 0.2 scale the body two ways" in err
+    assert not (tmp_path / "o.stl").exists()
+    code, text, _ = prepare(src, "--out", tmp_path / "o.stl", "--unit", "0.2", "--length", "0.4",
+                            capsys=capsys)
+    assert code == 0 and "--length 0.4, as --unit 0.2 gives" in text
+
+
+def test_prepare_on_a_prepared_file_reads_its_record(tmp_path, capsys, monkeypatch):
+    import undulate.commands.prepare as cp
+
+    src = fish_in(tmp_path)
+    once = tmp_path / "once.stl"
+    assert prepare(src, "--out", once, "--length", "0.5", capsys=capsys)[0] == 0
+    monkeypatch.setattr(cp, "guess_orientation", lambda *a, **kw: 1 / 0)
+    code, text, err = prepare(once, "--out", tmp_path / "twice.stl", capsys=capsys)
+    assert code == 0, err
+    assert "orientation: read from once.undulate.json" in text
+    assert "body length: 0.5 m" in text

@@ -56,6 +56,9 @@ class Body:
         the landmarks table found automatically (``table``, the JSON a run writes as
         ``landmarks.json``, in the input's coordinates) and the pose check's figures
         (``arm_angle_deg``, ``leg_spread_deg``); empty for a fish.
+    length_from : str
+        Where the body's length came from (``body.length``, ``mesh.unit``, the record of a
+        prepared file, or metres assumed), for the run's report; empty when not stated.
     """
 
     kind: str
@@ -70,6 +73,7 @@ class Body:
     input_vertices: np.ndarray | None = None
     landmark_report: dict = field(default_factory=dict)
     bend: str | None = None
+    length_from: str = ""
 
     def __post_init__(self):
         if self.bend is not None and self.bend not in BEND_PLANE_AXIS:

@@ -14,12 +14,15 @@ import numpy as np
 
 from undulate.body.body import Body
 from undulate.body.fish import DEFAULT_FIX_FRACTION, fish_body
+from undulate.body.frame import BodyFrame
 from undulate.body.layout import laid_out
 from undulate.body.orientation import check_orientation, guess_orientation
+from undulate.body.prepared import UNIT_AGREEMENT, read_record, record_path, recorded_frame
 from undulate.body.straighten import straighten
 from undulate.body.swimmer import swimmer_body
 from undulate.body.trout import trout_body
 from undulate.config import Settings
+from undulate.errors import ConfigError
 from undulate.mesh.repair.load import load_body_mesh
 from undulate.vocabulary import DEFAULT_AXES, INPUT_AXES, PRESET_BEND_PLANE
 
@@ -63,37 +66,134 @@ def read_body(settings: Settings, *, repair: bool = False) -> Body:
     """
     kind = settings.get("body", "kind", "fish")
     path = settings.get("mesh", "path")
-    if kind == "fish":
-        bend = bend_plane(settings)
-        if path is None:
-            kw = {}
-            if "length" in settings.body:
-                kw["length"] = float(settings.body["length"])
-            if "triangles" in settings.body:
-                kw["triangles"] = int(settings.body["triangles"])
-            if "fix_point" in settings.body:
-                kw["fix_point"] = float(settings.body["fix_point"][0])
-            body = dataclasses.replace(trout_body(**kw), bend=bend)
-        else:
-            notes: list = []
-            V, F = load_body_mesh(path, repair=repair, notes=notes, intersections=False)
+    notes: list = []
+    record = None if path is None else read_record(path, notes)
+    if kind != "fish":  # a human: the axes and unit given, or the record's
+        axial, dorsal, unit = _mesh_frame(settings, record, path, notes)
+        body = swimmer_body(path=path, landmarks=settings.get("body", "landmarks"),
+                            parts=settings.get("body", "parts"), axial=axial, dorsal=dorsal,
+                            unit=unit, name=settings.get("body", "name"), repair=repair)
+        extra = (*notes, *getattr(settings, "warnings", ()))
+        return dataclasses.replace(body, notes=(*body.notes, *extra)) if extra else body
+    bend = bend_plane(settings)
+    if path is None:
+        kw = {}
+        if "length" in settings.body:
+            kw["length"] = float(settings.body["length"])
+        if "triangles" in settings.body:
+            kw["triangles"] = int(settings.body["triangles"])
+        if "fix_point" in settings.body:
+            kw["fix_point"] = float(settings.body["fix_point"][0])
+        body = dataclasses.replace(trout_body(**kw), bend=bend, length_from=(
+            "body.length" if "length" in kw else "the built-in trout's own length"))
+        if "name" in settings.body:
+            body = dataclasses.replace(body, name=settings.body["name"])
+    else:
+        V, F = load_body_mesh(path, repair=repair, notes=notes, intersections=False)
+        notes.extend(getattr(settings, "warnings", ()))
+        if record is None:
             axial, dorsal = fish_axes(V, F, settings, notes)
-            body = fish_body(
-                V, F, axial=axial, dorsal=dorsal,
-                unit=settings.get("mesh", "unit", "m"),
-                nose=settings.get("body", "nose"), tail=settings.get("body", "tail"),
-                fix_point=settings.get("body", "fix_point"),
-                name=settings.get("body", "name", Path(path).stem), source=Path(path),
-                notes=tuple(notes), bend=bend,
-            )
-        if settings.get("body", "straighten", False):
-            body = straightened_body(body, skeleton=settings.get("body", "skeleton"),
-                                     keep_fix_point="fix_point" in settings.body)
-        return body
-    return swimmer_body(path=path, landmarks=settings.get("body", "landmarks"),
-                        parts=settings.get("body", "parts"), axial=settings.get("mesh", "axial"),
-                        dorsal=settings.get("mesh", "dorsal"), unit=settings.get("mesh", "unit"),
-                        name=settings.get("body", "name"), repair=repair)
+            unit = settings.get("mesh", "unit")
+        else:
+            axial, dorsal, unit = _mesh_frame(settings, record, path, notes)
+        body = fish_body(
+            V, F, axial=axial, dorsal=dorsal, unit="m" if unit is None else unit,
+            nose=settings.get("body", "nose"), tail=settings.get("body", "tail"),
+            fix_point=settings.get("body", "fix_point"),
+            name=settings.get("body", "name", Path(path).stem), source=Path(path),
+            notes=tuple(notes), bend=bend,
+        )
+    if settings.get("body", "straighten", False):
+        body = straightened_body(body, skeleton=settings.get("body", "skeleton"),
+                                 keep_fix_point="fix_point" in settings.body)
+    return body if path is None else sized_body(body, settings, record=record)
+
+
+def _mesh_frame(settings: Settings, record, path, notes: list) -> tuple:
+    """``mesh.axial``, ``mesh.dorsal``, ``mesh.unit`` as given, or as the file's record says.
+
+    A prepared STL with its record (:mod:`undulate.body.prepared`) is in the body frame:
+    its axes are ``+x``/``+z`` (never guessed again) and its unit the record's; a given
+    axis or unit that contradicts the record is refused.
+    """
+    given = (settings.get("mesh", "axial"), settings.get("mesh", "dorsal"),
+             settings.get("mesh", "unit"))
+    if record is None:
+        return given
+    axial, dorsal, unit = recorded_frame(record, axial=given[0], dorsal=given[1],
+                                         unit=given[2], where=path)
+    how = "found from the shape" if record.frame_from == "shape" else record.frame_from
+    notes.append(f"{record_path(path).name}: prepared from {record.source} (axes "
+                 f"{record.axial!r}, {record.dorsal!r}, {how}), in the body frame: the "
+                 "orientation is read from the record, not guessed")
+    return axial, dorsal, unit
+
+
+def sized_body(body: Body, settings: Settings, *, record=None) -> Body:
+    """A fish read from a mesh file at its configured length, saying where the length came from.
+
+    ``body.length`` scales the body so that its nose-to-tail length is that many metres
+    (METHODS §7): the same as a ``mesh.unit`` of ``body.length / L_file``, so frames are
+    still written in the file's units.  Given together with ``mesh.unit`` the two must
+    agree within :data:`undulate.body.prepared.UNIT_AGREEMENT` (relative).
+
+    Parameters
+    ----------
+    body : Body
+        A fish in the body frame, in the units of ``mesh.unit`` (or the record's, or metres).
+    settings : Settings
+        ``body.length`` and ``mesh.unit``.
+    record : PreparedRecord, optional
+        The record of the file, for the source of a length it states.
+
+    Returns
+    -------
+    Body
+        Scaled when ``body.length`` is given; ``length_from`` set.
+
+    Raises
+    ------
+    ConfigError
+        ``body.length`` and ``mesh.unit`` give two different lengths.
+    """
+    target, unit = settings.get("body", "length"), settings.get("mesh", "unit")
+    L, _ = body_length(body)
+    if target is None:
+        if unit is not None:
+            how = f"mesh.unit = {unit!r}"
+        elif record is not None and record.metres:
+            how = f"as prepared, {record.length_from} ({record_path(body.source).name})"
+        elif record is not None:
+            how = (f"{record_path(body.source).name}: prepared in model units, taken to be "
+                   "metres; give body.length or mesh.unit")
+        else:
+            how = "mesh.unit not given: the file is taken to be in metres"
+        return dataclasses.replace(body, length_from=how)
+    target = float(target)
+    if unit is not None:
+        if abs(L - target) > UNIT_AGREEMENT * target:
+            raise ConfigError(
+                f"body.length = {target:g} and mesh.unit = {unit!r} scale the mesh two ways "
+                f"(mesh.unit makes it {L:.6g} m long); give one of them: body.length alone "
+                "scales the body to that length")
+        return dataclasses.replace(body, length_from=f"body.length = {target:g}, as mesh.unit "
+                                   f"= {unit!r} gives")
+    k = target / L
+    scaled = scaled_body(body, k)
+    return dataclasses.replace(scaled, length_from=(
+        f"body.length = {target:g}: the mesh scaled by {scaled.frame.scale:.6g} m per file unit"))
+
+
+def scaled_body(body: Body, k: float) -> Body:
+    """The body ``k`` times larger about its body-frame origin, its frame's scale with it.
+
+    The body-frame coordinates ``s (P - o) R^T`` of an input point scale with ``s``, so
+    multiplying the vertices, the landmarks and the frame's metres per unit by ``k``
+    keeps every written frame in the file's own coordinates.
+    """
+    frame = BodyFrame(R=body.frame.R, scale=body.frame.scale * k, origin=body.frame.origin)
+    landmarks = {name: np.asarray(p, float) * k for name, p in body.landmarks.items()}
+    return dataclasses.replace(body, V=body.V * k, frame=frame, landmarks=landmarks)
 
 
 def fish_axes(V, F, settings: Settings, notes: list) -> tuple[str, str]:

@@ -17,17 +17,20 @@ from pathlib import Path
 
 import numpy as np
 
-from undulate.body.frame import parse_unit
+from undulate.atomic import atomic_path, output_named
+from undulate.body.frame import BodyFrame, parse_unit
 from undulate.body.orientation import guess_orientation
-from undulate.errors import MeshDefectError, OutputError
+from undulate.body.prepared import read_record, record_path, recorded_frame
+from undulate.errors import ConfigError, MeshDefectError, OutputError
 from undulate.mesh.io.read import load_mesh
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.measures import area, volume
 from undulate.mesh.repair.repair import repair_surface
 from undulate.mesh.repair.verdict import count_self_intersections, degenerate_faces, surface_defects
 from undulate.mesh.topology import face_components, half_edge_counts
+from undulate.outputs.figures.preview import plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
-from undulate.vocabulary import BODY_KINDS
+from undulate.vocabulary import BODY_KINDS, DEFAULT_AXES
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -53,6 +56,15 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         "--out", type=Path, default=None,
         help="write the (repaired) mesh to this binary STL file; never the input",
     )
+    parser.add_argument(
+        "--preview", type=Path, default=None,
+        help="draw the mesh from the side and from above in the body frame found from its "
+        "shape (or given by --axial/--dorsal, or recorded by prepare) to this PNG file",
+    )
+    parser.add_argument("--axial", default=None,
+                        help="input axis from head to tail for --preview, e.g. -z")
+    parser.add_argument("--dorsal", default=None,
+                        help="input axis from belly to back for --preview, e.g. +y")
 
 
 def _unit(text) -> float:
@@ -68,7 +80,8 @@ def _yes(flag: bool) -> str:
 
 
 def report_lines(
-    V: np.ndarray, F: np.ndarray, *, scale: float | None = None, body: str = "fish"
+    V: np.ndarray, F: np.ndarray, *, scale: float | None = None, body: str = "fish",
+    found: dict | None = None,
 ) -> tuple[list[str], bool]:
     """Integrity report of ``(V, F)`` as text lines, and whether the mesh is CFD-clean.
 
@@ -82,6 +95,9 @@ def report_lines(
         Metres per file unit; without it the measures are in the file's model units.
     body : {"fish", "human"}
         Rule for back versus belly of the orientation line.
+    found : dict, optional
+        Receives the orientation found from the shape under ``"guess"`` (None when it
+        could not be found), for the preview.
 
     Returns
     -------
@@ -146,6 +162,8 @@ def report_lines(
             g = guess_orientation(V, F, kind=body)
         except ValueError:
             g = None
+        if found is not None:
+            found["guess"] = g
         if g is not None:
             level = "high" if g.confident else "low"
             lines.append(f"orientation ({body}, from the shape): axial = {g.axial!r}, dorsal = "
@@ -216,12 +234,53 @@ def _run(args: argparse.Namespace, out) -> int:
         V, F, notes = repair_surface(V, F)
         for note in notes or ["nothing to repair"]:
             print(f"repair: {note}", file=out)
-    lines, clean = report_lines(V, F, scale=scale, body=getattr(args, "body", "fish"))
+    preview = getattr(args, "preview", None)
+    if preview is not None:
+        preview = output_named(preview, ".png", "--preview")
+        if (getattr(args, "axial", None) is None) != (getattr(args, "dorsal", None) is None):
+            raise ConfigError("--axial and --dorsal: give both or neither (then both are found "
+                              "from the shape)")
+    found: dict = {}
+    lines, clean = report_lines(V, F, scale=scale, body=getattr(args, "body", "fish"),
+                                found=found)
     for line in lines:
         print(line, file=out)
     print(f"CFD-clean: {_yes(clean)}", file=out)
+    if preview is not None:
+        with hold_sigterm():
+            _preview(V, F, path, preview, args, scale, found.get("guess"))
+        print(f"preview: {preview}", file=out)
     if target is not None:
         with hold_sigterm():  # a SIGTERM waits for the file to be complete
             write_stl(target, V, F, protect=[path])
         print(f"written: {target}", file=out)
     return 0 if clean else MeshDefectError.exit_code
+
+
+def _preview(V, F, path: Path, picture: Path, args, scale, guess) -> None:
+    """Draw ``--preview``: the mesh in the frame given, recorded or found, saying how sure."""
+    notes: list = []
+    record = read_record(path, notes)
+    unsure = [n for n in notes if n.startswith("warning")]
+    if getattr(args, "axial", None) is not None:
+        axial, dorsal, how = args.axial, args.dorsal, "given"
+    elif record is not None:
+        axial, dorsal, _ = recorded_frame(record, where=path)
+        how = f"recorded by prepare in {record_path(path).name}"
+    elif guess is not None:
+        axial, dorsal, how = guess.axial, guess.dorsal, "found from the shape"
+        if not guess.confident:
+            unsure.append(f"LOW confidence: {guess.summary()}")
+            unsure.extend(f"  {r}" for r in guess.reasons[:4])
+    else:
+        axial, dorsal = DEFAULT_AXES["axial"], DEFAULT_AXES["dorsal"]
+        how = "the file's own axes (no orientation found)"
+        unsure.append("the orientation could not be found from the shape: the file's axes "
+                      "are drawn; give --axial and --dorsal")
+    frame = BodyFrame.from_axes(axial, dorsal, unit=1.0 if scale is None else scale)
+    metres = scale is not None or (record is not None and record.metres)
+    with atomic_path(picture) as tmp:
+        plot_preview(frame.to_body(V), F, tmp, name=path.name,
+                     unit="m" if metres else "model units",
+                     notes=[f"axial {axial!r} -> x, dorsal {dorsal!r} -> z ({how})"],
+                     unsure=unsure)

@@ -3,11 +3,13 @@
 Reads any format :func:`undulate.mesh.io.read.load_mesh` reads, reports the defects found
 (the one verdict of :mod:`undulate.mesh.repair.verdict`), runs the steps of
 :func:`undulate.mesh.repair.prepare.prepare` saying what each changed, puts the body into the
-body frame (``x`` head → tail, ``z`` back; the configuration's default axes, so the
-written file needs no ``axial``/``dorsal``) in metres when ``--unit`` is given, and
-writes a binary STL only when the result is CFD-clean -- checked again on the file as
-written (float32 coordinates).  Otherwise it stops with exit status 4 and the defects
-it could not fix.
+body frame (``x`` head → tail, ``z`` back) in metres when ``--unit`` or ``--length``
+(the nose-to-tail length) is given, and writes a binary STL only when the result is
+CFD-clean -- checked again on the file as written (float32 coordinates).  Otherwise it
+stops with exit status 4 and the defects it could not fix.  Beside the STL it writes
+its record (:mod:`undulate.body.prepared`: source, unit, frame, length, steps), which a
+run on the file reads instead of guessing the orientation again, and a preview picture
+(:func:`undulate.outputs.figures.preview.plot_preview`).
 """
 
 from __future__ import annotations
@@ -19,15 +21,26 @@ from pathlib import Path
 
 import numpy as np
 
+from undulate.atomic import atomic_path
 from undulate.body.frame import BodyFrame, parse_unit
 from undulate.body.orientation import check_orientation, guess_orientation
+from undulate.body.prepared import (
+    UNIT_AGREEMENT,
+    PreparedRecord,
+    file_sha256,
+    read_record,
+    record_path,
+    recorded_frame,
+    write_record,
+)
 from undulate.body.straighten import straighten_mesh
-from undulate.errors import MeshDefectError, OutputError
-from undulate.limits import MAX_PREPARE_FACES, check_count
+from undulate.errors import ConfigError, MeshDefectError, OutputError
+from undulate.limits import MAX_LENGTH, MAX_PREPARE_FACES, check_count, check_number
 from undulate.mesh.io.read import load_mesh
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.repair.prepare import Step, prepare
 from undulate.mesh.repair.verdict import surface_defects
+from undulate.outputs.figures.preview import plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
 from undulate.vocabulary import BEND_PLANES, BODY_KINDS, PREPARE_KEEP
 
@@ -53,6 +66,9 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--unit", default=None,
                         help="length unit of the file: m, cm, mm or metres per unit; the "
                         "output is written in metres (default: model units, unchanged)")
+    parser.add_argument("--length", type=float, default=None,
+                        help="nose-to-tail length of the body in metres: scales it to that "
+                        "length and writes it in metres (instead of --unit)")
     parser.add_argument("--axial", default=None,
                         help="input axis from head to tail, e.g. -z (default: from the shape)")
     parser.add_argument("--dorsal", default=None,
@@ -148,22 +164,93 @@ def _run(args: argparse.Namespace, out) -> int:
     if args.faces is not None:  # a closed surface needs 4; the memory bounds the rest
         check_count(args.faces, key="--faces", lo=4, hi=MAX_PREPARE_FACES, error=MeshDefectError)
         require_meshlab()  # an optional dependency: missing, refused before any work
+    length = getattr(args, "length", None)
+    if length is not None:
+        length = check_number(length, key="--length", positive=True, hi=MAX_LENGTH)
     scale = 1.0 if args.unit is None else _unit(args.unit)
     V, F, kind = _read(path)
     print(f"mesh: {path} ({kind}, {len(F)} triangles, {len(V)} vertices after merging equal "
           "positions)", file=out)
+    warnings: list = []
+    source_record = read_record(path, warnings)
+    for line in warnings:
+        print(line, file=out)
     found = surface_defects(V, F)
     for d in found:
         print(f"found: {d.text}", file=out)
     if not found:
         print("found: no defects (CFD-clean as read)", file=out)
-    chosen = {}
+    chosen: dict = {}
+    transform = _body_frame_step(args, scale, length, source_record, chosen)
+    result = prepare(V, F, faces=args.faces, keep=args.keep, transform=transform)
+    for step in result.steps:
+        for line in step.lines():
+            print(line, file=out)
+    if result.defects:
+        raise MeshDefectError(
+            f"{path}: prepare could not fix everything; nothing written: "
+            + "; ".join(d.text for d in result.defects)
+            + "; repair the rest in a modelling tool"
+        )
+    metres = chosen["metres"]
+    L = float(np.ptp(result.V[np.unique(result.F), 0]))
+    record = dict(source=str(path), source_sha256=file_sha256(path),
+                  unit=chosen["scale"] if metres else None, axial=chosen["axial"],
+                  dorsal=chosen["dorsal"], rotation=tuple(map(tuple, chosen["R"].tolist())),
+                  frame_from=chosen["from"], confident=chosen["confident"], length=L,
+                  metres=metres, length_from=chosen["length_from"], body=args.body,
+                  steps=tuple(line for step in result.steps for line in step.lines()))
+    with hold_sigterm():  # a SIGTERM waits for the files to be complete
+        written = write_stl(target, result.V, result.F, protect=[path])
+        rec = write_record(written, PreparedRecord(stl_sha256=file_sha256(written), **record))
+        picture = _write_preview(result.V, result.F, target, path, chosen, L)
+    Vw, Fw = deduplicate(read_stl(written).triangles)
+    left = surface_defects(Vw, Fw)
+    units = "m" if metres else "model units (give --unit or --length for metres)"
+    total = chosen["scale"]
+    vol = ("" if result.volume_in is None else
+           f"volume {100 * (result.volume_out * (1 / total) ** 3 / result.volume_in - 1):+.4f} %, ")
+    print(f"changes: {vol}Hausdorff distance of the repairs {result.hausdorff / result.length:.2e}"
+          " of the length", file=out)
+    print(f"body length: {L:.6g} {units} (x extent of the written surface; "
+          f"{chosen['length_from']})", file=out)
+    print(f"written: {target} ({len(Fw)} triangles) in the body frame (x head -> tail, z back), "
+          f"its record {rec.name} (a run on {target.name} reads the frame"
+          + (" and the unit" if metres else "") + " from it: no mesh.axial, mesh.dorsal"
+          + (" or mesh.unit" if metres else "") + f" needed) and the preview {picture.name}",
+          file=out)
+    if left:
+        raise MeshDefectError(
+            f"{target}: written, but rounding to the float32 coordinates of STL made it "
+            "unclean: " + "; ".join(d.text for d in left) + "; prepare it again from the "
+            "original with a different --faces"
+        )
+    print(f"CFD-clean: yes ({time.perf_counter() - t0:.1f} s)", file=out)
+    return 0
+
+
+def _body_frame_step(args, scale: float, length, source_record, chosen: dict):
+    """The ``transform`` of :func:`prepare`: orientation, body frame, straightening, length.
+
+    What was decided goes into ``chosen`` (axes, rotation, total scale, whether the file
+    is in metres, where the length came from) for the record and the report.
+    """
+    path = Path(args.mesh)
 
     def to_body_frame(V, F):
         steps = []
-        if args.axial is None:
+        confident, how = True, "given"
+        if source_record is not None and args.axial is None:
+            axial, dorsal, _ = recorded_frame(source_record, unit=args.unit, where=path,
+                                              option="--")
+            how = "record"
+            steps.append(Step("orientation", False,
+                              f"read from {record_path(path).name}: the file is in the body "
+                              f"frame already (prepared from {source_record.source})"))
+        elif args.axial is None:
             g = guess_orientation(V, F, kind=args.body)
             axial, dorsal = g.axial, g.dorsal
+            confident, how = bool(g.confident), "shape"
             level = "high" if g.confident else "low"
             steps.append(Step("orientation", False,
                               f"found from the shape: axial = {axial!r}, dorsal = {dorsal!r} "
@@ -171,12 +258,16 @@ def _run(args: argparse.Namespace, out) -> int:
                               g.reasons))
         else:
             axial, dorsal = args.axial, args.dorsal
+            if source_record is not None:
+                recorded_frame(source_record, axial=axial, dorsal=dorsal, unit=args.unit,
+                               where=path, option="--")
             warnings = check_orientation(V, F, axial, dorsal, kind=args.body)
             steps.append(Step("orientation", False,
                               f"given: axial = {axial!r}, dorsal = {dorsal!r}",
                               tuple(f"warning: {w}" for w in warnings)))
         frame = BodyFrame.from_axes(axial, dorsal, unit=scale)
-        chosen.update(axial=axial, dorsal=dorsal)
+        chosen.update(axial=axial, dorsal=dorsal, R=frame.R, scale=scale, confident=confident)
+        chosen["from"] = how
         if np.array_equal(frame.R, np.eye(3)) and scale == 1.0:
             steps.append(Step("body frame", False, "already x head -> tail, z back"))
         else:
@@ -187,37 +278,53 @@ def _run(args: argparse.Namespace, out) -> int:
         if args.straighten:
             V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", "lateral"))
             steps.append(Step("straighten", True, report.summary, tuple(report.details)))
+        V, step = _to_length(V, F, args, scale, length, source_record, chosen)
+        if step is not None:
+            steps.append(step)
         return V, F, steps
 
-    result = prepare(V, F, faces=args.faces, keep=args.keep, transform=to_body_frame)
-    for step in result.steps:
-        for line in step.lines():
-            print(line, file=out)
-    if result.defects:
-        raise MeshDefectError(
-            f"{path}: prepare could not fix everything; nothing written: "
-            + "; ".join(d.text for d in result.defects)
-            + "; repair the rest in a modelling tool"
-        )
-    with hold_sigterm():  # a SIGTERM waits for the file to be complete
-        written = write_stl(target, result.V, result.F, protect=[path])
-    Vw, Fw = deduplicate(read_stl(written).triangles)
-    left = surface_defects(Vw, Fw)
-    L = float(np.ptp(result.V[:, 0]))
-    units = "m" if args.unit is not None else "model units (give --unit for metres)"
-    vol = ("" if result.volume_in is None else
-           f"volume {100 * (result.volume_out * (1 / scale) ** 3 / result.volume_in - 1):+.4f} %, ")
-    print(f"changes: {vol}Hausdorff distance of the repairs {result.hausdorff / result.length:.2e}"
-          " of the length", file=out)
-    print(f"body length: {L:.6g} {units} (x extent of the written surface)", file=out)
-    print(f"written: {target} ({len(Fw)} triangles) in the body frame: use it with mesh.axial "
-          "= '+x', mesh.dorsal = '+z'" + (", mesh.unit = 'm'" if args.unit is not None else ""),
-          file=out)
-    if left:
-        raise MeshDefectError(
-            f"{target}: written, but rounding to the float32 coordinates of STL made it "
-            "unclean: " + "; ".join(d.text for d in left) + "; prepare it again from the "
-            "original with a different --faces"
-        )
-    print(f"CFD-clean: yes ({time.perf_counter() - t0:.1f} s)", file=out)
-    return 0
+    return to_body_frame
+
+
+def _to_length(V, F, args, scale: float, length, source_record, chosen: dict):
+    """Scale the body in the body frame to ``--length`` metres nose to tail (its ``x`` extent).
+
+    With ``--unit`` too the two must agree within
+    :data:`undulate.body.prepared.UNIT_AGREEMENT` (relative); otherwise they are two
+    ways to scale and are refused.
+    """
+    Lx = float(np.ptp(V[np.unique(F), 0]))
+    recorded = source_record is not None and source_record.metres and args.unit is None
+    chosen["metres"] = args.unit is not None or length is not None or recorded
+    chosen["length_from"] = (f"--unit {args.unit}" if args.unit is not None else
+                             source_record.length_from if recorded else "model units")
+    if length is None:
+        return V, None
+    if args.unit is not None:
+        if abs(Lx - length) > UNIT_AGREEMENT * length:
+            raise ConfigError(f"{args.mesh}: --length {length:g} and --unit {args.unit} scale "
+                              f"the body two ways (--unit makes it {Lx:.6g} m long); give one "
+                              "of them: --length alone scales it to that length")
+        chosen["length_from"] = f"--length {length:g}, as --unit {args.unit} gives"
+        return V, None
+    k = length / Lx
+    chosen["scale"] = scale * k
+    chosen["length_from"] = f"--length {length:g}"
+    return V * k, Step("length", True, f"scaled by {k:.6g} to a nose-to-tail length of "
+                       f"{length:g} m ({scale * k:.6g} m per input unit)")
+
+
+def _write_preview(V, F, target: Path, source: Path, chosen: dict, L: float) -> Path:
+    """Draw ``<out>.png``: the prepared body from the side and from above (atomic)."""
+    picture = target.with_suffix(".png")
+    notes = [f"{source.name}: axial {chosen['axial']!r} -> x, dorsal {chosen['dorsal']!r} -> z "
+             f"({'found from the shape' if chosen['from'] == 'shape' else chosen['from']}); "
+             f"length {L:.4g} {'m' if chosen['metres'] else 'model units'} "
+             f"({chosen['length_from']})"]
+    unsure = ([] if chosen["confident"] else
+              ["orientation found at LOW confidence: check head and back; give --axial and "
+               "--dorsal if they are wrong"])
+    with atomic_path(picture) as tmp:
+        plot_preview(V, F, tmp, name=target.stem, unit="m" if chosen["metres"] else
+                     "model units", notes=notes, unsure=unsure)
+    return picture

@@ -249,6 +249,11 @@ def write(args) -> int:
     frames = args.frames  # None: one sample per solver step (outputs.case.case_layout)
     f_hz = args.f_hz if args.f_hz is not None else cycle_frequency(settings, kind)
     body = build_body(settings)
+    if settings.get("mesh", "path") is not None and abs(body.frame.scale - 1.0) > 1e-12:
+        raise ConfigError(  # body.length scales a mesh as a unit would
+            f"body.length = {settings.body['length']!r}: a flow case is written in the input's "
+            "coordinates and OpenFOAM's are metres; write the mesh at that length in metres "
+            "with undulate prepare --length and remove body.length")
     deformation = build_deformation(body, settings)
     length = float(np.ptp(body.V[:, 0]))
     speed = args.speed if args.speed is not None else (0.3 if kind == "fish" else 1.0)

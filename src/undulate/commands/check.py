@@ -7,6 +7,8 @@ oriented, components, genus), measures (volume, area, bounding box; in metres wi
 (:func:`undulate.body.orientation.guess_orientation`), the defects of the one verdict
 (:mod:`undulate.mesh.repair.verdict`, the same list and words ``prepare`` and ``run`` use,
 each with the fix that removes it), then ``CFD-clean: yes`` or ``CFD-clean: no``.
+``--preview OUT.png`` draws the mesh from the side and from above in the frame found
+(or given, or recorded by ``prepare``), saying in red when the guess is uncertain.
 """
 
 from __future__ import annotations
@@ -28,7 +30,6 @@ from undulate.mesh.measures import area, volume
 from undulate.mesh.repair.repair import repair_surface
 from undulate.mesh.repair.verdict import count_self_intersections, degenerate_faces, surface_defects
 from undulate.mesh.topology import face_components, half_edge_counts
-from undulate.outputs.figures.preview import plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
 from undulate.vocabulary import BODY_KINDS, DEFAULT_AXES
 
@@ -279,6 +280,8 @@ def _preview(V, F, path: Path, picture: Path, args, scale, guess) -> None:
                       "are drawn; give --axial and --dorsal")
     frame = BodyFrame.from_axes(axial, dorsal, unit=1.0 if scale is None else scale)
     metres = scale is not None or (record is not None and record.metres)
+    from undulate.outputs.figures.preview import plot_preview  # matplotlib: only when drawing
+
     with atomic_path(picture) as tmp:
         plot_preview(frame.to_body(V), F, tmp, name=path.name,
                      unit="m" if metres else "model units",

@@ -95,7 +95,7 @@ SAMPLE = {
     "body.triangles": MIN_TRIANGLES, "body.landmarks": "auto", "body.parts": "parts.json",
     "body.bend": "lateral", "body.straighten": False,
     "body.skeleton": [[-0.2, 0, 0], [0, 0, 0], [0.1, 0, 0], [0.2, 0, 0]],
-    "motion.expression": "0.01*sin(2*pi*(X - t))", "motion.parameters": {"a": 0.02},
+    "motion.expression": "0.1*X*sin(2*pi*(X - t))", "motion.parameters": {"a": 0.02},
     "motion.frequency": 2.0, "motion.table": "wave.csv", "motion.degree": 4,
     "motion.harmonics": 1, "motion.preset": "carangiform", "motion.units": "body",
     "motion.speed": 1.0,

@@ -202,7 +202,6 @@ def validate(data: dict, *, where: str = "configuration", base: Path | None = No
     """
     _check_table(data, SCHEMA, "", where)
     sections = {k: dict(v) for k, v in data.items()}
-    warnings = _check_kind_keys(sections, where)
     for sec, key in (("mesh", "path"), ("body", "landmarks"), ("body", "parts"),
                      ("motion", "table"), ("output", "folder")):
         value = sections.get(sec, {}).get(key)
@@ -214,6 +213,7 @@ def validate(data: dict, *, where: str = "configuration", base: Path | None = No
         if isinstance(value, str) and base is not None:  # the last part is not followed:
             p = base / value  # a link is named as given, and a dangling one is seen as such
             sections[sec][key] = str(p.parent.resolve() / p.name)
+    warnings = _check_kind_keys(sections, where)
     _check_numbers(sections, where)
     out = sections.get("output", {})
     for fmt in out.get("formats", []):

@@ -30,6 +30,7 @@ from undulate.mesh.measures import area, volume
 from undulate.mesh.repair.repair import repair_surface
 from undulate.mesh.repair.verdict import count_self_intersections, degenerate_faces, surface_defects
 from undulate.mesh.topology import face_components, half_edge_counts
+from undulate.outputs.figures.preview import plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
 from undulate.vocabulary import BODY_KINDS, DEFAULT_AXES
 
@@ -280,8 +281,6 @@ def _preview(V, F, path: Path, picture: Path, args, scale, guess) -> None:
                       "are drawn; give --axial and --dorsal")
     frame = BodyFrame.from_axes(axial, dorsal, unit=1.0 if scale is None else scale)
     metres = scale is not None or (record is not None and record.metres)
-    from undulate.outputs.figures.preview import plot_preview  # matplotlib: only when drawing
-
     with atomic_path(picture) as tmp:
         plot_preview(frame.to_body(V), F, tmp, name=path.name,
                      unit="m" if metres else "model units",

@@ -40,6 +40,7 @@ from undulate.mesh.io.read import load_mesh
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.repair.prepare import Step, prepare
 from undulate.mesh.repair.verdict import surface_defects
+from undulate.outputs.figures.preview import plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
 from undulate.vocabulary import BEND_PLANES, BODY_KINDS, PREPARE_KEEP
 
@@ -323,8 +324,6 @@ def _write_preview(V, F, target: Path, source: Path, chosen: dict, L: float) -> 
     unsure = ([] if chosen["confident"] else
               ["orientation found at LOW confidence: check head and back; give --axial and "
                "--dorsal if they are wrong"])
-    from undulate.outputs.figures.preview import plot_preview  # matplotlib: only when drawing
-
     with atomic_path(picture) as tmp:
         plot_preview(V, F, tmp, name=target.stem, unit="m" if chosen["metres"] else
                      "model units", notes=notes, unsure=unsure)

@@ -77,8 +77,9 @@ def plot_preview(V: np.ndarray, F: np.ndarray, path, *, name: str = "body",
     fig.suptitle(f"{name}: body length {L:.4g} {unit} (x extent), head at the left")
     text.set_axis_off()
     for i, (line, colour) in enumerate(lines[:8]):
-        text.text(0.0, 1.0 - i / 8, line, fontsize=8, color=colour, ha="left", va="top",
-                  transform=text.transAxes)
+        short = line if len(line) <= 190 else line[:189] + "…"
+        text.text(0.0, 1.0 - i / 8, short, fontsize=8, color=colour, ha="left", va="top",
+                  transform=text.transAxes, in_layout=False)
     fig.savefig(path, dpi=PREVIEW_DPI, format="png")
 
 

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import undulate
 from undulate.body import straighten as S
@@ -127,9 +129,11 @@ def test_dorsoventral_bend(trout):
     r = S.straighten(bent, F, bend="dorsoventral")
     worst, _ = _err(r.V, V)
     assert worst <= 1e-3
-    with pytest.raises(MeshDefectError, match="skeleton"):
-        # read in the wrong plane, the strongly bent body cannot be cut across x cleanly
-        S.straighten(bend_along(V, arc_midline(0.5, 0.2, w=2), x0=-0.05), F, bend=2)
+    # a C turning 129° up and down: cut across x it was refused; its principal axis lies
+    # 67° off x, and cut across that it comes back within 5e-3 L (measured 2.7e-3 L)
+    r = S.straighten(bend_along(V, arc_midline(0.5, 0.2, w=2), x0=-0.05), F, bend=2)
+    worst, _ = _err(r.V, V)
+    assert worst <= 5e-3 and np.degrees(r.tilt) == pytest.approx(66.6, abs=1.0)
 
 
 def test_c_shaped_bend_without_a_skeleton(trout):
@@ -249,3 +253,169 @@ def test_dorsal_fin_in_the_bend_plane():
     sec = section_centroids(V0, F, o, np.tile([1.0, 0, 0], (5, 1)),
                               np.tile([0, 0, 1.0], (5, 1)), core=True)
     assert np.all(sec.offset > 2e-3 * Lc) and np.all(np.abs(sec.core) <= 2e-4 * Lc)
+
+
+# ------------------------------------------------- tilted bodies, never a traceback
+def _turn(V, w, phi):
+    """``V`` rotated by ``phi`` (rad) in the ``(x, w)`` plane about the origin."""
+    c, s = np.cos(phi), np.sin(phi)
+    P = V.copy()
+    P[:, 0], P[:, w] = c * V[:, 0] - s * V[:, w], s * V[:, 0] + c * V[:, w]
+    return P
+
+
+def _angle_midline(theta, length, *, w, samples=4001):
+    """The midline whose tangent angle is ``theta(s)`` (rad), arc length from 0 to ``length``."""
+    s = np.linspace(0.0, length, samples)
+    th = theta(s)
+    ds = np.diff(s)
+    B = np.column_stack([
+        np.concatenate([[0.0], np.cumsum(0.5 * (np.cos(th[1:]) + np.cos(th[:-1])) * ds)]),
+        np.concatenate([[0.0], np.cumsum(0.5 * (np.sin(th[1:]) + np.sin(th[:-1])) * ds)])])
+    T = np.column_stack([np.cos(th), np.sin(th)])
+    return Midline(w=w, s=s, B=B, T=T, kappa=np.gradient(th, s))
+
+
+def test_principal_tilt_is_the_rotation_given(trout):
+    V, F, _ = trout
+    assert abs(S.principal_tilt(V, F, 1)) <= 1e-9
+    for phi in (0.3, -0.5, 0.7):
+        assert S.principal_tilt(_turn(V, 2, phi), F, 2) == pytest.approx(phi, abs=1e-9)
+
+
+@pytest.mark.parametrize("degrees", [30.0, -40.0])
+def test_tilted_bent_trout_is_rotated_onto_its_axis(trout, degrees):
+    # The wave-bent trout turned 30° or 40° in its bend plane: the midline is sought on the
+    # body rotated onto its principal axis, the angle reported, and the result is the same
+    # straight body as without the tilt (within the untilted test's 2e-4 L).
+    V, F, body = trout
+    pose = undulate.fish_deformation(body, undulate.trout_wave()).pose(0.125)
+    r = S.straighten(_turn(pose.V, 1, np.radians(degrees)), F)
+    worst, _ = _err(r.V, V)
+    assert worst <= 2e-4
+    assert abs(np.degrees(r.tilt) - degrees) <= 10.0  # the wave tilts its own chord too
+    assert "rotated onto its own axis" in "\n".join(r.report())
+
+
+def test_tilted_arched_cetacean_straightens():
+    # The finned cetacean arched dorsoventrally (radius 1 L) and tilted 30° in the x-z
+    # plane, as the arched dolphin lies in its file: cut across x it read κL = 484 and
+    # was refused; rotated onto its axis it comes back within 1e-3 L, as untilted.
+    Lc = 2.5
+    V0, F = _finned_cetacean(Lc)
+    bent = bend_along(V0, arc_midline(1.2 * Lc, Lc, w=2), x0=-0.05 * Lc)
+    r = S.straighten(_turn(bent, 2, np.radians(30.0)), F, bend="dorsoventral", stations=80)
+    e = np.linalg.norm(r.V - V0, axis=1) / Lc
+    assert e.max() <= 1e-3 and r.clean and r.tilt != 0.0
+    assert r.curvature_after < 0.1 * r.curvature_before
+
+
+def test_midline_from_points_with_gaps_and_bad_points():
+    # Sections that cut nothing leave gaps (and NaN) in the points; uniform knots then
+    # have empty intervals and the least-squares spline was singular: NaN arc lengths,
+    # the CubicSpline traceback of SGI's fish.  Now the knots follow the points.
+    from undulate.body.midline.curve import midline_from_points
+
+    x = np.concatenate([np.linspace(0.0, 0.1, 30), np.linspace(0.9, 1.0, 30)])
+    W = 0.1 * np.sin(x)
+    W[5] = np.nan
+    m = midline_from_points(1, x, x, W)
+    assert np.all(np.isfinite(m.B)) and np.all(np.isfinite(m.kappa))
+    assert m.length == pytest.approx(np.hypot(1.0, 0.1 * (np.sin(1.0))), rel=1e-2)
+    with pytest.raises(MeshDefectError, match="cut too little"):
+        midline_from_points(1, x[:6], x[:6], W[:6] * 0)
+    same = np.repeat(np.linspace(0, 1, 20), 2)  # repeated abscissae: one point each kept
+    assert np.all(np.isfinite(midline_from_points(1, same, same, 0 * same).B))
+
+
+def test_numerical_failure_is_one_line(trout, monkeypatch):
+    V, F, body = trout
+    pose = undulate.fish_deformation(body, undulate.trout_wave()).pose(0.25)
+
+    def broken(*a, **k):
+        raise ValueError("`y` must contain only finite values.")
+
+    monkeypatch.setattr(S, "find_midline", broken)
+    with pytest.raises(MeshDefectError, match="skeleton") as exc:
+        S.straighten(pose.V, F)
+    assert "\n" not in str(exc.value) and "--skeleton" in str(exc.value)
+
+
+def test_skeleton_off_the_body_is_refused(trout):
+    V, F, body = trout
+    pose = undulate.fish_deformation(body, undulate.trout_wave()).pose(0.25)
+    sk = pose.skeleton[::100]
+    with pytest.raises(ConfigError, match="does not lie along the body"):
+        S.straighten(pose.V, F, skeleton=1000.0 * sk)  # in millimetres
+    with pytest.raises(ConfigError, match="does not lie along the body"):
+        S.straighten(pose.V, F, skeleton=sk + [0.0, 0.0, 0.2])  # beside the body
+
+
+def test_read_skeleton(tmp_path):
+    pts = [[0.0, 0, 0], [0.1, 0.01, 0], [0.2, 0.02, 0], [0.3, 0.01, 0], [0.4, 0, 0]]
+    txt = tmp_path / "sk.txt"
+    txt.write_text("# x y z\n" + "\n".join(" ".join(map(str, p)) for p in pts) + "\n")
+    assert np.array_equal(S.read_skeleton(txt), pts)
+    csv = tmp_path / "sk.csv"
+    csv.write_text("\n".join(",".join(map(str, p)) for p in pts))
+    assert np.array_equal(S.read_skeleton(csv), pts)
+    toml = tmp_path / "sk.toml"
+    toml.write_text(f"[body]\nskeleton = {pts}\n")
+    assert np.array_equal(S.read_skeleton(toml), pts)
+    bad = tmp_path / "bad.txt"
+    bad.write_text("0 0\n1 1\n")
+    for path, match in [(bad, "at least 4"), (tmp_path / "none.txt", "cannot read")]:
+        with pytest.raises(ConfigError, match=match) as exc:
+            S.read_skeleton(path)
+        assert str(path) in str(exc.value)
+    (tmp_path / "k.toml").write_text("[body]\nkind = 'fish'\n")
+    with pytest.raises(ConfigError, match="no 'skeleton'"):
+        S.read_skeleton(tmp_path / "k.toml")
+
+
+def _bent_test_body(kind, faces, shape, amplitude, waves, phase, tilt):
+    """A built-in body bent along a C or an S of tangent angle up to ``amplitude`` (rad),
+    then tilted by ``tilt`` (rad) in its bend plane: trout sideways, cetacean up and down."""
+    from undulate.body.trout import trout_mesh
+
+    if kind == "trout":
+        Lb, w = 0.4, 1
+        V, F = trout_mesh(length=Lb, triangles=faces)
+    else:
+        Lb, w = 2.5, 2
+        n_around = int(np.clip(4 * round(np.sqrt(faces / 2 / 5) / 4 * 1.0), 8, 64))
+        n_axial = max(8, faces // (2 * n_around))
+        V, F = cetacean_mesh(length=Lb, n_axial=n_axial, n_around=n_around)
+    if shape == "C":
+        def theta(s):
+            return amplitude * (2.0 * s / (1.1 * Lb) - 1.0)
+    else:
+        def theta(s):
+            return amplitude * np.sin(2 * np.pi * waves * s / (1.1 * Lb) + phase)
+    mid = _angle_midline(theta, 1.1 * Lb, w=w)
+    return _turn(bend_along(V, mid, x0=-0.05 * Lb), w, tilt), F, Lb, w
+
+
+@settings(max_examples=25, deadline=None, database=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(kind=st.sampled_from(["trout", "cetacean"]), faces=st.integers(500, 8000),
+       shape=st.sampled_from(["C", "S"]), amplitude=st.floats(0.0, 1.2),
+       waves=st.floats(0.5, 2.0), phase=st.floats(0.0, 2 * np.pi),
+       tilt=st.floats(-np.radians(40), np.radians(40)))
+def test_straightening_succeeds_or_refuses_in_one_line(kind, faces, shape, amplitude, waves,
+                                                        phase, tilt):
+    # Whatever the bend, tilt and resolution: either a straight body of the same length
+    # with its curvature reduced and its volume change reported, or a MeshDefectError of
+    # one line that names the skeleton as the way forward; never another exception.
+    P, F, Lb, w = _bent_test_body(kind, faces, shape, amplitude, waves, phase, tilt)
+    try:
+        r = S.straighten(P, F, bend=w, stations=80)
+    except MeshDefectError as exc:
+        text = str(exc)
+        assert "\n" not in text and "skeleton" in text
+        return
+    assert np.all(np.isfinite(r.V))
+    assert abs(r.length_change) <= 1e-3
+    assert r.length_after == pytest.approx(Lb, rel=0.02)
+    assert r.curvature_after * Lb <= max(1.0, r.curvature_before * Lb)
+    assert np.isfinite(r.volume_change) and f"volume {100 * r.volume_change:+.2g} %" in r.summary

@@ -27,15 +27,18 @@ reports those stations, and the faces whose orientation flips in the result.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import tomllib
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from undulate.body.midline.curve import DENSE, Midline, unbend
-from undulate.body.midline.find import STATIONS, bend_axis, find_midline
+from undulate.body.midline.find import SKELETON_HINT, STATIONS, bend_axis, find_midline
 from undulate.body.midline.sections import checked_mesh, section_centroids
-from undulate.errors import MeshDefectError
+from undulate.errors import ConfigError, MeshDefectError
 from undulate.mesh.measures import volume
 
 #: Largest distance (fraction of L) of the midline found again on a body straightened
@@ -45,6 +48,20 @@ from undulate.mesh.measures import volume
 STRAIGHT_RESIDUAL = 0.02
 #: Fraction of the midline (centred) over which the reported curvature is taken.
 CURVATURE_SPAN = 0.9
+#: A body whose principal axis lies more than this angle (rad) off ``x`` in the bend plane
+#: is rotated onto it before its midline is sought (cuts across ``x`` would meet a body
+#: tilted 30° obliquely: the arched dolphin read κL = 484); below it the passes normal to
+#: the midline correct the tilt and the body is cut as given.
+TILT_MIN = math.radians(15.0)
+#: ... and at most this angle: a principal axis further off ``x`` says nothing of which end
+#: is the nose (a body bent into a U lies across its own axis, −85° on the built-in trout,
+#: and came back head to tail), so such a body is cut as given (and refused).
+TILT_MAX = math.radians(75.0)
+#: A skeleton whose points lie farther than this fraction of the body's longest extent
+#: outside its bounding box, or whose length is not within these factors of that extent,
+#: is not a midline of this body (another unit or frame).
+SKELETON_REACH = 0.1
+SKELETON_LENGTH = (0.5, 3.0)
 
 
 @dataclass(frozen=True)
@@ -98,6 +115,10 @@ class Straightening:
     flipped_faces : int
         Faces whose normal turned by more than 90° relative to the input after
         removing the midline's local rotation.
+    tilt : float
+        Angle (rad) of the body's principal axis from ``x`` in the bend plane; the
+        midline was sought on the body rotated by ``−tilt`` onto that axis (0 when it
+        was within :data:`TILT_MIN`, or a skeleton was given).
     """
 
     V: np.ndarray
@@ -112,6 +133,7 @@ class Straightening:
     folds: tuple
     fold_vertices: np.ndarray
     flipped_faces: int
+    tilt: float = 0.0
 
     @property
     def length_change(self) -> float:
@@ -134,7 +156,8 @@ class Straightening:
         L = self.length_before
         folds = "no folds" if self.clean else (
             f"{len(self.folds)} fold place(s), {self.flipped_faces} flipped faces")
-        return (f"straightened: max |κ|·L {self.curvature_before * L:.3g} → "
+        turned = f" (turned {math.degrees(self.tilt):+.1f}° onto its axis)" if self.tilt else ""
+        return (f"straightened{turned}: max |κ|·L {self.curvature_before * L:.3g} → "
                 f"{self.curvature_after * L:.3g}, length {100 * self.length_change:+.2g} %, "
                 f"volume {100 * self.volume_change:+.2g} %, {folds}")
 
@@ -153,6 +176,10 @@ class Straightening:
             f"({100 * self.length_change:+.3g} %), volume {self.volume_before:.6g} m³ → "
             f"{self.volume_after:.6g} m³ ({100 * self.volume_change:+.3g} %)",
         ]
+        if self.tilt:
+            lines.append(f"rotated onto its own axis: the principal axis of the surface lay "
+                         f"{math.degrees(self.tilt):+.1f}° off x in the x-{'yz'[self.w - 1]} "
+                         "plane (the sections were cut across that axis)")
         m = self.midline
         if m.source == "mirror":
             lines.append(f"midline from mirror symmetry (M20): the mirror images lie within "
@@ -236,6 +263,105 @@ def _inner_curvature(midline: Midline) -> float:
     return float(np.abs(midline.kappa[inner]).max())
 
 
+def principal_tilt(V, F, w: int) -> float:
+    """Angle (rad) from ``+x`` of the surface's principal axis in the bend plane ``(x, w)``.
+
+    Parameters
+    ----------
+    V, F : ndarray
+        A closed mesh.
+    w : int
+        Bend coordinate index.
+
+    Returns
+    -------
+    float
+        In ``(−π/2, π/2]``: the direction of largest area-weighted second moment of the
+        face centroids in the ``(x, w)`` plane, turned to point along ``+x``.  A body
+        mirror symmetric about ``w = 0`` gives 0 (to round-off).
+    """
+    P = V[F]
+    a = 0.5 * np.linalg.norm(np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]), axis=1)
+    c = P.mean(axis=1)[:, [0, w]]
+    if not a.sum() > 0:
+        return 0.0
+    d = c - (a[:, None] * c).sum(axis=0) / a.sum()
+    C = (a[:, None, None] * d[:, :, None] * d[:, None, :]).sum(axis=0)
+    e = np.linalg.eigh(C)[1][:, -1]
+    if e[0] < 0 or (e[0] == 0 and e[1] < 0):
+        e = -e
+    return float(math.atan2(e[1], e[0]))
+
+
+def _turned(V: np.ndarray, w: int, phi: float) -> np.ndarray:
+    """``V`` rotated by ``phi`` (rad) in the ``(x, w)`` plane."""
+    c, sn = math.cos(phi), math.sin(phi)
+    R = V.copy()
+    R[:, 0], R[:, w] = c * V[:, 0] - sn * V[:, w], sn * V[:, 0] + c * V[:, w]
+    return R
+
+
+def _turned_midline(mid: Midline, phi: float) -> Midline:
+    """The midline rotated by ``phi`` (rad) in its plane (curvature unchanged)."""
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    return dataclasses.replace(mid, B=mid.B @ rot.T, T=mid.T @ rot.T)
+
+
+def _tilted_midline(V, F, w: int, *, stations: int, passes) -> tuple[Midline, float]:
+    """The midline sought on the body rotated onto its principal axis, in the input frame.
+
+    Rotates by ``−tilt`` (:func:`principal_tilt`) when the tilt lies between
+    :data:`TILT_MIN` and :data:`TILT_MAX` and, should that fail, tries the body as given;
+    returns the midline (rotated back) and the tilt used.
+
+    Raises
+    ------
+    MeshDefectError
+        From the first attempt when no attempt finds a midline.
+    """
+    tilt = principal_tilt(V, F, w)
+    tries = (tilt, 0.0) if TILT_MIN < abs(tilt) <= TILT_MAX else (0.0,)
+    first = None
+    for phi in tries:
+        try:
+            mid = find_midline(_turned(V, w, -phi), F, bend=w, stations=stations, passes=passes)
+        except MeshDefectError as exc:
+            first = first or exc
+            continue
+        return (_turned_midline(mid, phi) if phi else mid), phi
+    raise first
+
+
+def _checked_skeleton(skeleton, V: np.ndarray) -> np.ndarray:
+    """The skeleton as float points, refused when it cannot be a midline of ``V``.
+
+    Raises
+    ------
+    ConfigError
+        Not finite, or lying outside the body or of a length unlike it (another unit
+        or frame): :data:`SKELETON_REACH`, :data:`SKELETON_LENGTH`.
+    """
+    sk = np.asarray(skeleton, dtype=np.float64)
+    if sk.ndim != 2 or sk.shape[1] not in (2, 3) or len(sk) < 4:
+        raise ConfigError(f"skeleton: expected (k, 3) or (k, 2) points, k >= 4, got {sk.shape}")
+    if not np.all(np.isfinite(sk)):
+        raise ConfigError("skeleton: points are not all finite")
+    if not np.all(np.linalg.norm(np.diff(sk, axis=0), axis=1) > 0):
+        raise ConfigError("skeleton: repeated consecutive points; remove them")
+    if sk.shape[1] == 3:
+        lo, hi = V.min(axis=0), V.max(axis=0)
+        ext = float((hi - lo).max())
+        out = float(np.max(np.maximum(lo - sk, sk - hi)))
+        length = float(np.linalg.norm(np.diff(sk, axis=0), axis=1).sum())
+        if out > SKELETON_REACH * ext or not (
+                SKELETON_LENGTH[0] * ext <= length <= SKELETON_LENGTH[1] * ext):
+            raise ConfigError(
+                f"skeleton: it does not lie along the body (length {length:.4g}, up to "
+                f"{max(out, 0.0):.4g} outside the mesh, whose longest extent is {ext:.4g}); "
+                "give its points in the mesh file's own coordinates and unit, nose to tail")
+    return sk
+
+
 def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: int = STATIONS,
                passes: int | None = None) -> Straightening:
     """Unbend a bent body into a straight prone one of the same length (METHODS §2.2).
@@ -243,7 +369,9 @@ def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: in
     Parameters
     ----------
     V : ndarray, shape (n, 3)
-        Vertices in the body frame (m), ``x`` roughly nose → tail.
+        Vertices in the body frame (m), ``x`` roughly nose → tail; a body tilted off
+        ``x`` in the bend plane is rotated onto its principal axis to find its midline
+        (:data:`TILT_MIN`).
     F : ndarray of int, shape (m, 3)
         Faces of the closed, outward mesh.
     bend : {"lateral", "dorsoventral"} or int
@@ -258,7 +386,16 @@ def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: in
     -------
     Straightening
         The straight body (nose at ``x = 0``, midline on ``w = 0``) with the
-        curvature, length and volume before and after and where it folds.
+        curvature, length and volume before and after, where it folds and the tilt.
+
+    Raises
+    ------
+    MeshDefectError
+        No midline can be found, or the result is not straight: one line with the
+        way forward (a skeleton); never another exception for a mesh that passes
+        :func:`checked_mesh`.
+    ConfigError
+        A bad bend plane or skeleton.
 
     Notes
     -----
@@ -266,12 +403,33 @@ def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: in
     the midline goes to ``(s − s_nose, n)``; ``s_nose`` is the smallest ``s``
     over the vertices (the nose tip).  Fold criterion ``κ n ≥ 1`` per vertex,
     and a face check: a face's normal, rotated back by the midline angle at its
-    centroid, against the straightened face's normal.
+    centroid, against the straightened face's normal.  The result is in the
+    midline's own coordinates, so the rotation used to find the midline leaves no
+    trace in it.
     """
     V, F = checked_mesh(V, F)
     w = bend_axis(bend)
-    mid = find_midline(V, F, bend=w, skeleton=skeleton, stations=stations, passes=passes)
+    if skeleton is not None:
+        skeleton = _checked_skeleton(skeleton, V)
+    try:
+        if skeleton is None:
+            mid, tilt = _tilted_midline(V, F, w, stations=stations, passes=passes)
+        else:
+            mid, tilt = find_midline(V, F, bend=w, skeleton=skeleton), 0.0
+        r = _unbent(V, F, mid, w, stations=stations, checked=skeleton is None)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        # a numerical failure the checks above did not foresee: still one line
+        raise MeshDefectError(
+            f"straightening failed ({type(exc).__name__}: {exc}); {SKELETON_HINT}, or "
+            "leave out the straightening") from exc
+    return dataclasses.replace(r, tilt=tilt)
+
+
+def _unbent(V, F, mid: Midline, w: int, *, stations: int, checked: bool) -> Straightening:
+    """Unbend ``V`` along ``mid`` and measure the result (:func:`straighten`)."""
     U, kn, s = unbend(V, mid)
+    if not np.all(np.isfinite(U)):
+        raise MeshDefectError(f"the body could not be projected onto its midline; {SKELETON_HINT}")
     s_nose = float(s.min())
     U[:, 0] -= s_nose
     L_after = float(U[:, 0].max())
@@ -306,12 +464,13 @@ def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: in
         residual = float(np.abs(again.B[np.abs(u - 0.5) <= 0.5 * CURVATURE_SPAN, 1]).max())
     except MeshDefectError:  # the result folds too much to be cut across its axis
         curvature_after = residual = math.nan
-    if skeleton is None and not residual <= STRAIGHT_RESIDUAL * L_after:
+    if checked and not residual <= STRAIGHT_RESIDUAL * L_after:
+        left = ("no midline can be found on it" if math.isnan(residual) else
+                f"its midline still departs {residual / L_after:.3g} L from a straight line "
+                f"(more than {STRAIGHT_RESIDUAL} L)")
         raise MeshDefectError(
-            f"straightening from cross-sections failed: the midline of the result still "
-            f"departs {residual / L_after:.3g} L from a straight line (more than "
-            f"{STRAIGHT_RESIDUAL} L); wide fins or a head cut obliquely mislead the sections: "
-            "give the midline as a skeleton (body.skeleton, nose to tail)"
+            f"straightening from cross-sections failed: {left}; wide fins or a head cut "
+            f"obliquely mislead the sections: {SKELETON_HINT}"
         )
     return Straightening(
         V=U, w=w, midline=mid,
@@ -321,6 +480,57 @@ def straighten(V, F, *, bend: str | int = "lateral", skeleton=None, stations: in
         volume_before=volume(V, F), volume_after=volume(U, F),
         folds=folds, fold_vertices=bad, flipped_faces=flipped,
     )
+
+
+def read_skeleton(path) -> np.ndarray:
+    """The midline points of a skeleton file, for ``prepare --skeleton FILE``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A TOML file with ``skeleton = [[x, y, z], ...]`` at its top or in ``[body]``
+        (so a configuration with ``body.skeleton`` serves), or a text file of one point
+        ``x y z`` per line (spaces or commas; ``#`` starts a comment).  Points nose →
+        tail in the mesh file's coordinates and unit, as ``body.skeleton``.
+
+    Returns
+    -------
+    ndarray, shape (k, 3)
+
+    Raises
+    ------
+    ConfigError
+        Naming the file: missing, unreadable, or not at least 4 points of 3 numbers.
+    """
+    path = Path(path)
+    fix = "give at least 4 points x y z from nose to tail, one per line (or a TOML skeleton)"
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read the skeleton ({exc.__class__.__name__}); "
+                          "give an existing text or TOML file") from exc
+    if path.suffix.lower() == ".toml":
+        try:
+            doc = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"{path}: not valid TOML ({exc}); {fix}") from exc
+        pts = doc.get("skeleton", doc.get("body", {}).get("skeleton"))
+        if pts is None:
+            raise ConfigError(f"{path}: no 'skeleton' (or 'body.skeleton') key; {fix}")
+    else:
+        pts = []
+        for line in text.splitlines():
+            line = line.split("#", 1)[0].replace(",", " ").split()
+            if line:
+                pts.append(line)
+    try:
+        sk = np.array(pts, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{path}: the skeleton is not rows of 3 numbers; {fix}") from exc
+    if sk.ndim != 2 or sk.shape[1] != 3 or len(sk) < 4 or not np.all(np.isfinite(sk)):
+        raise ConfigError(f"{path}: the skeleton is not at least 4 finite points of 3 numbers "
+                          f"(read {sk.shape}); {fix}")
+    return sk
 
 
 def straighten_mesh(V, F, *, bend: str | int = "lateral", skeleton=None

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline, make_lsq_spline
 from scipy.spatial import cKDTree
 
-from undulate.errors import ConfigError
+from undulate.errors import ConfigError, MeshDefectError
 
 #: Samples of the dense arc-length table of the midline.
 DENSE = 20001
@@ -146,18 +146,39 @@ class Midline:
         return s, n, k
 
 
+#: Fewest points a midline is fitted to (a quintic spline needs six, and each knot interval
+#: of :func:`_fit` at least one).
+MIN_POINTS = 8
+
+
+def _knots(u: np.ndarray, spacing: float | None) -> np.ndarray:
+    """Interior knots of :func:`_fit` on the points ``u`` in [0, 1] (sorted).
+
+    Uniform at ``spacing`` (default :data:`KNOT_SPACING`), at most one interval per four
+    points.  When some uniform interval holds fewer than two points (the points leave a
+    gap: sections that cut nothing), the knots go to the points' quantiles instead, so
+    that every interval holds about four points and the least-squares system stays
+    regular (the Schoenberg–Whitney condition); for points evenly spread both agree.
+    """
+    n_int = max(1, min(int(round(1.0 / (spacing or KNOT_SPACING))), len(u) // 4))
+    inner = np.linspace(0.0, 1.0, n_int + 2)[1:-1]
+    counts = np.histogram(u, bins=np.concatenate([[0.0], inner, [1.0]]))[0]
+    if counts.min() < 2:
+        inner = np.quantile(u, np.linspace(0.0, 1.0, n_int + 1)[1:-1])
+    return inner
+
+
 def _fit(sigma: np.ndarray, values: np.ndarray, weights, spacing: float = None) -> object:
     """Least-squares quintic B-spline through points ``values(σ)``, ``σ`` normalised to [0, 1].
 
-    :data:`KNOT_SPACING` sets the interior knots (uniform in ``σ``); a quintic keeps
-    the curvature smooth.  Returns a callable spline of the original ``σ``.
+    :data:`KNOT_SPACING` sets the interior knots (uniform in ``σ`` where the points
+    allow it, :func:`_knots`); a quintic keeps the curvature smooth.  Returns a
+    callable spline of the original ``σ``.
     """
     lo, span = float(sigma[0]), float(sigma[-1] - sigma[0])
     u = (np.asarray(sigma, dtype=np.float64) - lo) / span
     k = 5
-    n_int = max(1, min(int(round(1.0 / (spacing or KNOT_SPACING))), len(u) // 4))
-    inner = np.linspace(0.0, 1.0, n_int + 2)[1:-1]
-    knots = np.concatenate([np.zeros(k + 1), inner, np.ones(k + 1)])
+    knots = np.concatenate([np.zeros(k + 1), _knots(u, spacing), np.ones(k + 1)])
     spl = make_lsq_spline(u, values, knots, k=k, w=weights)
 
     class _Scaled:
@@ -173,15 +194,57 @@ def _fit(sigma: np.ndarray, values: np.ndarray, weights, spacing: float = None) 
     return _Scaled(spl)
 
 
+def _fit_points(sigma, X, W, weights) -> tuple[np.ndarray, np.ndarray, np.ndarray, object]:
+    """The points a midline can be fitted to: finite, ``σ`` strictly increasing, enough.
+
+    Raises
+    ------
+    MeshDefectError
+        Fewer than :data:`MIN_POINTS` usable points (the sections found too little of
+        the body).
+    """
+    sigma = np.asarray(sigma, dtype=np.float64).ravel()
+    X = np.asarray(X, dtype=np.float64).ravel()
+    W = np.asarray(W, dtype=np.float64).ravel()
+    wt = None if weights is None else np.asarray(weights, dtype=np.float64).ravel()
+    ok = np.isfinite(sigma) & np.isfinite(X) & np.isfinite(W)
+    if wt is not None:
+        ok &= np.isfinite(wt) & (wt > 0)
+    order = np.argsort(sigma[ok], kind="stable")
+    sigma, X, W = sigma[ok][order], X[ok][order], W[ok][order]
+    wt = None if wt is None else wt[ok][order]
+    first = np.concatenate([[True], np.diff(sigma) > 0])  # one point per abscissa
+    sigma, X, W = sigma[first], X[first], W[first]
+    wt = None if wt is None else wt[first]
+    if len(sigma) < MIN_POINTS or not sigma[-1] > sigma[0]:
+        raise MeshDefectError(
+            f"only {len(sigma)} points of the midline could be placed (at least {MIN_POINTS} "
+            "needed): the cross-sections cut too little of the body")
+    return sigma, X, W, wt
+
+
 def midline_from_points(w: int, sigma, X, W, weights=None, spacing: float = None,
                          dense: int = DENSE, source: str = "sections") -> Midline:
-    """Fit parametric points ``(X(σ), W(σ))`` by splines and resample them by arc length."""
-    sigma = np.asarray(sigma, dtype=np.float64)
-    sx = _fit(sigma, np.asarray(X, dtype=np.float64), weights, spacing)
-    sw = _fit(sigma, np.asarray(W, dtype=np.float64), weights, spacing)
+    """Fit parametric points ``(X(σ), W(σ))`` by splines and resample them by arc length.
+
+    Points that are not finite and repeated ``σ`` are left out (:func:`_fit_points`).
+
+    Raises
+    ------
+    MeshDefectError
+        Too few points, or a fit that is not finite or stops (zero speed): the points
+        do not describe one curve.
+    """
+    sigma, X, W, weights = _fit_points(sigma, X, W, weights)
+    sx = _fit(sigma, X, weights, spacing)
+    sw = _fit(sigma, W, weights, spacing)
     sg = np.linspace(sigma[0], sigma[-1], int(dense))
     dx, dw = sx.derivative()(sg), sw.derivative()(sg)
     speed = np.hypot(dx, dw)
+    if not (np.all(np.isfinite(speed)) and speed.min() > 1e-9 * speed.max()):
+        raise MeshDefectError(
+            "the midline fitted to the cross-sections is not a regular curve (it stops or "
+            "is not finite): the sections do not follow one body axis")
     # arc length by the trapezoid rule on the dense grid (the integrand is smooth)
     s_of = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(sg))])
     s_u = np.linspace(0.0, s_of[-1], int(dense))
@@ -189,6 +252,7 @@ def midline_from_points(w: int, sigma, X, W, weights=None, spacing: float = None
     # one Newton polish of σ(s) on the cubic-spline arc length
     arc = CubicSpline(sg, s_of)
     sig_u = sig_u - (arc(sig_u) - s_u) / np.hypot(sx.derivative()(sig_u), sw.derivative()(sig_u))
+    sig_u = np.clip(sig_u, sigma[0], sigma[-1])
     B = np.column_stack([sx(sig_u), sw(sig_u)])
     d1 = np.column_stack([sx.derivative()(sig_u), sw.derivative()(sig_u)])
     d2 = np.column_stack([sx.derivative(2)(sig_u), sw.derivative(2)(sig_u)])

@@ -34,6 +34,9 @@ from undulate.body.midline.sections import checked_mesh, section_centroids
 from undulate.errors import ConfigError, MeshDefectError
 from undulate.vocabulary import BEND_PLANE_AXIS, DORSAL, LATERAL
 
+#: The way forward when no midline can be found from the surface (the sentence ends an error).
+SKELETON_HINT = ("give the midline as a skeleton, points from nose to tail in the mesh file's "
+                 "coordinates (prepare --skeleton FILE, or body.skeleton in a configuration)")
 #: Cross-section stations along the body in each pass.
 STATIONS = 160
 #: Passes normal to the midline, and the fraction of each pass's correction applied, for
@@ -115,7 +118,7 @@ def _initial_midline_x(V, F, w: int, stations: int, trim: float = 0.0,
     x0, x1 = float(V[:, 0].min()), float(V[:, 0].max())
     L = x1 - x0
     if not L > 0:
-        raise MeshDefectError("the mesh has no extent along x; check mesh.axial")
+        raise MeshDefectError("the mesh has no extent along x; check mesh.axial (--axial)")
     xs = np.linspace(x0 + TIP_MARGIN * L, x1 - TIP_MARGIN * L, stations)
     ex = np.zeros((len(xs), 3))
     ex[:, 0] = 1.0
@@ -127,7 +130,7 @@ def _initial_midline_x(V, F, w: int, stations: int, trim: float = 0.0,
     centre = sec.core if w == 2 else sec.offset
     good = np.isfinite(centre)
     if good.sum() < 8:
-        raise MeshDefectError("fewer than 8 cross-sections cut the mesh; is it closed?")
+        raise MeshDefectError(f"fewer than 8 cross-sections cut the mesh; {SKELETON_HINT}")
     if trim > 0:
         good &= np.abs((xs - x0) / L - 0.5) <= 0.5 - trim
     spread = float(np.max(sec.hi[good] - sec.lo[good]))
@@ -138,8 +141,8 @@ def _initial_midline_x(V, F, w: int, stations: int, trim: float = 0.0,
     if spread > MAX_CUT_SPREAD * L or too_steep:
         raise MeshDefectError(
             "the body is bent more than 60° from its axis (or back on itself): cross-sections "
-            "across the axis cannot find its midline; give the midline as a skeleton "
-            "(body.skeleton, nose to tail) or check mesh.axial"
+            f"across the axis cannot find its midline; {SKELETON_HINT}, or check the axes "
+            "(--axial, mesh.axial)"
         )
     mid = midline_from_points(w, xs[good], xs[good], centre[good],
                                weights=None, spacing=INITIAL_KNOT_SPACING)

@@ -218,3 +218,47 @@ def test_every_format_prepare_reads_runs_as_a_fish(tmp_path, capsys):
         assert "body length: 0.4 m (mesh.unit not given: the file is taken to be in metres)" \
             in text.out
         assert (tmp_path / f"out_{name}" / "frames" / "frame_0001.stl").is_file()
+
+
+def _bent_fish(tmp_path):
+    """The fish of :func:`fish_in` bent sideways along an arc of radius 2 (57°), with the
+    arc it follows as a skeleton file in the file's coordinates, nose to tail."""
+    src = fish_in(tmp_path, defects=False)
+    V0, F0 = deduplicate(read_stl(src).triangles)
+    x, y = -V0[:, 2], -V0[:, 0]
+    R = 2.0
+    th = x / R
+    xb, yb = (R - y) * np.sin(th), R - (R - y) * np.cos(th)
+    bent = write_stl(tmp_path / "bent.stl", np.stack([-yb, V0[:, 1], -xb], 1), F0)
+    t = np.linspace(0.0, 2.0 / R, 30)
+    sk = tmp_path / "spine.txt"
+    sk.write_text("# x y z, nose to tail\n" + "\n".join(
+        f"{-(R - R * np.cos(a)):.9f} 0 {-R * np.sin(a):.9f}" for a in t) + "\n")
+    return bent, sk
+
+
+def test_skeleton_file_straightens_along_it(tmp_path, capsys):
+    bent, sk = _bent_fish(tmp_path)
+    out = tmp_path / "straight.stl"
+    code, text, err = prepare(bent, "--out", out, "--axial", "-z", "--dorsal", "+y",
+                              "--skeleton", sk, capsys=capsys)  # implies --straighten
+    assert code == 0, err
+    assert "midline from the skeleton given" in text
+    V, _ = deduplicate(read_stl(out).triangles)
+    assert np.ptp(V[:, 0]) == pytest.approx(2.0, rel=0.01)
+    assert np.ptp(V[:, 1]) < 0.3
+
+
+def test_bad_skeleton_file_is_refused_naming_it(tmp_path, capsys):
+    bent, sk = _bent_fish(tmp_path)
+    out = tmp_path / "straight.stl"
+    sk.write_text("0 0 0\n1 1 1\n")
+    code, _, err = prepare(bent, "--out", out, "--skeleton", sk, capsys=capsys)
+    assert code == 5 and str(sk) in err and "at least 4" in err
+    assert err.count("\n") == 1 and not out.exists()
+    far = tmp_path / "far.txt"  # in millimetres, while the mesh is in metres
+    far.write_text("\n".join(f"0 0 {-1000 * k}" for k in range(5)))
+    code, _, err = prepare(bent, "--out", out, "--axial", "-z", "--dorsal", "+y",
+                           "--skeleton", far, capsys=capsys)
+    assert code == 5 and str(far) in err and "does not lie along the body" in err
+    assert err.count("\n") == 1 and not out.exists()

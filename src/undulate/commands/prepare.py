@@ -21,8 +21,8 @@ import numpy as np
 
 from undulate.body.frame import BodyFrame, parse_unit
 from undulate.body.orientation import check_orientation, guess_orientation
-from undulate.body.straighten import straighten_mesh
-from undulate.errors import MeshDefectError, OutputError
+from undulate.body.straighten import read_skeleton, straighten_mesh
+from undulate.errors import ConfigError, MeshDefectError, OutputError
 from undulate.limits import MAX_PREPARE_FACES, check_count
 from undulate.mesh.io.read import load_mesh
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
@@ -65,6 +65,10 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bend", choices=BEND_PLANES, default="lateral",
                         help="plane in which the body is bent, for --straighten (default "
                         "lateral: sideways, like a fish; dorsoventral for a whale)")
+    parser.add_argument("--skeleton", type=Path, default=None,
+                        help="straighten along this midline (implies --straighten): points "
+                        "x y z from nose to tail in the mesh file's coordinates, one per line, "
+                        "or a TOML file with skeleton = [[x, y, z], ...] (as body.skeleton)")
 
 
 def have_meshlab() -> bool:
@@ -149,6 +153,8 @@ def _run(args: argparse.Namespace, out) -> int:
         check_count(args.faces, key="--faces", lo=4, hi=MAX_PREPARE_FACES, error=MeshDefectError)
         require_meshlab()  # an optional dependency: missing, refused before any work
     scale = 1.0 if args.unit is None else _unit(args.unit)
+    skeleton_file = getattr(args, "skeleton", None)
+    skeleton = None if skeleton_file is None else read_skeleton(skeleton_file)
     V, F, kind = _read(path)
     print(f"mesh: {path} ({kind}, {len(F)} triangles, {len(V)} vertices after merging equal "
           "positions)", file=out)
@@ -184,8 +190,15 @@ def _run(args: argparse.Namespace, out) -> int:
             steps.append(Step("body frame", True,
                               f"input {axial} -> x (head to tail), {dorsal} -> z (back)"
                               + (f", scaled by {scale:g} m per unit" if scale != 1.0 else "")))
-        if args.straighten:
-            V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", "lateral"))
+        if args.straighten or skeleton is not None:
+            sk = None if skeleton is None else frame.to_body(skeleton)
+            try:
+                V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", "lateral"),
+                                          skeleton=sk)
+            except (MeshDefectError, ConfigError) as exc:  # name the file it is about
+                about = skeleton_file if str(exc).startswith("skeleton:") else path
+                raise type(exc)(f"{about}: {exc}") from exc
+            chosen["straightening"] = report
             steps.append(Step("straighten", True, report.summary, tuple(report.details)))
         return V, F, steps
 
@@ -194,10 +207,15 @@ def _run(args: argparse.Namespace, out) -> int:
         for line in step.lines():
             print(line, file=out)
     if result.defects:
+        bent = chosen.get("straightening")
+        fix = ("; repair the rest in a modelling tool" if bent is None or bent.clean else
+               f"; the straightening made them ({len(bent.folds)} fold place(s), "
+               f"{bent.flipped_faces} flipped faces): leave out "
+               "--straighten to keep the body as modelled, or give its midline with "
+               "--skeleton FILE")
         raise MeshDefectError(
             f"{path}: prepare could not fix everything; nothing written: "
-            + "; ".join(d.text for d in result.defects)
-            + "; repair the rest in a modelling tool"
+            + "; ".join(d.text for d in result.defects) + fix
         )
     with hold_sigterm():  # a SIGTERM waits for the file to be complete
         written = write_stl(target, result.V, result.F, protect=[path])

@@ -375,3 +375,35 @@ def test_sample_surface_is_uniform_by_area():
     a = S[S[:, 0] < 5]
     assert (a[:, 0] >= 0).all() and (a[:, 1] >= 0).all()
     assert (a[:, 0] + a[:, 1] / 2 <= 1 + 1e-12).all()
+
+
+def _coarse_spike():
+    """An 80-face sphere with its north pole pushed through the south side: few faces, each
+    large, so that removing the intersecting ones with a neighbourhood takes most of it."""
+    V, F = sphere(1)
+    V = V.copy()
+    V[int(np.argmax(V[:, 2]))] = [0.0, 0.0, -1.4]
+    return V, F
+
+
+def test_refine_coarse_only_when_coarse_and_intersecting():
+    V, F = sphere(1)
+    V1, F1, step = P.refine_coarse(V, F)  # coarse, but nothing to repair
+    assert V1 is V and F1 is F and not step.changed
+    Vs, Fs = _coarse_spike()
+    V2, F2, step = P.refine_coarse(Vs, Fs, below=100)
+    assert step.changed and len(F2) == 320 and "80 faces" in step.summary
+    # split at edge midpoints: the same polyhedron (volume, intersections kept)
+    assert volume(V2, F2) == pytest.approx(volume(Vs, Fs), rel=1e-12)
+    assert count_self_intersections(V2, F2)[0] > 0
+    V3, F3, step = P.refine_coarse(Vs, Fs, below=50)  # fine enough already
+    assert F3 is Fs and not step.changed
+
+
+def test_coarse_self_intersecting_mesh_is_refined_then_repaired():
+    Vs, Fs = _coarse_spike()
+    r = P.prepare(Vs, Fs)
+    step = step_named(r, "refine")
+    assert step.changed and len(r.F) >= 0.5 * P.REFINE_BELOW
+    assert [s.name for s in r.steps][3:6] == ["close holes", "refine", "self-intersections"]
+    assert_cfd_clean(r.V, r.F)

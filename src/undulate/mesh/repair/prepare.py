@@ -15,8 +15,11 @@ passes through unchanged.
    instead, it never merges them).
 4. :func:`close_holes` -- boundary loops, non-manifold edges and non-orientable strips
    (MeshFix cuts the last two open and closes every hole with a faired patch).
-5. :func:`remove_self_intersections` -- MeshFix removes intersecting triangles and
-   fills the gaps, until libigl's exact predicates find none.
+5. :func:`refine_coarse` then :func:`remove_self_intersections` -- a coarse mesh that
+   intersects itself is first split at edge midpoints (the shape unchanged), so that
+   MeshFix, which removes the intersecting triangles with a neighbourhood and fills the
+   gaps until libigl's exact predicates find none, removes a small part of the surface
+   rather than most of it (a 150-face toy fish lost 128 of its faces unrefined).
 6. :func:`orient_outward` -- consistent winding and a positive enclosed volume.
 7. a caller's ``transform`` (orientation into the body frame, straightening).
 8. :func:`resample` -- about ``faces`` triangles (decimate, or refine at edge midpoints
@@ -369,6 +372,49 @@ def close_holes(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, S
     )
 
 
+#: A self-intersecting mesh of fewer faces than this is refined at edge midpoints until it
+#: has at least as many before its intersections are repaired: MeshFix removes each
+#: intersecting triangle with its neighbours, which on a coarse mesh is much of the body.
+REFINE_BELOW = 1000
+
+
+def refine_coarse(V: np.ndarray, F: np.ndarray, *, below: int = REFINE_BELOW
+                  ) -> tuple[np.ndarray, np.ndarray, Step]:
+    """Split a coarse self-intersecting mesh at edge midpoints before its repair.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        Vertices.
+    F : ndarray of int, shape (m, 3)
+        Faces.
+    below : int
+        Meshes of fewer faces that intersect themselves are split 1 → 4 until they have
+        at least this many (:data:`REFINE_BELOW`).
+
+    Returns
+    -------
+    V, F : ndarray
+        Unchanged arrays when the mesh has ``below`` faces or more or does not intersect
+        itself; else the refined surface, the same polyhedron
+        (:func:`undulate.mesh.repair.repair.subdivide`).
+    step : Step
+    """
+    if len(F) >= below:
+        return _unchanged("refine", V, F, f"{len(F)} faces: fine enough to repair")
+    pairs, _ = count_self_intersections(V, F)
+    if pairs == 0:
+        return _unchanged("refine", V, F, "no self-intersections to repair")
+    m0 = len(F)
+    while len(F) < below:
+        V, F = repair.subdivide(V, F)
+    return V, F, Step(
+        "refine", True,
+        f"{m0} faces that intersect: split at edge midpoints to {len(F)} faces (the shape "
+        "unchanged), so that repairing the intersections removes only their neighbourhood",
+    )
+
+
 def remove_self_intersections(V: np.ndarray, F: np.ndarray
                               ) -> tuple[np.ndarray, np.ndarray, Step]:
     """Remove self-intersecting faces and refill (MeshFix), checked by libigl's predicates.
@@ -444,17 +490,29 @@ def resample(V: np.ndarray, F: np.ndarray, faces: int) -> tuple[np.ndarray, np.n
     )
 
 
-# A repair that leaves fewer faces than this share of the body as found has not repaired it.
+# A repair that leaves less than this share of the surface's area has not repaired it.
 MIN_KEPT = 0.5
 
 
-def _enough_left(F: np.ndarray, F0: np.ndarray, step: Step) -> None:
-    """Refuse a library result that lost most of the surface (it could not repair it)."""
-    if len(F) < max(4, MIN_KEPT * len(F0)):
+def _area(V: np.ndarray, F: np.ndarray) -> float:
+    return float(0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]),
+                                      axis=1).sum())
+
+
+def _enough_left(V: np.ndarray, F: np.ndarray, V0: np.ndarray, F0: np.ndarray, step: Step
+                 ) -> None:
+    """Refuse a library result that lost most of the surface (it could not repair it).
+
+    Judged by area, not by faces: MeshFix refills the gaps it cuts with patches of its
+    own density (the toy fish refined to 2,400 faces kept 73 % of its area in 47 % of
+    the faces).
+    """
+    if len(F) < 4 or _area(V, F) < MIN_KEPT * _area(V0, F0):
         raise MeshDefectError(
             f"mesh: the step '{step.name}' could not repair the surface ({step.summary}) and "
-            f"left {len(F)} of its {len(F0)} faces; repair it in a modelling tool "
-            "(e.g. MeshLab or Blender's 3D-Print toolbox) and run prepare again"
+            f"left {_area(V, F) / _area(V0, F0):.0%} of its area ({len(F)} of its {len(F0)} "
+            "faces); repair it in a modelling tool (e.g. MeshLab or Blender's 3D-Print "
+            "toolbox) and run prepare again"
         )
 
 
@@ -511,10 +569,12 @@ def prepare(
     V0, F0 = V, F  # the body as found: the reference of the distance and the volume
     n_open, n_nm, n_same = _closed_consistent(F0)
     vol_in = abs(volume(V0 - V0.mean(axis=0), F0)) if not (n_open or n_nm or n_same) else None
-    for fn in (close_holes, remove_self_intersections, orient_outward):
+    for fn in (close_holes, refine_coarse, remove_self_intersections, orient_outward):
+        V_in, F_in = V, F
         V, F, step = fn(V, F)
-        steps.append(step)
-        _enough_left(F, F0, step)
+        if step.changed or fn is not refine_coarse:  # a refinement is listed when made
+            steps.append(step)
+        _enough_left(V, F, V_in, F_in, step)
     moved = not (V is V0 and F is F0)
     dist = hausdorff(V0, F0, V, F).distance if moved else 0.0
     if transform is not None:
@@ -524,10 +584,10 @@ def prepare(
         V, F, step = resample(V, F, int(faces))
         steps.append(step)
         if step.changed:
-            F_resampled = F
+            V_resampled, F_resampled = V, F
             for fn in (remove_self_intersections, orient_outward):
                 V, F, step = fn(V, F)
-                _enough_left(F, F_resampled, step)
+                _enough_left(V, F, V_resampled, F_resampled, step)
                 if step.changed:
                     steps.append(Step(f"{step.name} (after resampling)", True, step.summary))
     defects = surface_defects(V, F)

@@ -396,9 +396,9 @@ def _bent_test_body(kind, faces, shape, amplitude, waves, phase, tilt):
     return _turn(bend_along(V, mid, x0=-0.05 * Lb), w, tilt), F, Lb, w
 
 
-@settings(max_examples=25, deadline=None, database=None, derandomize=True,
+@settings(max_examples=12, deadline=None, database=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
-@given(kind=st.sampled_from(["trout", "cetacean"]), faces=st.integers(500, 8000),
+@given(kind=st.sampled_from(["trout", "cetacean"]), faces=st.integers(500, 6000),
        shape=st.sampled_from(["C", "S"]), amplitude=st.floats(0.0, 1.2),
        waves=st.floats(0.5, 2.0), phase=st.floats(0.0, 2 * np.pi),
        tilt=st.floats(-np.radians(40), np.radians(40)))

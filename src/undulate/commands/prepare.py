@@ -33,7 +33,7 @@ from undulate.body.prepared import (
     recorded_frame,
     write_record,
 )
-from undulate.body.straighten import straighten_mesh
+from undulate.body.straighten import read_skeleton, straighten_mesh
 from undulate.errors import ConfigError, MeshDefectError, OutputError
 from undulate.limits import MAX_LENGTH, MAX_PREPARE_FACES, check_count, check_number
 from undulate.mesh.io.read import load_mesh
@@ -81,6 +81,10 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bend", choices=BEND_PLANES, default="lateral",
                         help="plane in which the body is bent, for --straighten (default "
                         "lateral: sideways, like a fish; dorsoventral for a whale)")
+    parser.add_argument("--skeleton", type=Path, default=None,
+                        help="straighten along this midline (implies --straighten): points "
+                        "x y z from nose to tail in the mesh file's coordinates, one per line, "
+                        "or a TOML file with skeleton = [[x, y, z], ...] (as body.skeleton)")
 
 
 def have_meshlab() -> bool:
@@ -168,6 +172,8 @@ def _run(args: argparse.Namespace, out) -> int:
     if length is not None:
         length = check_number(length, key="--length", positive=True, hi=MAX_LENGTH)
     scale = 1.0 if args.unit is None else _unit(args.unit)
+    skeleton_file = getattr(args, "skeleton", None)
+    skeleton = None if skeleton_file is None else read_skeleton(skeleton_file)
     V, F, kind = _read(path)
     print(f"mesh: {path} ({kind}, {len(F)} triangles, {len(V)} vertices after merging equal "
           "positions)", file=out)
@@ -181,16 +187,22 @@ def _run(args: argparse.Namespace, out) -> int:
     if not found:
         print("found: no defects (CFD-clean as read)", file=out)
     chosen: dict = {}
-    transform = _body_frame_step(args, scale, length, source_record, chosen)
+    transform = _body_frame_step(args, scale, length, source_record, chosen,
+                                 skeleton=skeleton, skeleton_file=skeleton_file)
     result = prepare(V, F, faces=args.faces, keep=args.keep, transform=transform)
     for step in result.steps:
         for line in step.lines():
             print(line, file=out)
     if result.defects:
+        bent = chosen.get("straightening")
+        fix = ("; repair the rest in a modelling tool" if bent is None or bent.clean else
+               f"; the straightening made them ({len(bent.folds)} fold place(s), "
+               f"{bent.flipped_faces} flipped faces): leave out "
+               "--straighten to keep the body as modelled, or give its midline with "
+               "--skeleton FILE")
         raise MeshDefectError(
             f"{path}: prepare could not fix everything; nothing written: "
-            + "; ".join(d.text for d in result.defects)
-            + "; repair the rest in a modelling tool"
+            + "; ".join(d.text for d in result.defects) + fix
         )
     metres = chosen["metres"]
     L = float(np.ptp(result.V[np.unique(result.F), 0]))
@@ -229,7 +241,8 @@ def _run(args: argparse.Namespace, out) -> int:
     return 0
 
 
-def _body_frame_step(args, scale: float, length, source_record, chosen: dict):
+def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
+                     skeleton=None, skeleton_file=None):
     """The ``transform`` of :func:`prepare`: orientation, body frame, straightening, length.
 
     What was decided goes into ``chosen`` (axes, rotation, total scale, whether the file
@@ -275,8 +288,15 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict):
             steps.append(Step("body frame", True,
                               f"input {axial} -> x (head to tail), {dorsal} -> z (back)"
                               + (f", scaled by {scale:g} m per unit" if scale != 1.0 else "")))
-        if args.straighten:
-            V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", "lateral"))
+        if args.straighten or skeleton is not None:
+            sk = None if skeleton is None else frame.to_body(skeleton)
+            try:
+                V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", "lateral"),
+                                          skeleton=sk)
+            except (MeshDefectError, ConfigError) as exc:  # name the file it is about
+                about = skeleton_file if str(exc).startswith("skeleton:") else path
+                raise type(exc)(f"{about}: {exc}") from exc
+            chosen["straightening"] = report
             steps.append(Step("straighten", True, report.summary, tuple(report.details)))
         V, step = _to_length(V, F, args, scale, length, source_record, chosen)
         if step is not None:

@@ -175,7 +175,7 @@ class _Midline:
         t = (P - self.c) @ self.a / self.L
         slope = self.offset(t, [np.polyder(k) for k in self.coef])
         C = self.c + (t * self.L)[:, None] * self.a + self.offset(t) @ self.basis
-        T = self.a + slope @ self.basis
+        T = self.a + slope @ self.basis / self.L  # the offset's slope per length, not per t
         return C, T / np.linalg.norm(T, axis=1, keepdims=True)
 
     def _signed(self, P: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

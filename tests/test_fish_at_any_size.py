@@ -95,6 +95,8 @@ def test_cetacean_preset_runs_clean_and_prints_its_figures(cetacean_stl, tmp_pat
     cfg = _config(tmp_path / "c.toml", f'''
 [mesh]
 path = "{cetacean_stl}"
+axial = "+x"
+dorsal = "+z"
 [body]
 kind = "fish"
 fix_point = [0.75, 0.0, 0.0]
@@ -109,7 +111,8 @@ speed = 2.5
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["wave"]["frequency_hz"] == pytest.approx(0.89 * 1.0 + 0.59)
     assert summary["folds_max"] == 0 and summary["fold_places"] == []
-    body = read_body(validate({"mesh": {"path": str(cetacean_stl)},
+    body = read_body(validate({"mesh": {"path": str(cetacean_stl), "axial": "+x",
+                                        "dorsal": "+z"},
                                "motion": {"preset": "cetacean"}}))
     assert body.bend_axis == 2
 
@@ -119,6 +122,8 @@ def test_folds_are_named_on_the_terminal(cetacean_stl, tmp_path, capsys):
     cfg = _config(tmp_path / "m1.toml", f'''
 [mesh]
 path = "{cetacean_stl}"
+axial = "+x"
+dorsal = "+z"
 [body]
 kind = "fish"
 bend = "lateral"

@@ -6,7 +6,17 @@ from scipy.spatial.transform import Rotation
 
 import undulate
 from undulate.body.midline.curve import arc_midline, bend_along
-from undulate.body.orientation import _midline, axis_vector, guess_orientation
+from undulate.body.orientation import (
+    Orientation,
+    _midline,
+    axes_from_shape,
+    axis_vector,
+    candidates,
+    frame_rotation,
+    guess_orientation,
+    tilt_angle,
+)
+from undulate.errors import ConfigError
 from undulate.mesh.io.read import load_mesh
 
 # A file's frame: one proper rotation of the axes, tilted by 6° so that no
@@ -78,7 +88,8 @@ def test_wave_bent_trout_gets_its_plane_of_symmetry(trout):
     assert min(_angle(axis_vector(g.dorsal), td), _angle(axis_vector(g.dorsal), -td)) < 10
     assert _angle(g.axial_vector, ta) < 10  # measured 7.4°: the wave's mean direction
     assert min(_angle(g.dorsal_vector, td), _angle(g.dorsal_vector, -td)) < 3
-    assert not g.confident and "ambiguous" in g.summary() and "--axial/--dorsal" in g.summary()
+    assert not g.confident and "nearly as symmetric across both planes" in g.summary()
+    assert not g.decision("back").decided
 
 
 def test_straight_hammerhead_as_before(external):
@@ -100,3 +111,56 @@ def test_mirror_across_a_straight_midline_is_the_plane_reflection():
     expect = P - 2.0 * ((P - flat.c) @ m)[:, None] * m
     assert np.allclose(flat.mirror(P, n), expect, atol=1e-12)
     assert np.allclose(flat.mirror(flat.mirror(P, n), n), P, atol=1e-12)
+
+
+def test_unit_does_not_change_the_curved_midline_tangent():
+    # The tangent of a midline is a direction: the same for the same body in m and in mm.
+    rng = np.random.default_rng(2)
+    t = rng.uniform(-0.5, 0.5, 3000)
+    P = np.stack([t, 0.1 * np.sin(3 * t), 0.02 * rng.normal(size=t.size)], 1)
+    tangents = []
+    for s in (1.0, 1000.0):
+        Q = s * P
+        mid = _midline(Q, Q.mean(axis=0), np.array([1.0, 0.0, 0.0]), float(np.ptp(Q[:, 0])))
+        tangents.append(mid.at(Q)[1])
+    assert np.abs(tangents[0] - tangents[1]).max() < 1e-9
+
+
+def test_straight_body_turned_off_the_axes_keeps_its_frame(hammerhead):
+    # Rotated 20° about a skew axis: the unsnapped directions follow the body (the
+    # coordinate-plane mirror of the earlier rule rolled it 90°), and how far they lie
+    # from the input axes is reported.
+    V, F = hammerhead
+    R = Rotation.from_rotvec(np.radians(20.0) * np.array([0.3, 0.5, 0.81]) / 1.0).as_matrix()
+    g = guess_orientation(V @ R.T + [3.0, -2.0, 1.0], F)
+    assert _angle(g.axial_vector, R[:, 0]) < 6 and _angle(g.dorsal_vector, R[:, 2]) < 6
+    assert g.axial_off > 10 and g.confident
+
+
+def test_symmetric_trout_refuses_only_its_back(trout):
+    # The built-in trout is mirror symmetric top to bottom: the body axis, the plane (by
+    # depth) and the head are decided, the back is not; a run without mesh.dorsal is
+    # refused in one line naming the file, the axis, its candidates and the fix, and a
+    # given dorsal axis is kept while the decided axial one is found.
+    g = guess_orientation(trout.V, trout.F)
+    assert [d.decided for d in g.decisions] == [True, True, True, False], g.verdicts()
+    assert (g.axial, g.dorsal[1]) == ("+x", "z")
+    give = lambda k, c: f"give mesh.{k} = " + " or ".join(c)  # noqa: E731
+    with pytest.raises(ConfigError) as e:
+        axes_from_shape(g, {"axial": None, "dorsal": None}, source="fish.stl", give=give)
+    text = str(e.value)
+    assert "\n" not in text and text.startswith("fish.stl: the shape does not decide the dorsal")
+    assert "back: undecided between" in text and "give mesh.dorsal = " in text
+    assert set(candidates(g, "dorsal")) == {"+z", "-z"}
+    pick = axes_from_shape(g, {"axial": None, "dorsal": "-z"}, source="fish.stl", give=give)
+    assert pick == {"axial": "+x", "dorsal": "-z"}
+
+
+def test_frame_rotation_is_proper_and_its_angle_is_the_tilt():
+    R = Rotation.from_rotvec([0.0, 0.0, np.radians(12.0)]).as_matrix()
+    g = Orientation(axial="+x", dorsal="+z", confident=True, reasons=(), tilt=12.0,
+                    extents=np.ones(3), axial_vector=R[:, 0], dorsal_vector=R[:, 2])
+    M = frame_rotation(g)
+    assert np.allclose(M @ M.T, np.eye(3), atol=1e-12) and np.linalg.det(M) > 0
+    assert np.allclose(M, R.T, atol=1e-12)
+    assert tilt_angle(g) == pytest.approx(12.0, abs=1e-9)

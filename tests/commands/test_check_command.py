@@ -145,3 +145,16 @@ def test_command_line_dispatch(tmp_path, sphere_stl, capsys):
     assert "CFD-clean: yes" in capsys.readouterr().out
     assert main(["check", str(tmp_path / "missing.stl")]) == MeshReadError.exit_code
     assert "missing.stl" in capsys.readouterr().err
+
+
+def test_orientation_verdict_per_decision(tmp_path):
+    # The built-in trout: body axis, plane and head decided, the back undecided, and the
+    # report says a run refuses the dorsal axis and how to give it.
+    from undulate.body.trout import trout_mesh
+
+    path = write_stl(tmp_path / "trout.stl", *trout_mesh(triangles=2000))
+    _, text = run(path)
+    assert re.search(r"^  body axis: x, decided", text, flags=re.M)
+    assert re.search(r"^  head: -x, decided", text, flags=re.M)
+    assert re.search(r"^  back: undecided between [+-]z", text, flags=re.M)
+    assert "dorsal undecided: a run refuses it; give mesh.dorsal" in text

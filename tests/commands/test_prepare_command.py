@@ -218,3 +218,33 @@ def test_every_format_prepare_reads_runs_as_a_fish(tmp_path, capsys):
         assert "body length: 0.4 m (mesh.unit not given: the file is taken to be in metres)" \
             in text.out
         assert (tmp_path / f"out_{name}" / "frames" / "frame_0001.stl").is_file()
+
+
+def test_a_tilted_body_is_rotated_onto_its_own_axes(tmp_path, capsys):
+    # The fish turned 12° about a skew axis: prepare rotates it by the unsnapped frame
+    # (not the nearest input axes) and says by how much; the written body lies on x, z.
+    from scipy.spatial.transform import Rotation
+
+    V0, F0 = deduplicate(read_stl(fish_in(tmp_path, defects=False)).triangles)
+    R = Rotation.from_rotvec(np.radians(12.0) * np.array([0.6, 0.0, 0.8])).as_matrix()
+    src = write_stl(tmp_path / "tilted.stl", V0 @ R.T, F0)
+    code, text, err = prepare(src, "--out", tmp_path / "o.stl", capsys=capsys)
+    assert code == 0, err
+    m = re.search(r"body frame: rotated ([\d.]+)° beyond the input axes", text)
+    assert m and abs(float(m.group(1)) - 12.0) < 3.0, text
+    V, F = deduplicate(read_stl(tmp_path / "o.stl").triangles)
+    g = guess_orientation(V, F)
+    assert (g.axial, g.dorsal) == ("+x", "+z") and max(g.axial_off, g.dorsal_off) < 1.0
+
+
+def test_an_undecided_axis_is_refused_with_its_candidates(tmp_path, capsys):
+    # The built-in trout is top-bottom symmetric: its back is undecided, prepare refuses
+    # (nothing written) and names the axis, the candidates and the options.
+    from undulate.body.trout import trout_mesh
+
+    src = write_stl(tmp_path / "trout.stl", *trout_mesh(triangles=2000))
+    code, _, err = prepare(src, "--out", tmp_path / "o.stl", capsys=capsys)
+    lines = err.strip().splitlines()
+    assert code == 5 and len(lines) == 1, err
+    assert "trout.stl: the shape does not decide the dorsal axis" in lines[0]
+    assert "give --dorsal +z or -z" in lines[0] and not (tmp_path / "o.stl").exists()

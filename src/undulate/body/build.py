@@ -15,13 +15,20 @@ import numpy as np
 from undulate.body.body import Body
 from undulate.body.fish import DEFAULT_FIX_FRACTION, fish_body
 from undulate.body.layout import laid_out
-from undulate.body.orientation import check_orientation, guess_orientation
+from undulate.body.orientation import (
+    TILT_BOUND,
+    axes_from_shape,
+    check_orientation,
+    guess_orientation,
+    tilt_angle,
+)
 from undulate.body.straighten import straighten
 from undulate.body.swimmer import swimmer_body
 from undulate.body.trout import trout_body
 from undulate.config import Settings
+from undulate.errors import ConfigError
 from undulate.mesh.repair.load import load_body_mesh
-from undulate.vocabulary import DEFAULT_AXES, INPUT_AXES, PRESET_BEND_PLANE
+from undulate.vocabulary import INPUT_AXES, PRESET_BEND_PLANE
 
 
 def build_body(settings: Settings, *, repair: bool = False) -> Body:
@@ -99,39 +106,37 @@ def read_body(settings: Settings, *, repair: bool = False) -> Body:
 def fish_axes(V, F, settings: Settings, notes: list) -> tuple[str, str]:
     """``mesh.axial`` and ``mesh.dorsal`` of a fish mesh: given, or found from its shape.
 
-    Missing axes are taken from :func:`undulate.body.orientation.guess_orientation`
-    when it is confident (and a note says so, with its reasons); otherwise the
-    defaults ``+x``/``+z`` stay and the note asks for the axes.  Given axes that
-    contradict the geometry add a warning note (:func:`check_orientation`).  Notes
-    are printed after the run's table and kept in ``summary.json``.
+    A given axis is kept; a missing one is taken from
+    :func:`undulate.body.orientation.guess_orientation` when every decision it depends
+    on is decided (a note says so, with the reasons), and refused otherwise
+    (:func:`undulate.body.orientation.axes_from_shape`: the axis, its candidates with
+    their margins, the config key that gives it).  A straight body found lying more than
+    ``TILT_BOUND`` degrees off the input axes is refused too: ``undulate prepare``
+    rotates it onto them.  Given axes that contradict the geometry add a warning note
+    (:func:`check_orientation`).  Notes are printed after the run's table and kept in
+    ``summary.json``.
     """
     axial, dorsal = settings.get("mesh", "axial"), settings.get("mesh", "dorsal")
     if axial is not None and dorsal is not None:
         notes.extend(f"warning: {w}" for w in check_orientation(V, F, axial, dorsal, kind="fish"))
         return axial, dorsal
     given = dict(zip(INPUT_AXES, (axial, dorsal), strict=True))
-    if settings.get("body", "straighten", False):
-        # a bent body is not mirror symmetric: the shape rules would read the bend as
-        # the back (measured: a trout bent sideways guessed dorsal = +y, "high confidence")
-        pick = {k: given[k] or DEFAULT_AXES[k] for k in given}
-        notes.append(f"warning: body.straighten with mesh axes not given: the shape of a bent "
-                     f"body cannot tell them; used axial = {pick['axial']!r}, dorsal = "
-                     f"{pick['dorsal']!r}: give mesh.axial and mesh.dorsal")
-        return pick["axial"], pick["dorsal"]
+    source = settings.get("mesh", "path")
     g = guess_orientation(V, F, kind="fish")
-    found = dict(zip(INPUT_AXES, (g.axial, g.dorsal), strict=True))
-    pick = {k: given[k] or (found[k] if g.confident else DEFAULT_AXES[k])
-            for k in given}
-    if pick["axial"][-1] == pick["dorsal"][-1]:  # a given axis clashes with a found one
-        pick = found if g.confident else DEFAULT_AXES
+    pick = axes_from_shape(g, given, source=source,
+                           give=lambda k, c: f"give it in the config: mesh.{k} = {c[0]!r}"
+                           + "".join(f" or {x!r}" for x in c[1:]))
+    off = max(g.axial_off if given[k] is None and k == INPUT_AXES[0] else
+              g.dorsal_off if given[k] is None else 0.0 for k in INPUT_AXES)
+    if off > TILT_BOUND and not g.bent:
+        raise ConfigError(
+            f"{source}: the body lies {tilt_angle(g):.1f}° off the input axes (head to tail "
+            f"{g.axial_off:.1f}° from {g.axial}, back {g.dorsal_off:.1f}° from {g.dorsal}, "
+            f"a run takes a body within {TILT_BOUND:g}° of them); rotate it onto its axes "
+            f"with undulate prepare {source} --out BODY.stl and run BODY.stl")
     missing = " and ".join(f"mesh.{k}" for k in given if given[k] is None)
-    if g.confident:
-        notes.append(f"{missing} not given: found from the shape, {g.summary()}")
-    else:
-        notes.append(f"warning: {missing} not given and the shape does not decide them "
-                     f"(best guess {g.summary()}); used axial = {pick['axial']!r}, dorsal = "
-                     f"{pick['dorsal']!r}: give mesh.axial and mesh.dorsal")
-    return pick["axial"], pick["dorsal"]
+    notes.append(f"{missing} not given: found from the shape, {g.summary()}")
+    return pick[INPUT_AXES[0]], pick[INPUT_AXES[1]]
 
 
 def bend_plane(settings: Settings) -> str | None:

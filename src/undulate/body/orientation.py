@@ -2,50 +2,55 @@
 
 :func:`guess_orientation` answers with the axis strings a configuration uses
 (``mesh.axial``: the input axis that points from head to tail; ``mesh.dorsal``: the one
-that points from belly to back; METHODS §0, §7), one reason per decision with the
-margin it was decided by, and a confidence.  :func:`check_orientation` warns when given
-axes contradict the geometry.
+that points from belly to back; METHODS §0, §7), the unsnapped directions they were
+snapped from, and four decisions (:class:`Decision`: body axis, plane, head, back), each
+decided by its margin or not.  :func:`axes_from_shape` is the one policy of ``run`` and
+``prepare``: a given axis is kept, a missing one is taken when every decision it depends
+on is decided, and refused otherwise.  :func:`check_orientation` warns when given axes
+contradict the geometry.
 
-The rules (each measured on the area-uniform surface samples ``P`` and the volume
-centroid ``c``):
+Every rule is measured on the area-uniform surface samples ``P`` and the volume
+centroid ``c``, along directions found from them (never along a file axis), and every
+length is divided by the body's length along its axis, so that the answer does not
+depend on the unit, the position or the rotation of the file:
 
-1. **Body axis**: the coordinate axis nearest the direction in which the surface
-   spreads most (largest eigenvalue of the covariance of ``P``).  For an elongated body
-   it is the longest extent; for a human with arms out (a T-pose) the span can be a
-   little longer than the height, but most of the surface (legs, trunk) spreads along
-   the height.  Confident when that spread is at least twice the next one.
-2. **Lateral axis**: the body is mirror symmetric across its plane of symmetry, whose
-   normal is lateral and which contains the dorsal direction.  Candidate dorsal
-   directions ``n`` turn about the body axis (15° steps over half a turn, refined to
-   1°); each mirrors ``P`` across the surface through a midline spanned by the
-   midline's tangent ``T`` and ``n`` (normal ``T × n``), scored by the mean distance to
-   the nearest sample.  Two midlines are tried: the straight line through ``c`` (a flat
-   plane: a straight body) and a curve fitted to the centroids of 40 slices across the
-   axis (a polynomial of degree 5: a body drawn bent); the lower asymmetry wins.  When
-   the flat plane wins, the earlier rule decides unchanged: the input axis across whose
-   coordinate plane through ``c`` the body is least asymmetric is lateral.  A
-   body symmetric across two planes (the elliptic built-in trout) bent sideways stays
+1. **Body axis** ``e1``: the direction in which the surface spreads most (largest
+   eigenvalue of the covariance of ``P``).  For an elongated body it is the longest
+   extent; for a human with arms out (a T-pose) the span can be a little longer than
+   the height, but most of the surface (legs, trunk) spreads along the height.  Decided
+   when that spread is at least twice the next one.
+2. **Plane of symmetry** (which direction across ``e1`` is dorsal rather than lateral):
+   the body is mirror symmetric across its plane of symmetry, whose normal is lateral
+   and which contains the dorsal direction.  Candidate dorsal directions ``n`` turn
+   about ``e1`` (15° steps over half a turn, refined to 1°); each mirrors ``P`` across
+   the surface through a midline spanned by the midline's tangent ``T`` and ``n``
+   (normal ``T × n``), scored by the mean distance to the nearest sample (fraction of
+   the length).  Two midlines are tried: the straight line through ``c`` (a flat plane:
+   a straight body) and a curve fitted to the centroids of 40 slices across the axis (a
+   polynomial of degree 5: a body drawn bent); the lower asymmetry wins.  A body
+   symmetric across two planes (the elliptic built-in trout) bent sideways stays
    symmetric across its flat bend plane; then the curved mirror that follows a midline
-   straying 2 % of the length from its chord is taken.  The input axis nearest ``n`` is
-   dorsal, the remaining one lateral.  Confident when the perpendicular candidate is at
-   least twice as asymmetric; otherwise the deeper direction is taken as dorsal (fish
-   are compressed sideways) and the reason says it is ambiguous and how to give the axes.
+   straying 2 % of the length from its chord is taken.  Decided when the perpendicular
+   candidate is at least twice as asymmetric; a body nearly as symmetric both ways
+   takes the deeper direction as dorsal (fish are compressed sideways), decided when
+   it is 1.5 times deeper than wide and the mirrors tie (within 1.25×) or agree.
 3. **Head and tail**: the head is the thick end: ``c`` lies on the head's side of the
-   middle of the body's extent (a tapering tail, legs thinner than the trunk).
-   Confident when the offset is at least 3 % of the length.
-4. **Back and belly** (the remaining axis):
+   middle of the body's extent along ``e1`` (a tapering tail, legs thinner than the
+   trunk).  Decided when the offset is at least 3 % of the length.
+4. **Back and belly**, along the unsnapped dorsal direction ``n``:
 
-   - fish: within the plane of symmetry the back reaches further from ``c`` than the
-     belly (the dorsal fin is the tallest fin), heights measured from ``c`` (a bent
-     body: from the quadratic trend of the midline along ``n``); confident when 1.3
-     times further;
+   - fish: within the plane of symmetry the back reaches further from the midline than
+     the belly (the dorsal fin is the tallest fin), heights measured from the fitted
+     midline's quadratic trend along ``n`` (an arched body's drooping tail is not taken
+     for a fin); decided when 1.3 times further;
    - human: the toes point forward, to the belly: the mean of the last 4 % of the
      length at the foot end lies on the belly side of the shanks (8–20 % from that
-     end); confident when the offset is at least 2 % of the length.
+     end); decided when the offset is at least 2 % of the length.
 
-Measured on the public meshes in docs/prepare.md: all five fish and sharks get their
-known axes with high confidence; humans get theirs, with low confidence for the head
-end of a streamlined swimmer (arms over the head move ``c`` towards the middle).
+The axis strings are the input axes nearest the unsnapped directions; ``axial_off``
+and ``dorsal_off`` say how far they lie from them.  The thresholds are calibrated on
+public meshes in their own frames and under random rotations in four units: a decided
+decision was never wrong there (the table in docs/prepare.md).
 """
 
 from __future__ import annotations
@@ -58,7 +63,7 @@ from scipy.spatial import cKDTree
 from undulate.errors import ConfigError
 from undulate.mesh.measures import face_cross
 from undulate.mesh.sampling import sample_surface
-from undulate.vocabulary import BODY_KINDS
+from undulate.vocabulary import BODY_KINDS, INPUT_AXES
 
 AXES = "xyz"
 KINDS = BODY_KINDS
@@ -68,6 +73,8 @@ SAMPLES = 20_000
 SPREAD_RATIO = 2.0  # rule 1: largest variance / next variance
 SYMMETRY_RATIO = 2.0  # rule 2: asymmetry of the dorsal axis / of the lateral axis
 HEAD_OFFSET = 0.03  # rule 3: |centroid - middle| / length
+DEPTH_RATIO = 1.3  # rule 2, symmetric both ways: depth / width that decides the plane
+MIRROR_TIE = 1.25  # rule 2: mirrors this close are a tie, which the depth may break
 BACK_RATIO = 1.3  # rule 4, fish: reach of the back / reach of the belly
 TOE_OFFSET = 0.02  # rule 4, human: toe offset / length
 WIDE_RATIO = 0.1  # check: a body less than a tenth as long as it is wide
@@ -79,6 +86,61 @@ MIDLINE_DEGREE = 5
 BENT_SAGITTA = 0.02  # rule 2: a midline this far off its chord (fraction of L) is bent
 SEARCH_SAMPLES = 4000  # rule 2: samples mirrored while searching the plane of symmetry
 SEARCH_STEP = 15.0  # rule 2: coarse step (degrees) of the search around the body axis
+#: A body whose axial or dorsal direction lies further than this (degrees) from every
+#: input axis is refused by a run (its axes would be snapped), and rotated by ``prepare``.
+TILT_BOUND = 3.0
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One decision of the guess: what was chosen, against what, and by which margin.
+
+    Attributes
+    ----------
+    name : str
+        ``"body axis"`` (rule 1), ``"plane"`` (rule 2: which input axis is dorsal rather
+        than lateral), ``"head"`` (rule 3) or ``"back"`` (rule 4).
+    choice, other : str
+        The chosen candidate and the one it was preferred to (``"x"``, ``"-z"``, ...).
+    margin, threshold : float
+        The rule's measure and the value it must reach to decide (module notes).
+    reason : str
+        What was measured and what it chose.
+    decided : bool
+        True when the margin decides (never wrong on the measured bodies,
+        docs/prepare.md); False: undecided, the choice is only the better candidate.
+    """
+
+    name: str
+    choice: str
+    other: str
+    margin: float
+    threshold: float
+    reason: str
+    forced: bool | None = None
+
+    @property
+    def decided(self) -> bool:
+        """Whether the margin decides (or, for the plane, the depth does: rule 2)."""
+        return bool(self.margin >= self.threshold) if self.forced is None else self.forced
+
+    def verdict(self) -> str:
+        """``"head: -z, decided (4.2% >= 3%)"`` or ``"... undecided between -z and +z ..."``."""
+        how = "≥" if self.margin >= self.threshold else "<"
+        if self.decided:
+            return f"{self.name}: {self.choice}, decided ({_fmt(self.margin)} {how} " \
+                   f"{_fmt(self.threshold)})"
+        return (f"{self.name}: undecided between {self.choice} ({_fmt(self.margin)} {how} "
+                f"{_fmt(self.threshold)}) and {self.other}")
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.3g}"
+
+
+#: Which decisions each axis of a configuration depends on.
+NEEDS = dict(zip(INPUT_AXES, (("body axis", "head"), ("body axis", "plane", "back")),
+                 strict=True))
 
 
 @dataclass(frozen=True)
@@ -88,11 +150,11 @@ class Orientation:
     Attributes
     ----------
     axial : str
-        Input axis from head to tail, e.g. ``"-z"``.
+        Input axis from head to tail, e.g. ``"-z"`` (the nearest to ``axial_vector``).
     dorsal : str
         Input axis from belly to back, e.g. ``"+y"``.
     confident : bool
-        True when every rule was decided by its margin (module notes).
+        True when every decision was decided by its margin (module notes).
     reasons : tuple of str
         One sentence per rule: what was measured and what it decided.
     tilt : float
@@ -106,6 +168,10 @@ class Orientation:
     bent : bool
         True when the body is more symmetric across the curved surface through its
         midline than across any flat plane (rule 2): a body drawn bent.
+    decisions : tuple of Decision
+        Body axis, plane, head and back, each decided or not.
+    axial_off, dorsal_off : float
+        Angle (degrees) of ``axial_vector`` and ``dorsal_vector`` from the nearest input axis.
     """
 
     axial: str
@@ -117,12 +183,27 @@ class Orientation:
     axial_vector: np.ndarray | None = None
     dorsal_vector: np.ndarray | None = None
     bent: bool = False
+    decisions: tuple[Decision, ...] = ()
+    axial_off: float = 0.0
+    dorsal_off: float = 0.0
+
+    def decision(self, name: str) -> Decision:
+        """The decision called ``name`` (:attr:`Decision.name`)."""
+        return next(d for d in self.decisions if d.name == name)
+
+    def undecided(self, axis: str) -> tuple[Decision, ...]:
+        """The undecided decisions ``axis`` (``"axial"`` or ``"dorsal"``) depends on."""
+        return tuple(d for d in self.decisions if d.name in NEEDS[axis] and not d.decided)
 
     def summary(self) -> str:
         """One line: the axes, the confidence and the reasons."""
         level = "high" if self.confident else "low"
         return (f"axial = {self.axial!r}, dorsal = {self.dorsal!r} ({level} confidence: "
                 + "; ".join(self.reasons) + ")")
+
+    def verdicts(self) -> tuple[str, ...]:
+        """One line per decision: decided or not, with its margin."""
+        return tuple(d.verdict() for d in self.decisions)
 
 
 def axis_vector(axis: str, *, where: str = "axis") -> np.ndarray:
@@ -269,13 +350,15 @@ def _body_axis(P: np.ndarray, c: np.ndarray, ext: np.ndarray) -> tuple:
     """Rule 1: the input axis nearest the direction of largest spread.
 
     Returns that axis's index, the direction ``e1``, its tilt from the axis (degrees),
-    the reason and whether the rule was decided by its margin.
+    the reason, the spread ratio (the margin) and the input axis nearest the next spread
+    (the other candidate).
     """
     w, U = np.linalg.eigh(np.cov((P - c).T))
     e1 = U[:, -1]
     ax = int(np.argmax(np.abs(e1)))
     tilt = float(np.degrees(np.arccos(min(1.0, abs(e1[ax])))))
-    spread = w[-1] / max(w[-2], 1e-300)
+    spread = float(w[-1] / max(w[-2], 1e-300))
+    second = next(k for k in np.argsort(-np.abs(U[:, -2])) if k != ax)
     longest = int(np.argmax(ext))
     note = "" if longest == ax else (
         f", although {AXES[longest]} is the longest extent ({ext[longest]:.4g} against "
@@ -283,21 +366,23 @@ def _body_axis(P: np.ndarray, c: np.ndarray, ext: np.ndarray) -> tuple:
     )
     reason = (f"body axis {AXES[ax]}: the surface spreads {spread:.1f}× more along it than "
               f"across{note}" + (f"; it lies {tilt:.0f}° off {AXES[ax]}" if tilt > 10 else ""))
-    return ax, e1, tilt, reason, spread >= SPREAD_RATIO
+    return ax, e1, tilt, reason, spread, int(second)
 
 
-def _plane_of_symmetry(P, c, e1, L, tree) -> tuple[_Midline, np.ndarray, float, float, bool, bool]:
+def _plane_of_symmetry(P, c, e1, L, tree) -> tuple[_Midline, _Midline, np.ndarray, float, float,
+                                                   bool, bool]:
     """Rule 2, first part: the dorsal direction ``n`` in the flat or curved plane of symmetry.
 
-    Returns the midline the plane goes through (straight unless the body is bent), ``n``,
-    the asymmetries across the plane and across the perpendicular one, whether the body
-    is bent, and whether it is symmetric across two planes and was taken along its bend.
+    Returns the midline the plane goes through (straight unless the body is bent), the
+    fitted midline (for the heights of rule 4), ``n``, the asymmetries across the plane
+    and across the perpendicular one, whether the body is bent, and whether it is
+    symmetric across two planes and was taken along its bend.
     """
     mid = _midline(P, c, e1, L)
     sub = P[:: max(1, len(P) // SEARCH_SAMPLES)]
     # Flat mirror planes through c (a straight body) and curved ones through the midline
-    # (a bent body): the lower asymmetry wins, so that a straight body is judged as before
-    # and fins that pull the slice centroids up do not bend its mirror.
+    # (a bent body), both turned about the body axis: the lower asymmetry wins, so that
+    # fins that pull the slice centroids up do not bend the mirror of a straight body.
     flat = replace(mid, coef=np.zeros_like(mid.coef))
     n, asym_d, asym_l = _symmetry_normal(P, sub, tree, flat, L)
     nb, bd, bl = _symmetry_normal(P, sub, tree, mid, L)
@@ -312,102 +397,94 @@ def _plane_of_symmetry(P, c, e1, L, tree) -> tuple[_Midline, np.ndarray, float, 
         nb, bd, bl = turned, bl, bd
     bent = both or bd < asym_d
     if bent:
-        n, asym_d, asym_l = nb, bd, bl
-    else:
-        mid = flat
-    return mid, n, asym_d, asym_l, bent, both
+        return mid, mid, nb, bd, bl, True, both
+    return flat, mid, n, asym_d, asym_l, False, both
 
 
-def _dorsal_and_lateral(P, c, tree, mid, n, asym_d, asym_l, ax, bent, L) -> tuple:
-    """Rule 2, second part: the input axes nearest the dorsal and the lateral direction.
+def _dorsal_and_lateral(P, mid, n, asym_d, asym_l, ax) -> tuple:
+    """Rule 2, second part: the dorsal direction and the input axes nearest it.
 
-    Returns ``n`` (the deeper direction when the body is nearly as symmetric both ways;
-    the coordinate axis for a straight body), the dorsal and lateral axis indices, the
-    ratio of the two asymmetries and how much deeper than wide the body is.
+    Returns ``n`` (the deeper direction when the body is nearly as symmetric both ways),
+    the dorsal and lateral axis indices, the ratio of the two asymmetries, how much
+    deeper than wide the body is, and whether the plane is decided (by the mirror's
+    margin, or for a body symmetric both ways by its depth).
     """
+    ratio = asym_l / max(asym_d, 1e-300)
     depth_ratio = 1.0
-    if asym_l < SYMMETRY_RATIO * asym_d:
+    decided = ratio >= SYMMETRY_RATIO
+    if not decided:
         # Symmetric (nearly) both ways, as an elliptic trout: a fish is deeper than wide.
         other = np.cross(mid.a, n)
         deep, wide = np.std(mid.across(P, other)), np.std(mid.across(P, n))
         depth_ratio = deep / max(wide, 1e-300)
-        if depth_ratio < 1.0:
-            n, asym_d, asym_l, depth_ratio = other, asym_l, asym_d, 1.0 / depth_ratio
+        swapped = depth_ratio < 1.0
+        if swapped:
+            n, depth_ratio = other, 1.0 / depth_ratio
+        # the depth decides when the mirrors tie, or when it agrees with the better mirror
+        decided = depth_ratio >= DEPTH_RATIO and (not swapped or ratio < MIRROR_TIE)
     others = [k for k in range(3) if k != ax]
     dor = max(others, key=lambda k: abs(n[k]))
     lat = next(k for k in others if k != dor)
-    ratio = asym_l / max(asym_d, 1e-300)
-    if not bent:
-        # A straight body: mirrored across the coordinate planes through c, as measured on
-        # the public meshes (a cartoon fish whose largest spread lies 10° off its axis is
-        # told apart there, not by planes through that spread).
-        asym = {}
-        for k in others:
-            Q = P.copy()
-            Q[:, k] = 2.0 * c[k] - Q[:, k]
-            asym[k] = float(tree.query(Q)[0].mean() / L)
-        lat = min(others, key=lambda k: asym[k])
-        dor = next(k for k in others if k != lat)
-        ratio = asym[dor] / max(asym[lat], 1e-300)
-        n = np.eye(3)[dor]
-    return n, dor, lat, ratio, depth_ratio
+    return n, dor, lat, ratio, depth_ratio, bool(decided)
 
 
-def _symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both) -> str:
+def _symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both, decided) -> str:
     """The sentence of rule 2: the lateral axis, the plane it was found across, its margin."""
     off = float(np.degrees(np.arccos(min(1.0, abs(n[dor])))))
     how = ("mirror symmetric across the plane through the curved midline " if bent
-           else "mirror symmetric across ")
+           else "mirror symmetric across the plane through the body axis ")
     return (
         f"lateral axis {AXES[lat]}: the body is {how}normal to it "
-        + (f"({ratio:.1f}× less asymmetric than across the plane normal to {AXES[dor]})"
+        + (f"({ratio:.1f}× less asymmetric than across the perpendicular plane)"
            if not both else "(and across its bend plane: that one is flat)")
         + (f"; a bent body: its midline strays {mid.sagitta(n):.0%} of the length from its chord"
            if bent else "")
         + (f"; the dorsal direction lies {off:.0f}° off {AXES[dor]}" if off > 10 else "")
         + ("" if ratio >= SYMMETRY_RATIO else
-           f"; ambiguous: the body is nearly as symmetric across both planes, so the deeper "
-           f"direction was taken as dorsal ({depth_ratio:.2f}× deeper than wide; a fish is "
-           "compressed sideways): check it, or give the axes (--axial/--dorsal or "
-           "mesh.axial/mesh.dorsal)"))
+           f"; nearly as symmetric across both planes, so the deeper direction was taken as "
+           f"dorsal ({depth_ratio:.2f}× deeper than wide; a fish is compressed sideways)"
+           + ("" if decided else ": undecided")))
 
 
-def _fish_back(P, c, mid, n, dor, lat, ext, bent) -> tuple:
+def _fish_back(P, mid, fit, n, dor) -> tuple:
     """Rule 4 for a fish: the back reaches further from the body than the belly.
 
-    Returns the sign of the back along the dorsal axis, the dorsal vector, the reason and
-    whether the rule was decided by its margin.
+    Heights along the (unsnapped) dorsal direction ``n``, from the fitted midline's
+    quadratic trend along ``n`` (an arched body's droop is not taken for a fin), in a
+    band about the plane of symmetry.  Returns the sign of the back along the dorsal
+    axis, the dorsal vector, the margin and the reason.
     """
-    if bent:
-        m = mid.across(P, n)  # lateral coordinate from the curved plane of symmetry
-        h = mid.height(P, n)  # along n from the midline's (smoothed) bend
-        band = np.abs(m) < 0.05 * np.ptp(m)
-    else:  # the earlier rule, unchanged
-        h = P[:, dor] - c[dor]
-        band = np.abs(P[:, lat] - c[lat]) < 0.05 * ext[lat]
+    m = mid.across(P, n)  # lateral coordinate from the (flat or curved) plane of symmetry
+    h = fit.height(P, n)
+    band = np.abs(m) < 0.05 * np.ptp(m)
     if band.sum() < 10:
         band = np.ones(len(P), dtype=bool)
     up, down = float(h[band].max()), float(-h[band].min())
-    sign = 1.0 if up >= down else -1.0
-    back = sign * np.sign(n[dor])
-    dorsal_vector = sign * n
+    dorsal_vector = (1.0 if up >= down else -1.0) * n
+    back = float(np.sign(dorsal_vector[dor]))
     r = max(up, down) / max(min(up, down), 1e-300)
     reason = (f"back at {_name(dor, back)}: in the plane of symmetry the surface reaches "
               f"{r:.2f}× further that way than the other (the dorsal fin)")
-    return back, dorsal_vector, reason, r >= BACK_RATIO
+    return back, dorsal_vector, r, reason
 
 
-def _human_back(P, n, dor, ax, head, lo, hi, L) -> tuple:
+def _human_back(P, c, n, dor, head_vector, L) -> tuple:
     """Rule 4 for a human: the toes point forward, to the belly; returns as :func:`_fish_back`."""
-    s = (P[:, ax] - (lo[ax] if head > 0 else hi[ax])) * head  # distance from the foot end
-    u = np.abs(s) / L
-    toes, shank = P[u < 0.04, dor], P[(u > 0.08) & (u < 0.2), dor]
+    s = (P - c) @ head_vector
+    u = (s - s.min()) / L  # distance from the foot end, fraction of the length
+    h = (P - c) @ n
+    toes, shank = h[u < 0.04], h[(u > 0.08) & (u < 0.2)]
     toe = float((toes.mean() - shank.mean()) / L) if len(toes) and len(shank) else 0.0
-    back = -1.0 if toe > 0 else 1.0
-    dorsal_vector = back * np.sign(n[dor]) * n
+    dorsal_vector = (-1.0 if toe > 0 else 1.0) * n
+    back = float(np.sign(dorsal_vector[dor]))
     reason = (f"back at {_name(dor, back)}: the toes point the other way, "
               f"{abs(toe):.1%} of the length in front of the shanks")
-    return back, dorsal_vector, reason, abs(toe) >= TOE_OFFSET
+    return back, dorsal_vector, abs(toe), reason
+
+
+def _off_axis(v: np.ndarray) -> float:
+    """Angle (degrees) between a unit vector and the nearest input axis."""
+    return float(np.degrees(np.arccos(min(1.0, float(np.abs(v).max())))))
 
 
 def guess_orientation(
@@ -431,7 +508,7 @@ def guess_orientation(
     Returns
     -------
     Orientation
-        The axes, each decision's reason and margin, and the confidence.
+        The axes, each decision with its reason and margin, and the unsnapped directions.
     """
     if kind not in KINDS:
         raise ConfigError(f"body kind {kind!r}: expected one of {', '.join(KINDS)}")
@@ -441,45 +518,49 @@ def guess_orientation(
         raise ValueError("the orientation of a surface without area cannot be guessed")
     P = sample_surface(V, F, samples, seed=seed)
     c = _centroid(V, F, P)
-    lo, hi = P.min(axis=0), P.max(axis=0)
-    ext = hi - lo
-    reasons, sure = [], []
+    ext = P.max(axis=0) - P.min(axis=0)
 
-    # Rule 1: the body axis.
-    ax, e1, tilt, reason, decided = _body_axis(P, c, ext)
-    reasons.append(reason)
-    sure.append(decided)
-    L = ext[ax]
+    # Rule 1: the body axis; the length along it (not along a file axis: any rotation).
+    ax, e1, tilt, reason, spread, second = _body_axis(P, c, ext)
+    ta = (P - c) @ e1
+    L = float(np.ptp(ta))
+    d_axis = Decision("body axis", AXES[ax], AXES[second], spread, SPREAD_RATIO, reason)
 
     # Rule 2: the dorsal direction lies in the (possibly curved) plane of symmetry.
     tree = cKDTree(P)
-    mid, n, asym_d, asym_l, bent, both = _plane_of_symmetry(P, c, e1, L, tree)
-    n, dor, lat, ratio, depth_ratio = _dorsal_and_lateral(P, c, tree, mid, n, asym_d, asym_l,
-                                                          ax, bent, L)
-    reasons.append(_symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both))
-    sure.append(ratio >= SYMMETRY_RATIO)
+    mid, fit, n, asym_d, asym_l, bent, both = _plane_of_symmetry(P, c, e1, L, tree)
+    n, dor, lat, ratio, depth_ratio, plane_ok = _dorsal_and_lateral(P, mid, n, asym_d, asym_l,
+                                                                    ax)
+    d_plane = Decision("plane", AXES[dor], AXES[lat], ratio if ratio >= SYMMETRY_RATIO
+                       else depth_ratio, SYMMETRY_RATIO if ratio >= SYMMETRY_RATIO
+                       else DEPTH_RATIO,
+                       _symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both,
+                                        plane_ok), forced=plane_ok)
 
     # Rule 3: head at the thick end.
-    ta = (P - c) @ e1
     offset = float(-(ta.min() + ta.max()) / 2.0 / L) * np.sign(e1[ax])
     head = 1.0 if offset > 0 else -1.0
-    reasons.append(f"head at {_name(ax, head)}: the volume centroid is {abs(offset):.1%} of the "
-                   f"length from the middle towards that end (the thicker end)")
-    sure.append(abs(offset) >= HEAD_OFFSET)
-    axial = _name(ax, -head)  # axial points from head to tail
     axial_vector = -head * np.sign(e1[ax]) * e1
+    d_head = Decision("head", _name(ax, head), _name(ax, -head), abs(offset), HEAD_OFFSET,
+                      f"head at {_name(ax, head)}: the volume centroid is {abs(offset):.1%} "
+                      "of the length from the middle towards that end (the thicker end)")
 
-    # Rule 4: back versus belly.
+    # Rule 4: back versus belly, along the unsnapped dorsal direction.
     if kind == "fish":
-        back, dorsal_vector, reason, decided = _fish_back(P, c, mid, n, dor, lat, ext, bent)
+        back, dorsal_vector, margin, reason = _fish_back(P, mid, fit, n, dor)
+        d_back = Decision("back", _name(dor, back), _name(dor, -back), margin, BACK_RATIO,
+                          reason)
     else:
-        back, dorsal_vector, reason, decided = _human_back(P, n, dor, ax, head, lo, hi, L)
-    reasons.append(reason)
-    sure.append(decided)
-    return Orientation(axial=axial, dorsal=_name(dor, back), confident=all(sure),
-                       reasons=tuple(reasons), tilt=tilt, extents=ext,
+        back, dorsal_vector, margin, reason = _human_back(P, c, n, dor, -axial_vector, L)
+        d_back = Decision("back", _name(dor, back), _name(dor, -back), margin, TOE_OFFSET,
+                          reason)
+    decisions = (d_axis, d_plane, d_head, d_back)
+    return Orientation(axial=_name(ax, -head), dorsal=_name(dor, back),
+                       confident=all(d.decided for d in decisions),
+                       reasons=tuple(d.reason for d in decisions), tilt=tilt, extents=ext,
                        axial_vector=axial_vector, dorsal_vector=dorsal_vector,
-                       bent=bool(bent))
+                       bent=bool(bent), decisions=decisions,
+                       axial_off=_off_axis(axial_vector), dorsal_off=_off_axis(dorsal_vector))
 
 
 def check_orientation(
@@ -507,7 +588,7 @@ def check_orientation(
         Empty when the axes agree with the geometry.  Warned: the body would be less
         than a tenth as long as it is wide; the axial axis is not the longest extent
         (unless the surface spreads most along it, as a T-pose does); the axial or
-        dorsal axis differs from a confident guess.
+        dorsal axis differs from a decided one of the guess.
     """
     ea = axis_vector(axial, where="mesh.axial")
     ed = axis_vector(dorsal, where="mesh.dorsal")
@@ -527,7 +608,8 @@ def check_orientation(
         longest = int(np.argmax(ext))
         out.append(f"mesh.axial = {axial!r} is not the longest extent ({AXES[k]}: {ext[k]:.4g}, "
                    f"{AXES[longest]}: {ext[longest]:.4g}); {suggest}")
-    elif g.confident and (g.axial != _norm(axial) or g.dorsal != _norm(dorsal)):
+    elif ((not g.undecided(INPUT_AXES[0]) and g.axial != _norm(axial))
+          or (not g.undecided(INPUT_AXES[1]) and g.dorsal != _norm(dorsal))):
         out.append(f"mesh.axial = {axial!r}, mesh.dorsal = {dorsal!r} contradict the geometry "
                    f"({'; '.join(g.reasons)}); {suggest}")
     return tuple(out)
@@ -537,3 +619,83 @@ def _norm(axis: str) -> str:
     e = axis_vector(axis)
     k = int(np.argmax(np.abs(e)))
     return _name(k, e[k])
+
+
+def _flip(axis: str) -> str:
+    return ("-" if axis[0] == "+" else "+") + axis[1]
+
+
+def candidates(g: Orientation, axis: str) -> tuple[str, ...]:
+    """The input axes ``axis`` (``"axial"``/``"dorsal"``) may be, the guess's first."""
+    first = g.axial if axis == INPUT_AXES[0] else g.dorsal
+    out = [first]
+    for d in g.undecided(axis):
+        if d.name in ("head", "back"):
+            out.append(_flip(first))
+        else:  # the body axis or the plane: the other input axis, either way
+            out.extend(f"{s}{d.other}" for s in "+-")
+    return tuple(dict.fromkeys(out))
+
+
+def axes_from_shape(g: Orientation, given: dict, *, source, give) -> dict:
+    """The axes of a body: each given one kept, each missing one found, or refused.
+
+    Parameters
+    ----------
+    g : Orientation
+        :func:`guess_orientation` of the body.
+    given : dict
+        ``{"axial": str or None, "dorsal": str or None}``; a given axis is never replaced.
+    source : str or Path
+        The mesh file, named in the refusal.
+    give : callable
+        ``give(axis, candidates) -> str``: how to give that axis (a config key or an option).
+
+    Returns
+    -------
+    dict
+        ``{"axial": str, "dorsal": str}``.
+
+    Raises
+    ------
+    ConfigError
+        A missing axis depends on an undecided decision (one line: the file, the axis,
+        its candidates with the margins, the fix), or clashes with a given one.
+    """
+    pick = dict(given)
+    for axis in INPUT_AXES:
+        if given[axis] is not None:
+            continue
+        bad = g.undecided(axis)
+        if bad:
+            raise ConfigError(
+                f"{source}: the shape does not decide the {axis} axis ("
+                + ", ".join(d.verdict() for d in bad) + "); "
+                + give(axis, candidates(g, axis)))
+        pick[axis] = g.axial if axis == INPUT_AXES[0] else g.dorsal
+    a, d = pick[INPUT_AXES[0]], pick[INPUT_AXES[1]]
+    if a.lstrip("+-")[-1] == d.lstrip("+-")[-1]:
+        missing = next(k for k in INPUT_AXES if given[k] is None)
+        raise ConfigError(f"{source}: the {missing} axis found from the shape ({pick[missing]}) "
+                          f"is the axis given for the other; "
+                          + give(missing, candidates(g, missing)))
+    return pick
+
+
+def frame_rotation(g: Orientation) -> np.ndarray:
+    """Rows: the unsnapped body ``x``, ``y``, ``z`` in input coordinates (``R`` of a BodyFrame).
+
+    ``z`` is the dorsal vector made orthogonal to the axial one; ``y = z × x``.
+    """
+    ex = g.axial_vector / np.linalg.norm(g.axial_vector)
+    ez = g.dorsal_vector - (g.dorsal_vector @ ex) * ex
+    ez /= np.linalg.norm(ez)
+    return np.vstack([ex, np.cross(ez, ex), ez])
+
+
+def tilt_angle(g: Orientation) -> float:
+    """Angle (degrees) of the rotation from the snapped frame to the unsnapped one."""
+    S = np.vstack([axis_vector(g.axial), np.zeros(3), axis_vector(g.dorsal)])
+    S[1] = np.cross(S[2], S[0])
+    c = (np.trace(frame_rotation(g) @ S.T) - 1.0) / 2.0
+    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from undulate.body.frame import parse_unit
-from undulate.body.orientation import guess_orientation
+from undulate.body.orientation import TILT_BOUND, candidates, guess_orientation, tilt_angle
 from undulate.errors import MeshDefectError, OutputError
 from undulate.mesh.io.read import load_mesh
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
@@ -27,7 +27,7 @@ from undulate.mesh.repair.repair import repair_surface
 from undulate.mesh.repair.verdict import count_self_intersections, degenerate_faces, surface_defects
 from undulate.mesh.topology import face_components, half_edge_counts
 from undulate.signals import exit_at_once, hold_sigterm
-from undulate.vocabulary import BODY_KINDS
+from undulate.vocabulary import BODY_KINDS, INPUT_AXES
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -147,10 +147,20 @@ def report_lines(
         except ValueError:
             g = None
         if g is not None:
-            level = "high" if g.confident else "low"
+            level = "every decision decided" if g.confident else "not all decided"
             lines.append(f"orientation ({body}, from the shape): axial = {g.axial!r}, dorsal = "
-                         f"{g.dorsal!r} ({level} confidence)")
-            lines.extend(f"  {r}" for r in g.reasons)
+                         f"{g.dorsal!r} ({level}; {g.axial_off:.1f}° and {g.dorsal_off:.1f}° "
+                         "off the input axes)")
+            lines.extend(f"  {v}: {r}" for v, r in zip(g.verdicts(), g.reasons, strict=True))
+            for axis in INPUT_AXES:
+                if g.undecided(axis):
+                    lines.append(f"  {axis} undecided: a run refuses it; give mesh.{axis} (or "
+                                 f"--{axis} to prepare), one of "
+                                 + ", ".join(candidates(g, axis)))
+            if max(g.axial_off, g.dorsal_off) > TILT_BOUND and not g.bent:
+                lines.append(f"  tilted {tilt_angle(g):.1f}° off the input axes (more than "
+                             f"{TILT_BOUND:g}°): a run refuses it; undulate prepare rotates it "
+                             "onto its axes")
     defects = surface_defects(V, F, intersections=finite, known_intersections=known)
     for d in defects:
         lines.append(f"defect: {d.sentence()}")

@@ -13,6 +13,7 @@ it could not fix.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -20,7 +21,14 @@ from pathlib import Path
 import numpy as np
 
 from undulate.body.frame import BodyFrame, parse_unit
-from undulate.body.orientation import check_orientation, guess_orientation
+from undulate.body.orientation import (
+    TILT_BOUND,
+    axes_from_shape,
+    check_orientation,
+    frame_rotation,
+    guess_orientation,
+    tilt_angle,
+)
 from undulate.body.straighten import straighten_mesh
 from undulate.errors import MeshDefectError, OutputError
 from undulate.limits import MAX_PREPARE_FACES, check_count
@@ -29,7 +37,7 @@ from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.repair.prepare import Step, prepare
 from undulate.mesh.repair.verdict import surface_defects
 from undulate.signals import exit_at_once, hold_sigterm
-from undulate.vocabulary import BEND_PLANES, BODY_KINDS, PREPARE_KEEP
+from undulate.vocabulary import BEND_PLANES, BODY_KINDS, INPUT_AXES, PREPARE_KEEP
 
 #: The straightening of a bent body: ``(V, F, *, bend) -> (V, F, report)`` in the body frame.
 STRAIGHTEN = straighten_mesh
@@ -98,6 +106,12 @@ def _unit(text) -> float:
     return parse_unit(value, where="--unit")
 
 
+def _give(axis: str, found: tuple[str, ...]) -> str:
+    """How ``prepare`` is told an axis the shape does not decide."""
+    return (f"give --{axis} " + " or ".join(found) + " (with the other axis: --axial and "
+            "--dorsal go together)")
+
+
 def _read(path: Path) -> tuple[np.ndarray, np.ndarray, str]:
     if path.suffix.lower() == ".stl":
         stl = read_stl(path)
@@ -163,26 +177,34 @@ def _run(args: argparse.Namespace, out) -> int:
         steps = []
         if args.axial is None:
             g = guess_orientation(V, F, kind=args.body)
-            axial, dorsal = g.axial, g.dorsal
-            level = "high" if g.confident else "low"
+            pick = axes_from_shape(g, dict.fromkeys(INPUT_AXES), source=path, give=_give)
+            axial, dorsal = pick[INPUT_AXES[0]], pick[INPUT_AXES[1]]
             steps.append(Step("orientation", False,
                               f"found from the shape: axial = {axial!r}, dorsal = {dorsal!r} "
-                              f"({level} confidence; give --axial and --dorsal to override)",
-                              g.reasons))
+                              "(every decision decided; give --axial and --dorsal to "
+                              "override)", g.reasons))
+            frame = BodyFrame.from_axes(axial, dorsal, unit=scale)
+            tilt = tilt_angle(g)
+            if max(g.axial_off, g.dorsal_off) > TILT_BOUND and not g.bent:
+                frame = dataclasses.replace(frame, R=frame_rotation(g))
         else:
             axial, dorsal = args.axial, args.dorsal
             warnings = check_orientation(V, F, axial, dorsal, kind=args.body)
             steps.append(Step("orientation", False,
                               f"given: axial = {axial!r}, dorsal = {dorsal!r}",
                               tuple(f"warning: {w}" for w in warnings)))
-        frame = BodyFrame.from_axes(axial, dorsal, unit=scale)
+            frame = BodyFrame.from_axes(axial, dorsal, unit=scale)
+            tilt = 0.0
         chosen.update(axial=axial, dorsal=dorsal)
         if np.array_equal(frame.R, np.eye(3)) and scale == 1.0:
             steps.append(Step("body frame", False, "already x head -> tail, z back"))
         else:
             V = frame.to_body(V)
-            steps.append(Step("body frame", True,
-                              f"input {axial} -> x (head to tail), {dorsal} -> z (back)"
+            turned = (f"rotated {tilt:.1f}° beyond the input axes onto the body's own "
+                      f"(input {axial} -> x, {dorsal} -> z within {tilt:.1f}°)"
+                      if not np.array_equal(np.abs(frame.R), np.abs(frame.R).round()) else
+                      f"input {axial} -> x (head to tail), {dorsal} -> z (back)")
+            steps.append(Step("body frame", True, turned
                               + (f", scaled by {scale:g} m per unit" if scale != 1.0 else "")))
         if args.straighten:
             V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", "lateral"))

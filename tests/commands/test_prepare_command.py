@@ -101,10 +101,14 @@ def test_faces_refines_a_coarse_fish(tmp_path, capsys):
     if not BLUB.is_file():
         pytest.skip("examples/blub not present")
     coarse = tmp_path / "coarse.stl"
-    code, _, err = prepare(BLUB, "--out", coarse, "--faces", "150", capsys=capsys)
+    # Blub's plane of symmetry is undecided from its shape (its tail is posed bent
+    # sideways): its axes are given, as in examples/blub.toml
+    code, _, err = prepare(BLUB, "--out", coarse, "--faces", "150", "--axial", "-z",
+                           "--dorsal", "+y", capsys=capsys)
     assert code == 0, err
     fine = tmp_path / "fine.stl"
-    code, text, err = prepare(coarse, "--out", fine, "--faces", "3000", capsys=capsys)
+    code, text, err = prepare(coarse, "--out", fine, "--faces", "3000", "--axial", "+x",
+                              "--dorsal", "+z", capsys=capsys)
     assert code == 0, err
     m = re.search(r"resample: 150 -> 3000 faces \(refined.*volume ([-+.\d]+) %, Hausdorff "
                   r"distance ([\d.e+-]+) \(input to output\) and ([\d.e+-]+)", text)

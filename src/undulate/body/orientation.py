@@ -31,7 +31,8 @@ depend on the unit, the position or the rotation of the file:
    symmetric across two planes (the elliptic built-in trout) bent sideways stays
    symmetric across its flat bend plane; then the curved mirror that follows a midline
    straying 2 % of the length from its chord is taken.  Decided when the perpendicular
-   candidate is at least twice as asymmetric; a body nearly as symmetric both ways
+   candidate is at least 2.3 times as asymmetric (Blub, posed with its tail bent
+   sideways, is 2.06× the wrong way round; the barramundi 2.44× the right way); a body nearly as symmetric both ways
    takes the deeper direction as dorsal (fish are compressed sideways), decided when
    it is 1.5 times deeper than wide and the mirrors tie (within 1.25×) or agree.
 3. **Head and tail**: the head is the thick end: ``c`` lies on the head's side of the
@@ -71,7 +72,7 @@ SAMPLES = 20_000
 
 # Confidence margins of the rules in the module notes.
 SPREAD_RATIO = 2.0  # rule 1: largest variance / next variance
-SYMMETRY_RATIO = 2.0  # rule 2: asymmetry of the dorsal axis / of the lateral axis
+SYMMETRY_RATIO = 2.3  # rule 2: asymmetry of the dorsal axis / of the lateral axis
 HEAD_OFFSET = 0.03  # rule 3: |centroid - middle| / length
 DEPTH_RATIO = 1.3  # rule 2, symmetric both ways: depth / width that decides the plane
 MIRROR_TIE = 1.25  # rule 2: mirrors this close are a tie, which the depth may break

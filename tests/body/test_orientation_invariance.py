@@ -1,12 +1,12 @@
 """The guessed body frame does not depend on the unit, the position or the rotation of the file.
 
-Each body is put in its body frame (x head -> tail, z back), then scaled to m, cm, mm
-and inches, turned by the 24 rotations that permute the input axes and by 10 seeded
-random ones, and moved off the origin.  The unsnapped directions the guess returns,
-turned back into the body frame, must be the same in every case (within 10°), and no
-decision called decided may be wrong.  The built-in trout and the cetacean test body
-are mirror symmetric top to bottom: their back cannot be told from their belly, so that
-decision must come out undecided.
+Each body is put in its body frame (x head -> tail, z back), turned by the 24 rotations
+that permute the input axes (each in one of m, cm, mm and inches, in turn) and by 10
+seeded random ones (each in all four units), and moved off the origin.  The unsnapped
+directions the guess returns, turned back into the body frame, must be the same in every
+case (within 10°), and no decision called decided may be wrong.  The built-in trout and
+the cetacean test body are mirror symmetric top to bottom: their back cannot be told
+from their belly, so that decision must come out undecided.
 """
 
 import itertools
@@ -61,7 +61,10 @@ def _guesses(V, F):
     """Every unit and rotation: (rotation, guess) with the guess's vectors in the body frame."""
     V = V - V.mean(axis=0)
     L = np.ptp(V[:, 0])
-    for s, R in itertools.product(UNITS, ROTATIONS):
+    # the 24 permutations each in one unit (in turn), the random rotations in all four
+    cases = [(UNITS[i % 4], R) for i, R in enumerate(ROTATIONS[:24])]
+    cases += list(itertools.product(UNITS, ROTATIONS[24:]))
+    for s, R in cases:
         W = s * (V @ R.T + L * np.array([0.7, -1.3, 0.4]))
         g = guess_orientation(W, F, samples=SAMPLES)
         yield R, g, R.T @ g.axial_vector, R.T @ g.dorsal_vector

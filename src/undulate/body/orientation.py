@@ -32,9 +32,10 @@ depend on the unit, the position or the rotation of the file:
    symmetric across its flat bend plane; then the curved mirror that follows a midline
    straying 2 % of the length from its chord is taken.  Decided when the perpendicular
    candidate is at least 2.3 times as asymmetric (Blub, posed with its tail bent
-   sideways, is 2.06× the wrong way round; the barramundi 2.44× the right way); a body nearly as symmetric both ways
-   takes the deeper direction as dorsal (fish are compressed sideways), decided when
-   it is 1.5 times deeper than wide and the mirrors tie (within 1.25×) or agree.
+   sideways, is 2.06× the wrong way round; the barramundi 2.44× the right way); a body
+   nearly as symmetric both ways takes the deeper direction as dorsal (fish are
+   compressed sideways), decided when it is 1.3 times deeper than wide and the mirrors
+   tie (within 1.25×) or agree.
 3. **Head and tail**: the head is the thick end: ``c`` lies on the head's side of the
    middle of the body's extent along ``e1`` (a tapering tail, legs thinner than the
    trunk).  Decided when the offset is at least 3 % of the length.

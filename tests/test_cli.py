@@ -126,7 +126,9 @@ def test_repair_fixes_flipped_faces_and_says_so(tmp_path, capsys):
     write_stl(mesh, V, F)
     before = mesh.read_bytes()
     cfg = tmp_path / "fish.toml"
-    cfg.write_text('[mesh]\npath = "flipped.stl"\n[body]\nkind = "fish"\n')
+    # the trout's back cannot be told from its belly (top-bottom symmetric): axes given
+    cfg.write_text('[mesh]\npath = "flipped.stl"\naxial = "+x"\ndorsal = "+z"\n'
+                   '[body]\nkind = "fish"\n')
     assert main(["run", str(cfg), "--frames", "1", "--out", str(tmp_path / "a")]) == 4
     assert "inconsistent orientation" in capsys.readouterr().err
     assert main(["run", str(cfg), "--frames", "1", "--out", str(tmp_path / "b"), "--repair"]) == 0

@@ -86,7 +86,8 @@ def test_cli_exit_status_only_for_added(tmp_path):
     mesh = tmp_path / "pierced.stl"
     write_stl(mesh, body.frame.to_input(body.V), body.F)
     cfg = tmp_path / "still.toml"
-    cfg.write_text('[mesh]\npath = "pierced.stl"\n[body]\nkind = "fish"\n'
+    cfg.write_text('[mesh]\npath = "pierced.stl"\naxial = "+x"\ndorsal = "+z"\n'
+                   '[body]\nkind = "fish"\n'
                    '[motion]\nexpression = "0*X*t"\n[method]\nname = "length-corrected"\n')
     out = tmp_path / "out"
     assert main(["run", str(cfg), "--frames", "2", "--out", str(out)]) == 0

@@ -171,7 +171,10 @@ class Work:
 
     def fish(self, mesh: str | None = "fish.stl", extra: str = "", name: str = "run.toml"):
         """A fish configuration on ``mesh`` (None: the built-in trout) with TOML lines."""
-        head = f'[mesh]\npath = "{mesh}"\n' if mesh else f"[body]\ntriangles = {TRIANGLES}\n"
+        # the trout's back cannot be told from its belly: its axes are given
+        axes = "" if "axial" in extra or "dorsal" in extra else 'axial = "+x"\ndorsal = "+z"\n'
+        head = (f'[mesh]\npath = "{mesh}"\n{axes}' if mesh
+                else f"[body]\ntriangles = {TRIANGLES}\n")
         return self.file(name, head + extra)
 
     def swimmer(self, landmarks: str | None = None, parts: str | None = None,

@@ -89,8 +89,13 @@ class Work:
         return p
 
     def fish(self, mesh: str = "fish.stl", extra: str = "") -> Path:
-        """A fish configuration on ``mesh`` with extra TOML lines."""
-        return self.config(f'[mesh]\npath = "{mesh}"\n{extra}')
+        """A fish configuration on ``mesh`` with extra TOML lines.
+
+        The trout's axes are given unless ``extra`` gives one: its back cannot be told
+        from its belly (top-bottom symmetric), which a run refuses to guess.
+        """
+        axes = "" if "axial" in extra or "dorsal" in extra else 'axial = "+x"\ndorsal = "+z"\n'
+        return self.config(f'[mesh]\npath = "{mesh}"\n{axes}{extra}')
 
     def run(self, cfg: Path, *extra: str) -> list[str]:
         """Command line of a one-frame run of ``cfg`` into ``self.out``."""

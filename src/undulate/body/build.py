@@ -14,6 +14,7 @@ import numpy as np
 
 from undulate.body.body import Body
 from undulate.body.fish import DEFAULT_FIX_FRACTION, fish_body
+from undulate.body.frame import parse_unit
 from undulate.body.layout import laid_out
 from undulate.body.orientation import (
     TILT_BOUND,
@@ -122,6 +123,7 @@ def fish_axes(V, F, settings: Settings, notes: list) -> tuple[str, str]:
         return axial, dorsal
     given = dict(zip(INPUT_AXES, (axial, dorsal), strict=True))
     source = settings.get("mesh", "path")
+    parse_unit(settings.get("mesh", "unit", "m"))  # a bad unit is named before the shape
     g = guess_orientation(V, F, kind="fish")
     pick = axes_from_shape(g, given, source=source,
                            give=lambda k, c: f"give it in the config: mesh.{k} = {c[0]!r}"

@@ -210,6 +210,8 @@ def test_every_key_is_read_or_refused(key, situation, tmp_path, monkeypatch):
     value = BY_KIND[key][kind] if key in BY_KIND else SAMPLE[key]
     value = mesh if key == "mesh.path" else value
     data.setdefault(sec, {})[name] = value
+    if key == "mesh.path" and kind == "fish":  # an ellipsoid: its head and back undecidable,
+        data["mesh"].update(axial="+x", dorsal="+z")  # which a run refuses without the axes
     if key in ("motion.table",):
         data["motion"].update(degree=4, harmonics=1)
     try:

@@ -71,3 +71,45 @@ def test_body_length_and_a_conflicting_unit_are_refused(tmp_path):
 def test_the_built_in_trout_takes_its_name():
     body = read_body(validate({"body": {"triangles": 2000, "name": "brown"}}))
     assert body.name == "brown" and body.length_from == "the built-in trout's own length"
+
+
+def _fish_file(tmp_path, V, F):
+    from undulate.mesh.io.stl import write_stl
+
+    return str(write_stl(tmp_path / "fish.stl", V, F))
+
+
+def test_fish_axes_refuse_the_undecided_one_and_keep_the_rest(tmp_path):
+    # The built-in trout written to a file: its back cannot be told from its belly (top
+    # to bottom symmetric), so without mesh.dorsal the run refuses, naming that axis and
+    # the key; with mesh.dorsal given, the decided axial axis is found (not +x by default
+    # because something else was unsure).
+    from undulate.body.build import fish_axes
+    from undulate.body.trout import trout_mesh
+    from undulate.errors import ConfigError
+
+    V, F = trout_mesh(triangles=3000)
+    W = V @ np.array([[0, 1, 0], [0, 0, 1], [1, 0, 0]]).T  # body x -> input z, z -> y
+    path = _fish_file(tmp_path, W, F)
+    with pytest.raises(ConfigError, match=r"fish.stl: the shape does not decide the dorsal "
+                                           r"axis .*back: undecided.*mesh.dorsal = "):
+        fish_axes(W, F, validate({"mesh": {"path": path}}), [])
+    notes: list = []
+    assert fish_axes(W, F, validate({"mesh": {"path": path, "dorsal": "-y"}}), notes) == (
+        "+z", "-y")
+    assert notes and "mesh.axial not given: found from the shape" in notes[0]
+
+
+def test_fish_axes_refuse_a_tilted_body_and_name_prepare(tmp_path):
+    from scipy.spatial.transform import Rotation
+
+    from undulate.body.build import fish_axes
+    from undulate.body.trout import trout_mesh
+    from undulate.errors import ConfigError
+
+    V, F = trout_mesh(triangles=3000)
+    W = V @ Rotation.from_rotvec([0.0, np.radians(15.0), 0.0]).as_matrix().T
+    path = _fish_file(tmp_path, W, F)
+    with pytest.raises(ConfigError, match=r"the body lies 15\.\d° off the input axes.*"
+                                           r"undulate prepare"):
+        fish_axes(W, F, validate({"mesh": {"path": path, "dorsal": "+z"}}), [])

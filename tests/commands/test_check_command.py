@@ -172,3 +172,16 @@ def test_preview_refusals(sphere_stl, tmp_path, argv, error):
     argv = [str(tmp_path / a) if a.startswith("p.") else a for a in argv]
     with pytest.raises(error):
         run(sphere_stl, *argv)
+
+
+def test_orientation_verdict_per_decision(tmp_path):
+    # The built-in trout: body axis, plane and head decided, the back undecided, and the
+    # report says a run refuses the dorsal axis and how to give it.
+    from undulate.body.trout import trout_mesh
+
+    path = write_stl(tmp_path / "trout.stl", *trout_mesh(triangles=2000))
+    _, text = run(path)
+    assert re.search(r"^  body axis: x, decided", text, flags=re.M)
+    assert re.search(r"^  head: -x, decided", text, flags=re.M)
+    assert re.search(r"^  back: undecided between [+-]z", text, flags=re.M)
+    assert "dorsal undecided: a run refuses it; give mesh.dorsal" in text

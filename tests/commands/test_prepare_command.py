@@ -101,10 +101,14 @@ def test_faces_refines_a_coarse_fish(tmp_path, capsys):
     if not BLUB.is_file():
         pytest.skip("examples/blub not present")
     coarse = tmp_path / "coarse.stl"
-    code, _, err = prepare(BLUB, "--out", coarse, "--faces", "150", capsys=capsys)
+    # Blub's plane of symmetry is undecided from its shape (its tail is posed bent
+    # sideways): its axes are given, as in examples/blub.toml
+    code, _, err = prepare(BLUB, "--out", coarse, "--faces", "150", "--axial", "-z",
+                           "--dorsal", "+y", capsys=capsys)
     assert code == 0, err
     fine = tmp_path / "fine.stl"
-    code, text, err = prepare(coarse, "--out", fine, "--faces", "3000", capsys=capsys)
+    code, text, err = prepare(coarse, "--out", fine, "--faces", "3000", "--axial", "+x",
+                              "--dorsal", "+z", capsys=capsys)
     assert code == 0, err
     m = re.search(r"resample: 150 -> 3000 faces \(refined.*volume ([-+.\d]+) %, Hausdorff "
                   r"distance ([\d.e+-]+) \(input to output\) and ([\d.e+-]+)", text)
@@ -354,3 +358,33 @@ def test_bad_skeleton_file_is_refused_naming_it(tmp_path, capsys):
                            "--skeleton", far, capsys=capsys)
     assert code == 5 and str(far) in err and "does not lie along the body" in err
     assert err.count("\n") == 1 and not out.exists()
+
+
+def test_a_tilted_body_is_rotated_onto_its_own_axes(tmp_path, capsys):
+    # The fish turned 12° about a skew axis: prepare rotates it by the unsnapped frame
+    # (not the nearest input axes) and says by how much; the written body lies on x, z.
+    from scipy.spatial.transform import Rotation
+
+    V0, F0 = deduplicate(read_stl(fish_in(tmp_path, defects=False)).triangles)
+    R = Rotation.from_rotvec(np.radians(12.0) * np.array([0.6, 0.0, 0.8])).as_matrix()
+    src = write_stl(tmp_path / "tilted.stl", V0 @ R.T, F0)
+    code, text, err = prepare(src, "--out", tmp_path / "o.stl", capsys=capsys)
+    assert code == 0, err
+    m = re.search(r"body frame: rotated ([\d.]+)° beyond the input axes", text)
+    assert m and abs(float(m.group(1)) - 12.0) < 3.0, text
+    V, F = deduplicate(read_stl(tmp_path / "o.stl").triangles)
+    g = guess_orientation(V, F)
+    assert (g.axial, g.dorsal) == ("+x", "+z") and max(g.axial_off, g.dorsal_off) < 1.0
+
+
+def test_an_undecided_axis_is_refused_with_its_candidates(tmp_path, capsys):
+    # The built-in trout is top-bottom symmetric: its back is undecided, prepare refuses
+    # (nothing written) and names the axis, the candidates and the options.
+    from undulate.body.trout import trout_mesh
+
+    src = write_stl(tmp_path / "trout.stl", *trout_mesh(triangles=2000))
+    code, _, err = prepare(src, "--out", tmp_path / "o.stl", capsys=capsys)
+    lines = err.strip().splitlines()
+    assert code == 5 and len(lines) == 1, err
+    assert "trout.stl: the shape does not decide the dorsal axis" in lines[0]
+    assert "give --dorsal +z or -z" in lines[0] and not (tmp_path / "o.stl").exists()

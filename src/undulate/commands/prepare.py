@@ -15,6 +15,7 @@ run on the file reads instead of guessing the orientation again, and a preview p
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -23,7 +24,14 @@ import numpy as np
 
 from undulate.atomic import atomic_path
 from undulate.body.frame import BodyFrame, parse_unit
-from undulate.body.orientation import check_orientation, guess_orientation
+from undulate.body.orientation import (
+    TILT_BOUND,
+    axes_from_shape,
+    check_orientation,
+    frame_rotation,
+    guess_orientation,
+    tilt_angle,
+)
 from undulate.body.prepared import (
     UNIT_AGREEMENT,
     PreparedRecord,
@@ -42,7 +50,7 @@ from undulate.mesh.repair.prepare import Step, prepare
 from undulate.mesh.repair.verdict import surface_defects
 from undulate.outputs.figures.preview import plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
-from undulate.vocabulary import BEND_PLANES, BODY_KINDS, PREPARE_KEEP
+from undulate.vocabulary import BEND_PLANES, BODY_KINDS, INPUT_AXES, PREPARE_KEEP
 
 #: The straightening of a bent body: ``(V, F, *, bend) -> (V, F, report)`` in the body frame.
 STRAIGHTEN = straighten_mesh
@@ -116,6 +124,12 @@ def _unit(text) -> float:
     except (TypeError, ValueError):
         return parse_unit(str(text), where="--unit")
     return parse_unit(value, where="--unit")
+
+
+def _give(axis: str, found: tuple[str, ...]) -> str:
+    """How ``prepare`` is told an axis the shape does not decide."""
+    return (f"give --{axis} " + " or ".join(found) + " (with the other axis: --axial and "
+            "--dorsal go together)")
 
 
 def _read(path: Path) -> tuple[np.ndarray, np.ndarray, str]:
@@ -253,6 +267,7 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
     def to_body_frame(V, F):
         steps = []
         confident, how = True, "given"
+        tilt, R = 0.0, None  # a body tilted off the input axes: rotated by its own frame
         if source_record is not None and args.axial is None:
             axial, dorsal, _ = recorded_frame(source_record, unit=args.unit, where=path,
                                               option="--")
@@ -262,13 +277,16 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
                               f"frame already (prepared from {source_record.source})"))
         elif args.axial is None:
             g = guess_orientation(V, F, kind=args.body)
-            axial, dorsal = g.axial, g.dorsal
+            # an undecided axis is refused here with its candidates (one policy with run)
+            pick = axes_from_shape(g, dict.fromkeys(INPUT_AXES), source=path, give=_give)
+            axial, dorsal = pick[INPUT_AXES[0]], pick[INPUT_AXES[1]]
             confident, how = bool(g.confident), "shape"
-            level = "high" if g.confident else "low"
             steps.append(Step("orientation", False,
                               f"found from the shape: axial = {axial!r}, dorsal = {dorsal!r} "
-                              f"({level} confidence; give --axial and --dorsal to override)",
-                              g.reasons))
+                              "(every decision decided; give --axial and --dorsal to "
+                              "override)", g.reasons))
+            if max(g.axial_off, g.dorsal_off) > TILT_BOUND and not g.bent:
+                tilt, R = tilt_angle(g), frame_rotation(g)
         else:
             axial, dorsal = args.axial, args.dorsal
             if source_record is not None:
@@ -279,14 +297,18 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
                               f"given: axial = {axial!r}, dorsal = {dorsal!r}",
                               tuple(f"warning: {w}" for w in warnings)))
         frame = BodyFrame.from_axes(axial, dorsal, unit=scale)
+        if R is not None:
+            frame = dataclasses.replace(frame, R=R)
         chosen.update(axial=axial, dorsal=dorsal, R=frame.R, scale=scale, confident=confident)
         chosen["from"] = how
         if np.array_equal(frame.R, np.eye(3)) and scale == 1.0:
             steps.append(Step("body frame", False, "already x head -> tail, z back"))
         else:
             V = frame.to_body(V)
-            steps.append(Step("body frame", True,
-                              f"input {axial} -> x (head to tail), {dorsal} -> z (back)"
+            turned = (f"rotated {tilt:.1f}° beyond the input axes onto the body's own "
+                      f"(input {axial} -> x, {dorsal} -> z within {tilt:.1f}°)" if R is not None
+                      else f"input {axial} -> x (head to tail), {dorsal} -> z (back)")
+            steps.append(Step("body frame", True, turned
                               + (f", scaled by {scale:g} m per unit" if scale != 1.0 else "")))
         if args.straighten or skeleton is not None:
             sk = None if skeleton is None else frame.to_body(skeleton)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import importlib.util
 import sys
 import time
 from pathlib import Path
@@ -96,12 +97,15 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 
 
 def have_meshlab() -> bool:
-    """Whether MeshLab's ``pymeshlab`` can be imported."""
+    """Whether MeshLab's ``pymeshlab`` can be imported, without importing it.
+
+    Importing it loads the TBB library it bundles, older than the one numba's parallel
+    kernels accept: numba would then warn on stderr at its first parallel pass.
+    """
     try:
-        import pymeshlab  # noqa: F401
-    except ImportError:
+        return importlib.util.find_spec("pymeshlab") is not None
+    except (ImportError, ValueError):
         return False
-    return True
 
 
 def require_meshlab() -> None:

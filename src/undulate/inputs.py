@@ -40,6 +40,8 @@ MAX_BYTES = {
     "wave table": 256 * 1024**2,
     "forces": 1024**3,
     "measurements": 64 * 1024**2,
+    "skeleton": 16 * 1024**2,
+    "prepare record": 1024**2,
 }
 #: Most bytes the compressed arrays of one mesh file may inflate to.  A body of 20 M
 #: triangles (the largest a configuration builds) needs about 1 GB as float64 points

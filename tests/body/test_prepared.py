@@ -79,3 +79,20 @@ def test_the_recorded_frame_is_the_body_frame_and_conflicts_are_refused(stl):
         recorded_frame(rec, unit="mm", where=stl, option="--")
     # a file in model units takes any unit
     assert recorded_frame(a_record(stl, metres=False), unit="mm", where=stl)[2] == "mm"
+
+
+def test_a_record_too_large_or_not_a_file_is_ignored_without_reading_it(stl):
+    import os
+
+    from undulate.body.prepared import is_record
+    from undulate.inputs import MAX_BYTES
+
+    rec = record_path(stl)
+    with open(rec, "wb") as fh:  # sparse: larger than a record may be
+        fh.truncate(MAX_BYTES["prepare record"] + 1)
+    notes = []
+    assert read_record(stl, notes) is None and not is_record(rec)
+    assert len(notes) == 1 and "is more than the" in notes[0]
+    rec.unlink()
+    os.mkfifo(rec)  # a FIFO would block a plain read
+    assert read_record(stl, []) is None and not is_record(rec)

@@ -364,7 +364,11 @@ def test_read_skeleton(tmp_path):
     assert np.array_equal(S.read_skeleton(toml), pts)
     bad = tmp_path / "bad.txt"
     bad.write_text("0 0\n1 1\n")
-    for path, match in [(bad, "at least 4"), (tmp_path / "none.txt", "cannot read")]:
+    import os
+
+    os.mkfifo(tmp_path / "pipe.txt")  # refused, not read (a read would block)
+    for path, match in [(bad, "at least 4"), (tmp_path / "none.txt", "no such file"),
+                        (tmp_path / "pipe.txt", "not a regular file")]:
         with pytest.raises(ConfigError, match=match) as exc:
             S.read_skeleton(path)
         assert str(path) in str(exc.value)

@@ -185,3 +185,14 @@ def test_orientation_verdict_per_decision(tmp_path):
     assert re.search(r"^  head: -x, decided", text, flags=re.M)
     assert re.search(r"^  back: undecided between [+-]z", text, flags=re.M)
     assert "dorsal undecided: a run refuses it; give mesh.dorsal" in text
+
+
+def test_preview_never_replaces_the_mesh_and_is_refused_before_reading(sphere_stl, tmp_path):
+    # --preview naming the mesh itself (a .png mesh cannot exist, so through a link of
+    # that name) and a --preview into a missing folder are refused before the mesh is read
+    link = tmp_path / "mesh.png"
+    link.symlink_to(sphere_stl)
+    for png, match in ((link, "symbolic link"), (tmp_path / "no" / "p.png", "does not exist")):
+        with pytest.raises(OutputError, match=match):
+            run(tmp_path / "not-read.stl", "--preview", png)
+    assert sphere_stl.read_bytes()[:5] != b"\x89PNG\r"

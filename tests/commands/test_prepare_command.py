@@ -388,3 +388,38 @@ def test_an_undecided_axis_is_refused_with_its_candidates(tmp_path, capsys):
     assert code == 5 and len(lines) == 1, err
     assert "trout.stl: the shape does not decide the dorsal axis" in lines[0]
     assert "give --dorsal +z or -z" in lines[0] and not (tmp_path / "o.stl").exists()
+
+
+# ------------------------------------------------------------------ files beside --out
+def test_files_beside_out_replace_only_what_prepare_wrote(tmp_path, capsys):
+    from undulate.body.prepared import is_record
+    from undulate.outputs.figures.preview import is_preview
+
+    src = fish_in(tmp_path, defects=False)
+    out = tmp_path / "fish_b.stl"
+    photo = tmp_path / "fish_b.png"
+    photo.write_bytes(b"\x89PNG\r\n\x1a\n" + b"\0" * 64)  # a user's own picture
+    code, _, err = prepare(src, "--out", out, "--axial", "-z", "--dorsal", "+y", capsys=capsys)
+    assert code == 9 and err.count("\n") == 1 and "fish_b.png" in err and "not one it wrote" in err
+    assert photo.read_bytes()[8:] == b"\0" * 64 and not out.exists()
+    photo.unlink()
+    notes = tmp_path / "fish_b.undulate.json"
+    notes.write_text('{"mine": true}\n')  # not a record of prepare's
+    code, _, err = prepare(src, "--out", out, "--axial", "-z", "--dorsal", "+y", capsys=capsys)
+    assert code == 9 and "fish_b.undulate.json" in err and notes.read_text() == '{"mine": true}\n'
+    notes.unlink()
+    for _ in range(2):  # the second run replaces the record and preview the first wrote
+        code, _, err = prepare(src, "--out", out, "--axial", "-z", "--dorsal", "+y",
+                               capsys=capsys)
+        assert code == 0, err
+    assert is_record(notes) and is_preview(photo) and not is_preview(src)
+
+
+def test_out_and_its_preview_are_never_an_input_or_a_link(tmp_path, capsys):
+    src = fish_in(tmp_path, defects=False)
+    code, _, err = prepare(src, "--out", src, capsys=capsys)  # --out is the mesh itself
+    assert code == 9 and "would overwrite the input" in err
+    (tmp_path / "o.png").symlink_to(tmp_path / "elsewhere.png")
+    code, _, err = prepare(src, "--out", tmp_path / "o.stl", capsys=capsys)
+    assert code == 9 and "symbolic link" in err and not (tmp_path / "elsewhere.png").exists()
+    assert not (tmp_path / "o.stl").exists()

@@ -29,7 +29,8 @@ import numpy as np
 
 from undulate.atomic import atomic_write_bytes
 from undulate.body.frame import parse_unit
-from undulate.errors import ConfigError
+from undulate.errors import ConfigError, UndulateError
+from undulate.inputs import read_input_text
 from undulate.vocabulary import DEFAULT_AXES, INPUT_AXES
 
 #: What the record's ``format`` field says, and the version this module writes and reads.
@@ -137,6 +138,18 @@ class PreparedRecord:
         return np.asarray(self.rotation, dtype=float)
 
 
+def is_record(path: str | Path) -> bool:
+    """Whether ``path`` holds a record ``prepare`` wrote (its ``format`` field), any version.
+
+    A file that is not one (unreadable, too large, not JSON, another format) is not.
+    """
+    try:
+        data = json.loads(read_input_text(path, what="prepare record", error=ConfigError))
+    except (UndulateError, json.JSONDecodeError):
+        return False
+    return isinstance(data, dict) and data.get("format") == RECORD_FORMAT
+
+
 def write_record(stl: str | Path, record: PreparedRecord) -> Path:
     """Write the record of ``stl`` beside it, atomically; return its path."""
     text = json.dumps(record.to_json(), indent=1) + "\n"
@@ -163,8 +176,9 @@ def read_record(stl: str | Path, notes: list | None = None) -> PreparedRecord | 
     if stl.suffix.lower() != ".stl" or not rec.is_file():
         return None
     try:
-        record = PreparedRecord.from_json(json.loads(rec.read_bytes().decode("utf-8")))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, TypeError, ValueError) as exc:
+        text = read_input_text(rec, what="prepare record", error=ConfigError)
+        record = PreparedRecord.from_json(json.loads(text))
+    except (UndulateError, json.JSONDecodeError, TypeError, ValueError) as exc:
         _note(notes, f"warning: {rec}: not a record undulate reads ({exc}); ignored: the "
                      f"orientation and unit of {stl.name} are found as for any mesh; "
                      "delete it or prepare the mesh again")

@@ -39,6 +39,7 @@ from undulate.body.midline.curve import DENSE, Midline, unbend
 from undulate.body.midline.find import SKELETON_HINT, STATIONS, bend_axis, find_midline
 from undulate.body.midline.sections import checked_mesh, section_centroids
 from undulate.errors import ConfigError, MeshDefectError
+from undulate.inputs import read_input_text
 from undulate.mesh.measures import volume
 
 #: Largest distance (fraction of L) of the midline found again on a body straightened
@@ -504,11 +505,8 @@ def read_skeleton(path) -> np.ndarray:
     """
     path = Path(path)
     fix = "give at least 4 points x y z from nose to tail, one per line (or a TOML skeleton)"
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read the skeleton ({exc.__class__.__name__}); "
-                          "give an existing text or TOML file") from exc
+    text = read_input_text(path, what="skeleton", error=ConfigError,
+                           hint="give an existing text or TOML file")
     if path.suffix.lower() == ".toml":
         try:
             doc = tomllib.loads(text)

@@ -19,11 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from undulate.atomic import atomic_path, output_named
+from undulate.atomic import atomic_path
 from undulate.body.frame import BodyFrame, parse_unit
 from undulate.body.orientation import TILT_BOUND, candidates, guess_orientation, tilt_angle
 from undulate.body.prepared import read_record, record_path, recorded_frame
 from undulate.errors import ConfigError, MeshDefectError, OutputError
+from undulate.inputs import check_output_file
 from undulate.mesh.io.read import load_mesh
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.measures import area, volume
@@ -222,6 +223,13 @@ def _run(args: argparse.Namespace, out) -> int:
     target = getattr(args, "out", None)
     if target is not None and target.suffix.lower() != ".stl":
         raise OutputError(f"{target}: --out writes binary STL; give a file name ending in .stl")
+    preview = getattr(args, "preview", None)
+    if preview is not None:  # refused before the mesh is read, as every output
+        preview = check_output_file(preview, suffix=".png", option="--preview",
+                                    inputs=[path, target])
+        if (getattr(args, "axial", None) is None) != (getattr(args, "dorsal", None) is None):
+            raise ConfigError("--axial and --dorsal: give both or neither (then both are found "
+                              "from the shape)")
     if path.suffix.lower() == ".stl":
         stl = read_stl(path)
         V, F = deduplicate(stl.triangles)
@@ -246,12 +254,6 @@ def _run(args: argparse.Namespace, out) -> int:
         V, F, notes = repair_surface(V, F)
         for note in notes or ["nothing to repair"]:
             print(f"repair: {note}", file=out)
-    preview = getattr(args, "preview", None)
-    if preview is not None:
-        preview = output_named(preview, ".png", "--preview")
-        if (getattr(args, "axial", None) is None) != (getattr(args, "dorsal", None) is None):
-            raise ConfigError("--axial and --dorsal: give both or neither (then both are found "
-                              "from the shape)")
     found: dict = {}
     lines, clean = report_lines(V, F, scale=scale, body=getattr(args, "body", "fish"),
                                 found=found)

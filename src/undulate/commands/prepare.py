@@ -37,6 +37,7 @@ from undulate.body.prepared import (
     UNIT_AGREEMENT,
     PreparedRecord,
     file_sha256,
+    is_record,
     read_record,
     record_path,
     recorded_frame,
@@ -44,12 +45,13 @@ from undulate.body.prepared import (
 )
 from undulate.body.straighten import read_skeleton, straighten_mesh
 from undulate.errors import ConfigError, MeshDefectError, OutputError
+from undulate.inputs import check_output_file
 from undulate.limits import MAX_LENGTH, MAX_PREPARE_FACES, check_count, check_number
 from undulate.mesh.io.read import load_mesh
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.repair.prepare import Step, prepare
 from undulate.mesh.repair.verdict import surface_defects
-from undulate.outputs.figures.preview import plot_preview
+from undulate.outputs.figures.preview import is_preview, plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
 from undulate.vocabulary import BEND_PLANES, BODY_KINDS, INPUT_AXES, PREPARE_KEEP
 
@@ -180,6 +182,7 @@ def _run(args: argparse.Namespace, out) -> int:
     path, target = Path(args.mesh), Path(args.out)
     if target.suffix.lower() != ".stl":
         raise OutputError(f"{target}: prepare writes binary STL; give a file name ending in .stl")
+    _check_outputs(target, inputs=(path, getattr(args, "skeleton", None)))
     if (args.axial is None) != (args.dorsal is None):
         raise MeshDefectError("give both --axial and --dorsal, or neither (then both are "
                               "found from the shape)")
@@ -358,6 +361,26 @@ def _to_length(V, F, args, scale: float, length, source_record, chosen: dict):
     chosen["length_from"] = f"--length {length:g}"
     return V * k, Step("length", True, f"scaled by {k:.6g} to a nose-to-tail length of "
                        f"{length:g} m ({scale * k:.6g} m per input unit)")
+
+
+def _check_outputs(target: Path, *, inputs) -> None:
+    """Refuse, before any work, outputs that would replace an input or a file not undulate's.
+
+    ``--out`` and the two files written beside it, the record and the preview, follow
+    :func:`undulate.inputs.check_output_file` (no link, no folder or FIFO, not an input);
+    the two beside it, whose names the user did not give, replace only a record or a
+    preview that ``prepare`` wrote before (:func:`undulate.body.prepared.is_record`,
+    :func:`undulate.outputs.figures.preview.is_preview`).
+    """
+    check_output_file(target, suffix=".stl", option="--out", inputs=inputs)
+    beside = ((record_path(target), ".json", "the record", is_record),
+              (target.with_suffix(".png"), ".png", "the preview", is_preview))
+    for p, suffix, what, ours in beside:
+        check_output_file(p, suffix=suffix, option=f"{what} of --out", inputs=inputs)
+        if p.exists() and not ours(p):
+            raise OutputError(f"{p}: prepare writes {what} of {target.name} under this name, "
+                              f"and this file is not one it wrote; move it away or choose "
+                              "another --out")
 
 
 def _write_preview(V, F, target: Path, source: Path, chosen: dict, L: float) -> Path:

@@ -8,20 +8,28 @@ upside down, rolled on its side or head to tail shows as such here.
 
 from __future__ import annotations
 
+import os
+import struct
+
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from undulate.outputs.figures.render import render_view, set_view_limits, view_limits
+from undulate.outputs.figures.style import new_figure
 from undulate.vocabulary import DORSAL_VIEW, LATERAL_VIEW
 
-__all__ = ["PREVIEW_DPI", "PREVIEW_SIZE", "plot_preview"]
+__all__ = ["PREVIEW_DPI", "PREVIEW_SIZE", "PREVIEW_SOFTWARE", "is_preview", "plot_preview"]
 
 #: Figure size (inches) and resolution: 1000 x 720 pixels.
 PREVIEW_SIZE = (10.0, 7.2)
 PREVIEW_DPI = 100
 #: Colour of a line that says a decision is uncertain.
 UNSURE = "#b00000"
+#: The PNG ``Software`` text of a preview: how ``prepare`` knows a picture beside its
+#: output as its own (it replaces no other file of that name).
+PREVIEW_SOFTWARE = "undulate body preview"
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: Most chunks read before the image data while looking for that text.
+_MAX_CHUNKS = 64
 
 
 def plot_preview(V: np.ndarray, F: np.ndarray, path, *, name: str = "body",
@@ -59,8 +67,7 @@ def plot_preview(V: np.ndarray, F: np.ndarray, path, *, name: str = "body",
     used = V[np.unique(F)]
     lo, hi = used.min(axis=0), used.max(axis=0)
     L = float(hi[0] - lo[0])
-    fig = Figure(figsize=PREVIEW_SIZE, layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure(PREVIEW_SIZE, PREVIEW_DPI)
     lines = [(t, "0.15") for t in notes] + [(t, UNSURE) for t in unsure]
     grid = fig.add_gridspec(3, 1, height_ratios=(1.0, 1.0, 0.1 + 0.06 * min(len(lines), 8)))
     side, top, text = (fig.add_subplot(grid[i]) for i in range(3))
@@ -80,7 +87,37 @@ def plot_preview(V: np.ndarray, F: np.ndarray, path, *, name: str = "body",
         short = line if len(line) <= 190 else line[:189] + "…"
         text.text(0.0, 1.0 - i / 8, short, fontsize=8, color=colour, ha="left", va="top",
                   transform=text.transAxes, in_layout=False)
-    fig.savefig(path, dpi=PREVIEW_DPI, format="png")
+    fig.savefig(path, dpi=PREVIEW_DPI, format="png", metadata={"Software": PREVIEW_SOFTWARE})
+
+
+def is_preview(path: str | os.PathLike) -> bool:
+    """Whether ``path`` is a PNG that :func:`plot_preview` wrote (its ``Software`` text).
+
+    Reads the chunk headers before the image data only (at most :data:`_MAX_CHUNKS`
+    chunks), so a large or foreign file costs a few reads.  A missing, unreadable or
+    non-PNG file is not a preview.
+    """
+    want = b"Software\x00" + PREVIEW_SOFTWARE.encode("latin-1")
+    try:
+        with open(path, "rb") as fh:
+            if fh.read(8) != _PNG_SIGNATURE:
+                return False
+            for _ in range(_MAX_CHUNKS):
+                head = fh.read(8)
+                if len(head) < 8:
+                    return False
+                length, kind = struct.unpack(">I4s", head)
+                if kind in (b"IDAT", b"IEND"):
+                    return False
+                if kind == b"tEXt" and length <= 1024:
+                    if fh.read(length) == want:
+                        return True
+                    fh.seek(4, os.SEEK_CUR)  # the chunk's CRC
+                else:
+                    fh.seek(length + 4, os.SEEK_CUR)
+    except OSError:
+        return False
+    return False
 
 
 def _label_ends(ax, P: np.ndarray, j: int) -> None:

@@ -8,14 +8,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-
-from undulate.atomic import atomic_path
 from undulate.motion.fit_kick import KickFitCurves
 from undulate.motion.fit_wave import WaveFitCurves
+from undulate.outputs.figures.style import new_figure, save_png
 
 __all__ = ["plot_kick_fit", "plot_wave_fit"]
+
+#: Resolution of the fit figures (pixels per inch).
+FIT_DPI = 120
 
 
 def plot_kick_fit(curves: KickFitCurves, path) -> Path:
@@ -32,8 +32,7 @@ def plot_kick_fit(curves: KickFitCurves, path) -> Path:
     -------
     Path
     """
-    fig = Figure(figsize=(12, 6))
-    FigureCanvasAgg(fig)
+    fig = new_figure((12, 6), FIT_DPI, layout=None)
     axes = fig.subplots(2, 3, sharex=True)
     for ax, (name, y, fitted, unit, r, harmonics) in zip(axes.flat, curves.channels,
                                                         strict=True):
@@ -47,10 +46,7 @@ def plot_kick_fit(curves: KickFitCurves, path) -> Path:
     fig.suptitle(f"dolphin kick fitted at {curves.frequency:.3g} Hz over "
                  f"{curves.cycles:.1f} cycles", fontsize=10)
     fig.tight_layout()
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format=path.suffix.lstrip(".") or "png")
-    return path
+    return save_png(fig, path)
 
 
 def plot_wave_fit(curves: WaveFitCurves, path) -> Path:
@@ -67,8 +63,7 @@ def plot_wave_fit(curves: WaveFitCurves, path) -> Path:
     -------
     Path
     """
-    fig = Figure(figsize=(11, 4.2))
-    FigureCanvasAgg(fig)
+    fig = new_figure((11, 4.2), FIT_DPI, layout=None)
     axes = fig.subplots(1, 2)
     ax = axes[0]
     for j, (i, tau, w, classic, tabulated) in enumerate(curves.nodes):
@@ -94,7 +89,4 @@ def plot_wave_fit(curves: WaveFitCurves, path) -> Path:
     ax.set_title(f"midlines over one cycle, L = {1e3 * curves.length:.1f} mm, "
                  f"F = {curves.frequency:.3g} Hz", fontsize=9)
     fig.tight_layout()
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format=path.suffix.lstrip(".") or "png")
-    return path
+    return save_png(fig, path)

@@ -9,11 +9,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-
-from undulate.atomic import atomic_path
 from undulate.outputs.cfd.forces import ForceHistory
+from undulate.outputs.figures.style import new_figure, save_png
 
 __all__ = ["plot_forces"]
 
@@ -43,8 +40,7 @@ def plot_forces(history: ForceHistory, path: str | os.PathLike[str], *, flow_axi
     Path
         The file written.
     """
-    fig = Figure(figsize=(8.0, 5.0), dpi=120)
-    FigureCanvasAgg(fig)
+    fig = new_figure((8.0, 5.0), 120, layout=None)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     t = history.t
     drag = history.along(flow_axis, flow_sign)
@@ -69,7 +65,4 @@ def plot_forces(history: ForceHistory, path: str | os.PathLike[str], *, flow_axi
     if title:
         ax1.set_title(title, fontsize=10)
     fig.tight_layout()
-    target = Path(path)
-    with atomic_path(target) as tmp:
-        fig.savefig(tmp, format="png", dpi=fig.dpi)
-    return target
+    return save_png(fig, path)

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PolyCollection
-from matplotlib.figure import Figure
 
 from undulate.body.landmarks_auto import SURFACE_TIPS
+from undulate.outputs.figures.style import new_figure
 
 __all__ = ["plot_landmarks"]
 
@@ -41,8 +40,7 @@ def plot_landmarks(V: np.ndarray, F: np.ndarray, points: dict, path, *,
     """
     V = np.asarray(V, float)
     F = np.asarray(F, np.int64)
-    fig = Figure(figsize=(8, 10), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((8, 10), 110)
     axes = fig.subplots(1, 2)
     views = (("front (belly side)", 1, -1.0), ("side (from the left)", 2, 1.0))
     for ax, (name, j, sign) in zip(axes, views, strict=True):
@@ -74,4 +72,4 @@ def plot_landmarks(V: np.ndarray, F: np.ndarray, points: dict, path, *,
         ax.set_ylabel("−x (m)")
     if title:
         fig.suptitle(title)
-    fig.savefig(path, dpi=110, format="png")
+    fig.savefig(path, dpi=fig.dpi, format="png")

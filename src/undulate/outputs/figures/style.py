@@ -58,9 +58,12 @@ SHADE_COLOR = "#d9d9d9"
 
 _OTHER_COLORS = ("tab:orange", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
 
-def new_figure(figsize, dpi) -> Figure:
-    """A figure with its own Agg canvas and constrained layout."""
-    fig = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+def new_figure(figsize, dpi, *, layout: str | None = "constrained") -> Figure:
+    """A figure with its own Agg canvas (never pyplot's) and, by default, constrained layout.
+
+    ``layout=None`` for a figure that lays itself out (``tight_layout`` after drawing).
+    """
+    fig = Figure(figsize=figsize, dpi=dpi, layout=layout)
     FigureCanvasAgg(fig)
     return fig
 

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from undulate.atomic import atomic_write_bytes
-from undulate.body.frame import parse_unit
+from undulate.body.frame import parse_axis, parse_unit
 from undulate.errors import ConfigError, UndulateError
 from undulate.inputs import read_input_text
 from undulate.vocabulary import DEFAULT_AXES, INPUT_AXES
@@ -230,7 +230,9 @@ def recorded_frame(record: PreparedRecord, *, axial=None, dorsal=None, unit=None
     """
     rec = record_path(where).name
     for key, given in zip(INPUT_AXES, (axial, dorsal), strict=True):
-        if given is not None and _signed(given) != DEFAULT_AXES[key]:
+        body_axis = parse_axis(DEFAULT_AXES[key], where=key)
+        if given is not None and not np.array_equal(parse_axis(given, where=f"{option}{key}"),
+                                                    body_axis):
             raise ConfigError(
                 f"{option}{key} = {given!r} conflicts with {rec}, which records that the file "
                 f"is already in the body frame (its {key} axis is {DEFAULT_AXES[key]!r}; "
@@ -246,8 +248,3 @@ def recorded_frame(record: PreparedRecord, *, axial=None, dorsal=None, unit=None
                 "rescales it)")
         unit = "m"
     return DEFAULT_AXES["axial"], DEFAULT_AXES["dorsal"], unit
-
-
-def _signed(axis: str) -> str:
-    s = str(axis).strip().lower()
-    return s if s[:1] in "+-" else "+" + s

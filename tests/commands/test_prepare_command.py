@@ -423,3 +423,25 @@ def test_out_and_its_preview_are_never_an_input_or_a_link(tmp_path, capsys):
     code, _, err = prepare(src, "--out", tmp_path / "o.stl", capsys=capsys)
     assert code == 9 and "symbolic link" in err and not (tmp_path / "elsewhere.png").exists()
     assert not (tmp_path / "o.stl").exists()
+
+
+def test_the_stl_its_record_and_preview_are_written_together_or_not_at_all(tmp_path, capsys,
+                                                                             monkeypatch):
+    import undulate.commands.prepare as cp
+    from undulate.errors import OutputError
+
+    src = fish_in(tmp_path, defects=False)
+    out = tmp_path / "fish_b.stl"
+    axes = ("--axial", "-z", "--dorsal", "+y")
+    assert prepare(src, "--out", out, *axes, capsys=capsys)[0] == 0
+    before = {p.name: p.read_bytes() for p in tmp_path.glob("fish_b*")}
+    assert sorted(before) == ["fish_b.png", "fish_b.stl", "fish_b.undulate.json"]
+
+    def full_disk(*a, **kw):  # the last of the three fails
+        raise OutputError("fish_b.png: cannot be written (No space left on device)")
+
+    monkeypatch.setattr(cp, "plot_preview", full_disk)
+    code, _, err = prepare(src, "--out", out, "--length", "3", *axes, capsys=capsys)
+    assert code == OutputError.exit_code and "No space left" in err
+    assert {p.name: p.read_bytes() for p in tmp_path.glob("fish_b*")} == before  # all old
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary

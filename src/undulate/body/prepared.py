@@ -150,10 +150,14 @@ def is_record(path: str | Path) -> bool:
     return isinstance(data, dict) and data.get("format") == RECORD_FORMAT
 
 
+def record_text(record: PreparedRecord) -> str:
+    """The record as the JSON text written beside its STL."""
+    return json.dumps(record.to_json(), indent=1) + "\n"
+
+
 def write_record(stl: str | Path, record: PreparedRecord) -> Path:
     """Write the record of ``stl`` beside it, atomically; return its path."""
-    text = json.dumps(record.to_json(), indent=1) + "\n"
-    return atomic_write_bytes(record_path(stl), text.encode())
+    return atomic_write_bytes(record_path(stl), record_text(record).encode())
 
 
 def read_record(stl: str | Path, notes: list | None = None) -> PreparedRecord | None:

@@ -15,6 +15,7 @@ run on the file reads instead of guessing the orientation again, and a preview p
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import importlib.util
 import sys
@@ -40,8 +41,8 @@ from undulate.body.prepared import (
     is_record,
     read_record,
     record_path,
+    record_text,
     recorded_frame,
-    write_record,
 )
 from undulate.body.straighten import read_skeleton, straighten_mesh
 from undulate.errors import ConfigError, MeshDefectError, OutputError
@@ -233,10 +234,16 @@ def _run(args: argparse.Namespace, out) -> int:
                   frame_from=chosen["from"], confident=chosen["confident"], length=L,
                   metres=metres, length_from=chosen["length_from"], body=args.body,
                   steps=tuple(line for step in result.steps for line in step.lines()))
-    with hold_sigterm():  # a SIGTERM waits for the files to be complete
-        written = write_stl(target, result.V, result.F, protect=[path])
-        rec = write_record(written, PreparedRecord(stl_sha256=file_sha256(written), **record))
-        picture = _write_preview(result.V, result.F, target, path, chosen, L)
+    written, rec, picture = target, record_path(target), target.with_suffix(".png")
+    # the three files or none: each written to a temporary sibling, all renamed at the end
+    # (a failure in any, a full disk, removes every temporary and leaves the old ones)
+    with hold_sigterm(), contextlib.ExitStack() as renames:
+        stl_tmp, rec_tmp, png_tmp = (renames.enter_context(atomic_path(p))
+                                     for p in (written, rec, picture))
+        write_stl(stl_tmp, result.V, result.F, protect=[path])
+        rec_tmp.write_text(record_text(PreparedRecord(stl_sha256=file_sha256(stl_tmp),
+                                                      **record)))
+        _write_preview(result.V, result.F, png_tmp, target, path, chosen, L)
     Vw, Fw = deduplicate(read_stl(written).triangles)
     left = surface_defects(Vw, Fw)
     units = "m" if metres else "model units (give --unit or --length for metres)"
@@ -383,9 +390,9 @@ def _check_outputs(target: Path, *, inputs) -> None:
                               "another --out")
 
 
-def _write_preview(V, F, target: Path, source: Path, chosen: dict, L: float) -> Path:
-    """Draw ``<out>.png``: the prepared body from the side and from above (atomic)."""
-    picture = target.with_suffix(".png")
+def _write_preview(V, F, picture: Path, target: Path, source: Path, chosen: dict,
+                   L: float) -> None:
+    """Draw the preview of ``target`` into ``picture``: the body from the side and above."""
     notes = [f"{source.name}: axial {chosen['axial']!r} -> x, dorsal {chosen['dorsal']!r} -> z "
              f"({'found from the shape' if chosen['from'] == 'shape' else chosen['from']}); "
              f"length {L:.4g} {'m' if chosen['metres'] else 'model units'} "
@@ -393,7 +400,5 @@ def _write_preview(V, F, target: Path, source: Path, chosen: dict, L: float) -> 
     unsure = ([] if chosen["confident"] else
               ["orientation found at LOW confidence: check head and back; give --axial and "
                "--dorsal if they are wrong"])
-    with atomic_path(picture) as tmp:
-        plot_preview(V, F, tmp, name=target.stem, unit="m" if chosen["metres"] else
-                     "model units", notes=notes, unsure=unsure)
-    return picture
+    plot_preview(V, F, picture, name=target.stem, unit="m" if chosen["metres"] else
+                 "model units", notes=notes, unsure=unsure)

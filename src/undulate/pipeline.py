@@ -179,7 +179,8 @@ def _write_run(settings: Settings, options: JobOptions, body: Body, deformation,
         progress["recorded"] = True
         raise stopped[0]
     if options.plots and not result.interrupted:
-        write_run_figures(options.out / "plots", body, deformation, result)
+        write_run_figures(options.out / "plots", body, deformation, result,
+                          f_hz=cycle_frequency(settings, body.kind))
     return result, summary
 
 

@@ -54,3 +54,33 @@ def test_animation_gif(tmp_path, body):
         sheets.write_animation(body, [], tmp_path / "none.gif", view="dorsal")
     with pytest.raises(ConfigError, match="fps"):
         sheets.write_animation(body, [], tmp_path / "none.gif", view="dorsal", fps=0)
+
+
+@pytest.mark.parametrize(("frames", "period", "shown"), [
+    (40, 1.0, 40),      # the trout at 1 Hz: 2.5 cs a frame
+    (40, 0.5, 25),      # the swimmer at 2 Hz: 40 frames would last 1.25 cs, under 2
+    (7, 0.37, 7),       # delays that do not divide the period
+    (40, 0.01, 1),      # a cycle shorter than the shortest delay
+])
+def test_gif_schedule_plays_the_period(frames, period, shown):
+    phases, delays = sheets.gif_schedule(frames, period)
+    assert len(phases) == len(delays) == shown
+    np.testing.assert_allclose(phases, np.arange(shown) / shown)
+    assert delays.min() >= sheets.MIN_GIF_DELAY_CS
+    if shown > 1:   # every frame starts within half a centisecond of its true time
+        starts = np.concatenate([[0], np.cumsum(delays)])
+        assert np.abs(starts - 100 * period * np.arange(shown + 1) / shown).max() <= 0.5
+
+
+def test_animation_gif_delays_read_back_as_the_period(tmp_path, body):
+    wag = Wag(body)
+    phases, delays = sheets.gif_schedule(6, 0.37)
+    p = sheets.write_animation(body, (wag.pose(t) for t in phases), tmp_path / "real.gif",
+                               view="dorsal", delays=delays, figsize=(2.0, 1.0), dpi=30)
+    with Image.open(p) as im:
+        read = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            read.append(im.info["duration"])
+    assert read == [10 * int(d) for d in delays]
+    assert abs(sum(read) / 1000 - 0.37) <= 0.005    # the period to the centisecond

@@ -29,7 +29,7 @@ def time_steps(deformation, body: Body) -> dict:
 
 
 def write_run_figures(folder: Path, body: Body, deformation, result: CycleResult,
-                      *, animation: bool = True) -> list[Path]:
+                      *, animation: bool = True, f_hz: float = 1.0) -> list[Path]:
     """Write the figures of one run into ``folder`` and return their paths.
 
     Parameters
@@ -43,7 +43,11 @@ def write_run_figures(folder: Path, body: Body, deformation, result: CycleResult
     result : CycleResult
         The measured cycle.
     animation : bool
-        Also write ``cycle.gif`` (one rendered frame per cycle frame).
+        Also write ``cycle.gif``: the cycle in real time, one rendered frame per
+        cycle frame, or fewer when a frame would last under 2 cs
+        (:func:`undulate.outputs.figures.sheets.gif_schedule`).
+    f_hz : float
+        Cycle frequency (Hz), which sets the GIF's pace.
 
     Returns
     -------
@@ -58,11 +62,12 @@ def write_run_figures(folder: Path, body: Body, deformation, result: CycleResult
     poses = {k: deformation.pose(t) for k, t in marks.items()}
     out.append(sheets.plot_motion_sheet(body, poses, folder / "motion_sheet.png"))
     if animation and result.metrics:
-        frames = len(result.metrics)
-        cycle = (deformation.pose(k / frames) for k in range(frames))
+        phases, delays = sheets.gif_schedule(len(result.metrics), 1.0 / f_hz)
+        cycle = (deformation.pose(float(t)) for t in phases)
         lim = _limits(body, [p.V for p in poses.values()], ANIMATION_VIEW[body.kind])
         out.append(sheets.write_animation(body, cycle, folder / "cycle.gif",
-                                          view=ANIMATION_VIEW[body.kind], limits=lim))
+                                          view=ANIMATION_VIEW[body.kind], limits=lim,
+                                          delays=delays))
     worst = max(result.metrics, key=lambda m: m.folds + max(m.self_intersections_added, 0),
                 default=None)
     if worst is not None and worst.folds + max(worst.self_intersections_added, 0) > 0:

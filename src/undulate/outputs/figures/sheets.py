@@ -27,7 +27,12 @@ from undulate.outputs.figures.render import (
 from undulate.outputs.figures.style import BODY_COLOR, SHADE_COLOR, new_figure, save_png
 from undulate.vocabulary import ANTERIOR_VIEW, BEND_AXIS, DORSAL_VIEW, LATERAL_VIEW
 
-__all__ = ["default_views", "plot_defects", "plot_motion_sheet", "write_animation"]
+__all__ = ["MIN_GIF_DELAY_CS", "default_views", "gif_schedule", "plot_defects",
+           "plot_motion_sheet", "write_animation"]
+
+#: Shortest GIF frame delay (centiseconds) that browsers honour: Chromium, Firefox and
+#: Safari show a delay of 0 or 1 cs as 10 cs, so a faster GIF would play slower.
+MIN_GIF_DELAY_CS = 2
 
 
 # --------------------------------------------------------------------------- shaded bodies
@@ -211,6 +216,39 @@ def plot_defects(
     return save_png(fig, path)
 
 
+def gif_schedule(frames: int, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Phases and delays of a GIF that plays one cycle of ``period`` seconds in real time.
+
+    GIF delays are whole centiseconds.  The cycle is shown as ``n`` frames at the
+    phases ``j / n`` (``n = frames``, or fewer when a frame would last under
+    :data:`MIN_GIF_DELAY_CS`), and frame j lasts ``r(100 T (j+1)/n) − r(100 T j/n)``
+    cs with ``r(x) = ⌊x + ½⌋``: every frame starts within 5 ms of its true time,
+    and the loop lasts the period rounded to the centisecond.
+
+    Parameters
+    ----------
+    frames : int
+        Frames of the cycle (at most this many are shown).
+    period : float
+        Period of the motion (s), ``1 / f_Hz``.
+
+    Returns
+    -------
+    phases : ndarray of float, shape (n,)
+        Phases in ``[0, 1)`` of the frames to draw.
+    delays : ndarray of int, shape (n,)
+        Their delays (centiseconds), each at least :data:`MIN_GIF_DELAY_CS`.
+    """
+    if not (np.isfinite(period) and period > 0):
+        raise ConfigError(f"period = {period!r}: expected a positive number of seconds")
+    cs = 100.0 * float(period)
+    n = max(1, min(int(frames), int(cs // MIN_GIF_DELAY_CS)))
+    starts = np.floor(cs * np.arange(n + 1) / n + 0.5).astype(np.int64)
+    delays = np.diff(starts)
+    delays[-1] = max(delays[-1], MIN_GIF_DELAY_CS)  # a cycle under 2 cs: one frame of 2 cs
+    return np.arange(n) / n, delays
+
+
 def write_animation(
     body,
     poses: Iterable,
@@ -218,6 +256,7 @@ def write_animation(
     *,
     view: str,
     fps: float = 10,
+    delays: Sequence[int] | None = None,
     limits: tuple | None = None,
     shade: bool = True,
     color=BODY_COLOR,
@@ -237,7 +276,10 @@ def write_animation(
     view : {"dorsal", "lateral", "anterior"}
         Viewing direction.
     fps : float
-        Frames per second.
+        Frames per second, when ``delays`` is not given (rounded to whole
+        centiseconds per frame, as GIF stores them).
+    delays : sequence of int, optional
+        Delay of each frame in centiseconds (see :func:`gif_schedule`).
     limits : ((u_min, u_max), (v_min, v_max)), optional
         Fixed drawing limits (m).  Without them the poses are first collected
         to find their common limits; pass limits to stream a long sequence.
@@ -290,8 +332,13 @@ def write_animation(
         images.append(Image.fromarray(rgb).convert("P", palette=Image.Palette.ADAPTIVE))
     if not images:
         raise OutputError(f"{path}: no frames to animate")
+    if delays is None:
+        delays = [max(int(round(100.0 / fps)), MIN_GIF_DELAY_CS)] * len(images)
+    if len(delays) != len(images):
+        raise ConfigError(f"delays: {len(delays)} given for {len(images)} frames; give one "
+                          "per frame")
     target = Path(path)
-    with atomic_path(target) as tmp:
+    with atomic_path(target) as tmp:   # Pillow takes milliseconds and stores centiseconds
         images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
-                       duration=max(int(round(1000.0 / fps)), 10), loop=0)
+                       duration=[10 * int(d) for d in delays], loop=0)
     return target

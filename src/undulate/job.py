@@ -120,7 +120,7 @@ def run_claims(options: JobOptions) -> list[str]:
     if "foam" in options.formats:
         claims += ["foam", "foam/*"]
     if "glb" in options.formats:
-        claims.append("cycle.glb")
+        claims += ["cycle.glb", "viewer.html"]
     if "usd" in options.formats:  # and the crate USD exports before the atomic rename
         claims += ["cycle.usdc", ".cycle.usdc.*.tmp.usdc"]
     if options.plots:

@@ -44,6 +44,7 @@ from undulate.outputs.frames.series import VtpSeries, cycle_frequency
 from undulate.outputs.frames.stl_frame import write_stl_frame
 from undulate.outputs.graphics.animation import GlbSeries, UsdSeries
 from undulate.outputs.graphics.usd import require_usd
+from undulate.outputs.graphics.viewer import write_viewer
 from undulate.signals import hold_sigterm, raise_held_sigterm
 
 
@@ -175,6 +176,9 @@ def _write_run(settings: Settings, options: JobOptions, body: Body, deformation,
         summary["fold_guidance"] = lines
     write_metrics(options.out / "metrics.csv", result)
     write_summary(options.out / "summary.json", summary)
+    if "glb" in options.formats and not result.interrupted and result.stopped is None:
+        # after cycle.glb, metrics.csv and summary.json, which the page shows
+        write_viewer(options.out, from_above=body.bend_axis == 1)
     if stopped:
         progress["recorded"] = True
         raise stopped[0]

@@ -3,6 +3,7 @@ the files opened by the Khronos validator and Blender."""
 
 from __future__ import annotations
 
+import base64
 import json
 import struct
 
@@ -94,6 +95,8 @@ def test_every_method_writes_glb_and_usd(tmp_path, kind, method):
         assert names == ["body"] and not labels.any()
     assert np.array_equal(np.sort(parts), np.sort(labels.astype(np.float32)))
     assert json.loads((out / "summary.json").read_text())["formats"] == ["stl", "glb", "usd"]
+    page = (out / "viewer.html").read_text()   # the page beside cycle.glb holds it
+    assert base64.b64encode((out / "cycle.glb").read_bytes()).decode() in page
 
 
 def test_configured_run_in_mm_with_its_own_axes(tmp_path):

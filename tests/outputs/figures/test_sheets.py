@@ -29,6 +29,16 @@ def test_motion_sheet_png(tmp_path, body):
         sheets.plot_motion_sheet(body, poses, tmp_path / "x.png", views=("top",))
 
 
+@pytest.mark.parametrize(("steps", "ratio", "grid"), [
+    (4, 1.9, (1, 4)), (4, 0.5, (1, 4)),        # the anterior view of a swimmer: one row
+    (4, 0.39, (2, 2)), (3, 0.2, (2, 2)),       # a kick seen from the side: twice the scale
+    (5, 0.3, (2, 3)), (1, 0.1, (1, 1)),
+])
+def test_panel_grid_gives_a_wide_view_half_the_steps_per_row(steps, ratio, grid):
+    rows, cols = sheets.panel_grid(steps, ratio)
+    assert (rows, cols) == grid and rows * cols >= steps > (rows - 1) * cols
+
+
 def test_defects_png_shows_the_defects_in_red(tmp_path, body):
     pose = Wag(body).pose(0.0)
     m = run_cycle(body, Wag(body), frames=1, intersections="none", progress=False).metrics[0]

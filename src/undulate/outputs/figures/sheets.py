@@ -27,8 +27,8 @@ from undulate.outputs.figures.render import (
 from undulate.outputs.figures.style import BODY_COLOR, SHADE_COLOR, new_figure, save_png
 from undulate.vocabulary import ANTERIOR_VIEW, BEND_AXIS, DORSAL_VIEW, LATERAL_VIEW
 
-__all__ = ["MIN_GIF_DELAY_CS", "default_views", "gif_schedule", "plot_defects",
-           "plot_motion_sheet", "write_animation"]
+__all__ = ["MIN_GIF_DELAY_CS", "WIDE_VIEW_RATIO", "default_views", "gif_schedule",
+           "panel_grid", "plot_defects", "plot_motion_sheet", "write_animation"]
 
 #: Shortest GIF frame delay (centiseconds) that browsers honour: Chromium, Firefox and
 #: Safari show a delay of 0 or 1 cs as 10 cs, so a faster GIF would play slower.
@@ -47,6 +47,35 @@ def default_views(kind: str, bend_axis: int | None = None) -> tuple[str, str]:
         raise ConfigError(f"kind = {kind!r}: expected one of {sorted(BEND_AXIS)}")
     w = BEND_AXIS[kind] if bend_axis is None else int(bend_axis)
     return (ANTERIOR_VIEW, DORSAL_VIEW) if w == 1 else (ANTERIOR_VIEW, LATERAL_VIEW)
+
+
+#: A view whose panels would be lower than this fraction of their width (the lateral view
+#: of a kick, the dorsal view of a fish) is laid out with half the steps per row.
+WIDE_VIEW_RATIO = 0.5
+
+
+def panel_grid(steps: int, ratio: float) -> tuple[int, int]:
+    """Rows and columns of one view's panels in a motion sheet.
+
+    Parameters
+    ----------
+    steps : int
+        Panels (time steps) of the view.
+    ratio : float
+        Height over width of the view's limits.
+
+    Returns
+    -------
+    (int, int)
+        One row of ``steps`` panels, or, for a view wider than tall by more than
+        ``1 / WIDE_VIEW_RATIO`` (and two steps or more), rows of ``⌈steps / 2⌉``
+        panels each twice as wide, so that the plane the body bends in is drawn at
+        twice the scale.
+    """
+    if ratio >= WIDE_VIEW_RATIO or steps < 2:
+        return 1, steps
+    cols = -(-steps // 2)
+    return -(-steps // cols), cols
 
 
 def plot_motion_sheet(
@@ -78,8 +107,9 @@ def plot_motion_sheet(
     color : matplotlib colour
         Surface colour of the poses.
     figsize : (float, float), optional
-        Inches; default 3 in per column, row heights following the views'
-        aspect ratios.
+        Inches; default 3 in per step across, row heights following the views'
+        aspect ratios (a wide view's rows hold half the steps, twice as wide:
+        :func:`panel_grid`).
     dpi : int
         Pixels per inch.
 
@@ -105,27 +135,33 @@ def plot_motion_sheet(
     steps = list(poses)
     limits = [view_limits([shade] + [poses[s].V for s in steps], v) for v in views]
     ratios = [max((lv[1] - lv[0]) / (lu[1] - lu[0]), 0.2) for lu, lv in limits]
+    grids = [panel_grid(len(steps), r) for r in ratios]
+    col_w = 3.0
+    width = col_w * len(steps)   # inches of panels per row
+    heights = [rows * (width / cols * r + 0.6)
+               for (rows, cols), r in zip(grids, ratios, strict=True)]
     if figsize is None:
-        col_w = 3.0
-        figsize = (col_w * len(steps) + 0.6, sum(col_w * r + 0.6 for r in ratios) + 0.3)
+        figsize = (width + 0.6, sum(heights) + 0.3)
     fig = new_figure(figsize, dpi)
-    grid = fig.add_gridspec(len(views), len(steps), height_ratios=ratios)
-    for i, (view, lim) in enumerate(zip(views, limits, strict=True)):
+    outer = fig.add_gridspec(len(views), 1, height_ratios=heights)
+    for i, (view, lim, (rows, cols)) in enumerate(zip(views, limits, grids, strict=True)):
         vw = get_view(view)
+        inner = outer[i].subgridspec(rows, cols)
         for j, step in enumerate(steps):
-            ax = fig.add_subplot(grid[i, j])
+            ax = fig.add_subplot(inner[j // cols, j % cols])
             pose = poses[step]
             render_view(ax, shade, body.F, vw, color=SHADE_COLOR, zorder=1)
             render_view(ax, pose.V, body.F, vw, color=color, zorder=2)
             set_view_limits(ax, lim, vw)
             ax.tick_params(labelsize="x-small")
-            if i == 0:
-                ax.set_title(f"{step} t={float(pose.t):.2f}")
-            if j == 0:
+            if i == 0 or rows > 1:
+                ax.set_title(f"{step} t={float(pose.t):.2f}", fontsize="medium" if i == 0
+                             else "small")
+            if j % cols == 0:
                 ax.set_ylabel(f"{view}\n{AXIS_LABELS[vw.axes[1]]}", fontsize="small")
             else:
                 ax.tick_params(labelleft=False)
-            if i == len(views) - 1 or views[i + 1] != view:
+            if j // cols == rows - 1 or j + cols >= len(steps):
                 ax.set_xlabel(AXIS_LABELS[vw.axes[0]], fontsize="small")
     return save_png(fig, path)
 

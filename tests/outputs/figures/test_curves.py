@@ -74,6 +74,41 @@ def test_error_curves_png(tmp_path, body, results):
         curves.plot_error_curves(results, tmp_path / "missing" / "x.png")
 
 
+def test_rounding_level_covers_the_errors_of_a_rigid_motion(body, results):
+    level = curves.rounding_level(len(body.F))
+    assert level == pytest.approx(100 * 4 * np.finfo(float).eps * np.sqrt(len(body.F)))
+    for col in ("length_error_pct", "volume_error_pct", "area_deviation_pct"):
+        errors = np.abs(results[0].column(col))   # a rotation changes nothing but rounding
+        assert errors.max() < level and errors.max() > 0 or col == "length_error_pct"
+
+
+def method_pixels(path, method):
+    """Pixels of a PNG within a small distance of the method's line colour."""
+    from matplotlib.colors import to_rgb
+    from matplotlib.image import imread
+
+    from undulate.outputs.figures.style import method_colors
+    rgb = imread(path)[..., :3]
+    return int((np.abs(rgb - np.array(to_rgb(method_colors([method])[0]))).sum(axis=-1)
+                < 0.25).sum())
+
+
+def test_error_curves_draw_rounding_as_a_band(tmp_path, body, results):
+    from dataclasses import replace
+
+    from matplotlib.image import imread
+    rounding = curves.plot_error_curves(results, tmp_path / "r.png", quantities=("volume",),
+                                        dpi=60)
+    band = (np.abs(imread(rounding)[..., :3] - 0.82).sum(axis=-1) < 0.03).sum()
+    legend_only = method_pixels(rounding, results[0].method)   # the legend's sample line
+    assert band > 1000 and legend_only < 40
+    r = results[0]
+    real = replace(r, metrics=[replace(m, volume_error_pct=0.1 * np.sin(2 * np.pi * m.t))
+                               for m in r.metrics])
+    curve = curves.plot_error_curves([real], tmp_path / "c.png", quantities=("volume",), dpi=60)
+    assert method_pixels(curve, r.method) > 200 + legend_only
+
+
 def test_static_n_study_png(tmp_path):
     t = np.linspace(0, 1, 21)
     table = {f"N={n}": (t, np.sin(2 * np.pi * t) / n, np.cos(2 * np.pi * t) / n) for n in (1, 2)}

@@ -25,8 +25,11 @@ from undulate.outputs.figures.style import (
 )
 from undulate.vocabulary import BEND_AXIS
 
-__all__ = ["BENCH_PATHS", "characteristic_times", "plot_bench", "plot_error_curves",
-           "plot_static_n_study"]
+__all__ = ["BENCH_PATHS", "ROUNDING_FACTOR", "characteristic_times", "plot_bench",
+           "plot_error_curves", "plot_static_n_study", "rounding_level"]
+
+#: Multiple of ``ε √m`` below which an error is float64 rounding (see :func:`rounding_level`).
+ROUNDING_FACTOR = 4.0
 
 
 # --------------------------------------------------------------------------- time steps
@@ -129,6 +132,42 @@ def _crossing_time(g: np.ndarray, start: int, *, down: bool) -> float:
 
 # --------------------------------------------------------------------------- error curves
 
+def rounding_level(faces: int) -> float:
+    """The error (%) below which a measure's error is float64 rounding, not the method's.
+
+    The length, volume and area of a frame and of the prone body are sums over its
+    ``m`` faces (METHODS §1), each term rounded at ``ε = 2⁻⁵²`` of its size; the
+    rounding of such a sum grows as ``ε √m`` relative to it (a random walk of the
+    terms' errors), so the relative error of two such measures is rounding while
+    below ``100 % · ROUNDING_FACTOR · ε · √m``: 1.4e-11 % for the swimmer's 24,812
+    faces, 2.0e-11 % for the trout's 50,048 (measured: the volume-corrected swimmer's
+    volume error peaks at 8e-13 % and its length error at 4e-14 %).
+
+    Parameters
+    ----------
+    faces : int
+        Triangles of the measured mesh.
+
+    Returns
+    -------
+    float
+        The level, in percent.
+    """
+    return 100.0 * ROUNDING_FACTOR * float(np.finfo(np.float64).eps) * float(np.sqrt(max(faces, 1)))
+
+
+def _rounding_band(ax, level: float, hidden: bool) -> None:
+    """Grey band ``|e| < level`` marked "rounding"; a panel of rounding only zoomed onto it."""
+    ax.axhspan(-level, level, color="0.82", zorder=0.8, label="rounding")
+    lo, hi = ax.get_ylim()
+    if hidden:
+        lo, hi = -3.0 * level, 3.0 * level
+        ax.set_ylim(lo, hi)
+    if 2.0 * level > 0.06 * (hi - lo):
+        ax.text(0.98, 0.0, "rounding", transform=ax.get_yaxis_transform(), ha="right",
+                va="center", fontsize="small", color="0.3", zorder=3)
+
+
 def plot_error_curves(
     results: Sequence,
     path,
@@ -178,7 +217,11 @@ def plot_error_curves(
 
     Notes
     -----
-    The ideal value of every error is 0 (drawn as the yellow line).
+    The ideal value of every error is 0 (drawn as the yellow line).  Errors below
+    :func:`rounding_level` of the largest mesh are float64 rounding: a curve whose
+    every value is below it is not drawn, and a grey band marked "rounding" covers
+    ``|e| <`` the level (a panel where every curve is rounding shows the band at a
+    third of its height); a curve that leaves the band is drawn whole.
     """
     quantities = tuple(quantities)
     for q in quantities:
@@ -192,14 +235,20 @@ def plot_error_curves(
     fig = new_figure(figsize or (4.2 * len(quantities), 3.4), dpi)
     axes = fig.subplots(1, len(quantities), squeeze=False)[0]
     colors = method_colors([r.method for r in results])
+    level = rounding_level(max(len(r.body.F) for r in results))
     for ax, q in zip(axes, quantities, strict=True):
         col, label = QUANTITIES[q]
         ax.axhline(0.0, color=IDEAL_COLOR, lw=3.0, label="ideal", zorder=1)
+        shown = False
         for r, color in zip(results, colors, strict=True):
-            t, y = r.column("t"), r.column(col)
+            t, y = r.column("t"), np.asarray(r.column(col), dtype=np.float64)
             if close_cycle and len(t) > 1 and t[0] == 0.0:
                 t, y = np.append(t, 1.0), np.append(y, y[0])
+            if not np.nanmax(np.abs(y), initial=0.0) >= level:   # rounding: the band shows it
+                y = np.full_like(y, np.nan)
+            shown |= bool(np.isfinite(y).any())
             ax.plot(t, y, color=color, lw=1.6, label=r.method, zorder=2)
+        _rounding_band(ax, level, hidden=not shown)
         mark_steps(ax, marks)
         ax.set_xlim(0.0, 1.0)
         ax.set_xlabel("t (cycle)")

@@ -18,6 +18,7 @@ def test_claims_follow_the_formats_and_the_figures():
     every = run_claims(JobOptions(out=Path("o"), formats=FORMATS, plots=True))
     assert set(every) - set(ALWAYS) == {
         "frames/frame_*.stl", "frames/frame_*.vtp", "cycle.pvd", "foam", "foam/*", "cycle.glb",
+        "viewer.html",
         "cycle.usdc", ".cycle.usdc.*.tmp.usdc", "plots", "plots/*"}
 
 

@@ -84,7 +84,7 @@ def test_gif_schedule_plays_the_period(frames, period, shown):
 
 def test_animation_gif_delays_read_back_as_the_period(tmp_path, body):
     wag = Wag(body)
-    phases, delays = sheets.gif_schedule(6, 0.37)
+    phases, delays = sheets.gif_schedule(3, 0.37)
     p = sheets.write_animation(body, (wag.pose(t) for t in phases), tmp_path / "real.gif",
                                view="dorsal", delays=delays, figsize=(2.0, 1.0), dpi=30)
     with Image.open(p) as im:

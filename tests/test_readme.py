@@ -13,8 +13,8 @@ PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 def test_readme_starts_with_the_setup_commands_and_the_flow_case():
     block = re.search(r"```sh\n(.*?)```", README, re.S).group(1).strip().splitlines()
-    assert len(block) == 3
-    assert "undulate case fish --out" in block[2] and "/Allrun" in block[2]
+    assert len(block) == 4
+    assert "undulate case fish --out" in block[2] and block[3].startswith("trout-case/Allrun")
     assert "pip install ." in block[0]
     assert "undulate fish" in block[0] and "undulate human" in block[0]
     assert "pip install '.[test,prepare]'" in block[1] and "pytest" in block[1]

@@ -20,6 +20,7 @@ from undulate.bench.run import DEFAULT_REPEATS, MAX_BENCH_FACES, bench_table, ru
 from undulate.errors import ConfigError, UndulateError
 from undulate.outputs.figures.curves import plot_bench
 
+DEFAULT_PLOT = Path("bench.png")
 _THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
@@ -29,8 +30,9 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="triangles of the trout and the refined swimmer (default 1 M, "
                         f"at most {MAX_BENCH_FACES:,})")
     parser.add_argument("--json", type=Path, default=None, help="write every figure to this file")
-    parser.add_argument("--plot", type=Path, default=None,
-                        help="write a PNG of the ratios against their targets (and the scaling)")
+    parser.add_argument("--plot", type=Path, nargs="?", const=DEFAULT_PLOT, default=None,
+                        help="write a PNG of the ratios against their targets (and the scaling); "
+                        f"--plot alone writes {DEFAULT_PLOT}")
     parser.add_argument("--repeats", type=int, default=DEFAULT_REPEATS,
                         help=f"repeats (default {DEFAULT_REPEATS}): each ratio takes "
                         "4 x repeats + 1 interleaved pairs, the detector's half of them, "

@@ -85,8 +85,11 @@ def summary_table(summaries: Iterable[dict], *, title: str = "") -> str:
 
 
 def _pct(x: float) -> str:
+    """A percentage for the cycle table with at least two significant digits."""
     if x == 0:
         return "0"
     if abs(x) < 0.005:
         return f"{x:.1e}"
+    if abs(x) < 0.1:  # 0.0067 stays 0.0067, not 0.01
+        return f"{x:.2g}"
     return f"{x:.2f}"

@@ -1,0 +1,441 @@
+"""Every shell command of README.md and docs/*.md runs as written, bounded, or says why not.
+
+The convention (docs/README.md, "Commands in the documentation"): a command a reader is
+meant to type sits in a ```sh block, one a line (``\\`` continues a line). A line ending in
+``# not run: REASON`` is not run and the reason shows in the page; ``# tests add: ARGS``
+is run with ``ARGS`` appended to each ``undulate`` of the line (fewer frames, as the page
+says). Every other line is run, in a folder of its page (a copy of ``examples/`` in it),
+in the order of the page, by ``undulate.cli.main`` in this process, and must exit 0.
+The steps of the CI's clean install (``python3 -m venv``, ``pip install``, ``sh .ci/…``,
+the test suite) are checked to be in ``.ci/run``, which does them, not run again. A
+```toml block whose first line is ``# NAME.toml`` is the file the page tells the reader
+to write: it is written before the page's commands run. A complete command quoted inline
+in the prose (`` `undulate …` `` with no placeholder) must be one of its page's ```sh
+lines.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import re
+import shlex
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+CI = (ROOT / ".ci" / "run").read_text()
+
+_NOT_RUN = re.compile(r"\s+#\s*not run:\s*(?P<why>.*)$")
+_ADD = re.compile(r"\s+#\s*tests add:\s*(?P<args>.*)$")
+_UNDULATE = re.compile(r"^(?:\.venv/bin/)?undulate(?:\s|$)")
+_INSTALL = re.compile(r"^(?:python3 -m venv \S+|(?:\.venv/bin/)?pip install (?P<spec>.+))$")
+#: a placeholder of a synopsis: MESH, FIXED.stl, F.png, [--x], <time>, …
+_PLACEHOLDER = re.compile(r"^[A-Z][A-Z0-9_]*(?:\.\w+)?$|[\[\]<>…|]")
+
+
+@dataclass(frozen=True)
+class Command:
+    """One line of a ```sh block: where it is, what it says, how the test treats it."""
+
+    page: str
+    line: int
+    text: str
+    not_run: str | None
+    add: tuple[str, ...]
+
+    @property
+    def id(self) -> str:
+        return f"{self.page}:{self.line}"
+
+
+def rel(page: Path) -> str:
+    return page.relative_to(ROOT).as_posix()
+
+
+def fenced_blocks(text: str) -> list[tuple[str, int, str]]:
+    """The fenced code blocks of ``text``: (language, line of the opening fence, body)."""
+    return [(m.group(1), text[:m.start()].count("\n") + 1, m.group(2))
+            for m in re.finditer(r"^ {0,3}```(\w*)[^\n]*\n(.*?)^ {0,3}```", text, re.S | re.M)]
+
+
+def sh_commands(page: Path) -> list[Command]:
+    """The commands of ``page``'s ```sh blocks, continuation lines joined."""
+    out = []
+    for lang, first, body in fenced_blocks(page.read_text()):
+        if lang != "sh":
+            continue
+        pending, start = "", 0
+        for k, raw in enumerate(body.splitlines()):
+            line = raw.strip()
+            if not pending and (not line or line.startswith("#")):
+                continue
+            if not pending:
+                start = first + 1 + k
+            if line.endswith("\\"):
+                pending += line[:-1] + " "
+                continue
+            full, pending = " ".join((pending + line).split()), ""
+            why = _NOT_RUN.search(full)
+            add = _ADD.search(full)
+            text = full[:min(m.start() for m in (why, add) if m)] if (why or add) else full
+            out.append(Command(rel(page), start, text.strip(),
+                               why.group("why").strip() if why else None,
+                               tuple(shlex.split(add.group("args"))) if add else ()))
+    return out
+
+
+COMMANDS = [c for page in PAGES for c in sh_commands(page)]
+
+
+def segments(command: Command) -> list[str]:
+    """The parts of a command joined by ``&&``."""
+    return [s.strip() for s in command.text.split("&&")]
+
+
+def ci_step(segment: str) -> bool:
+    """Whether ``segment`` is a step of the CI's clean install and test run (``.ci/run``).
+
+    A venv, ``pip install SPEC`` (``.`` is part of every ``'.[extras]'``), ``sh .ci/X.sh``
+    or the test suite: the CI does each itself, so the test checks that ``.ci/run`` has it.
+    """
+    words = segment.split()
+    if words[:3] == ["python3", "-m", "venv"] and len(words) == 4:
+        return "python3 -m venv" in CI
+    if len(words) == 3 and words[0].endswith("pip") and words[1] == "install":
+        spec = words[2]
+        steps = re.findall(r"pip install (?:--\S+ )*(\S+)", CI)
+        return spec in steps or (spec == "." and any(s.startswith("'.[") for s in steps))
+    if len(words) == 2 and words[0] == "sh" and words[1].startswith(".ci/"):
+        return f"bash {words[1]}" in CI or f"sh {words[1]}" in CI
+    return segment in (".venv/bin/python -m pytest",) and segment in CI
+
+
+def how_run(command: Command) -> str:
+    """How the test treats ``command``; raises ``ValueError`` for one it cannot run."""
+    if command.not_run is not None:
+        return "not run"
+    kinds = []
+    for seg in segments(command):
+        if ci_step(seg):
+            kinds.append("ci")
+        elif _UNDULATE.match(seg):
+            pipe = seg.split("|")
+            if len(pipe) > 2 or (len(pipe) == 2 and pipe[1].split()[:1] != ["head"]):
+                raise ValueError(f"pipes into {pipe[1].strip()!r}")
+            kinds.append("undulate")
+        else:
+            raise ValueError(f"{seg!r} is neither undulate nor a step of .ci/run")
+    return "run" if "undulate" in kinds else "by .ci/run"
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=lambda c: c.id)
+def test_every_command_is_run_or_says_why_not(command):
+    if command.not_run is not None:
+        assert len(command.not_run) >= 10, f"{command.id}: say why it is not run"
+        return
+    try:
+        how_run(command)
+    except ValueError as exc:
+        pytest.fail(f"{command.id}: {command.text!r} cannot be run by this test ({exc}); "
+                    "end it with '# not run: <why>' or make it a plain undulate command")
+
+
+def inline_commands(text: str) -> list[str]:
+    """Inline code spans of prose (not of code blocks) that are complete commands."""
+    text = re.sub(r"^ {0,3}```.*?^ {0,3}```", "", text, flags=re.S | re.M)
+    found = []
+    for span in re.findall(r"(?<!`)`([^`\n]+)`(?!`)", text):
+        words = span.replace("\\|", "|").split()
+        if not words or not (_UNDULATE.match(span) or span.startswith(".venv/bin/")):
+            continue
+        if words[0].endswith("undulate") and (words[1:2] == ["error:"] or len(words) < 3 or (
+                len(words) == 3 and "." not in words[2])):
+            continue  # `undulate fit kick`, `undulate prepare --faces`: a name, not a command
+        if any(_PLACEHOLDER.search(w) for w in words[1:] if w != "|"):
+            continue
+        found.append(" ".join(words))
+    return found
+
+
+@pytest.mark.parametrize("page", PAGES, ids=rel)
+def test_every_command_in_the_prose_is_one_of_the_pages_commands(page):
+    listed = {" ".join(c.text.split()) for c in COMMANDS if c.page == rel(page)}
+    missing = [c for c in inline_commands(page.read_text()) if c not in listed]
+    assert not missing, (f"{rel(page)}: commands quoted in the prose but in no ```sh block "
+                         f"of the page (run or marked): {missing}")
+
+
+def test_the_extraction_sees_commands_markers_and_prose():
+    page = ROOT / "x.md"
+    text = ("text `undulate fish --frames 4` and `undulate check MESH` and `undulate fit`\n"
+            "```sh\nundulate fish --overwrite   # tests add: --frames 2\n"
+            "undulate case fish \\\n    --out c && c/Allrun   # not run: OpenFOAM, an hour\n"
+            "# a comment\n```\n")
+    assert inline_commands(text) == ["undulate fish --frames 4"]
+    try:
+        page.write_text(text)
+        got = sh_commands(page)
+    finally:
+        page.unlink()
+    assert [(c.line, c.text, c.not_run, c.add) for c in got] == [
+        (3, "undulate fish --overwrite", None, ("--frames", "2")),
+        (4, "undulate case fish --out c && c/Allrun", "OpenFOAM, an hour", ())]
+    with pytest.raises(ValueError, match="neither undulate"):
+        how_run(Command("x", 1, "c/Allrun", None, ()))
+    with pytest.raises(ValueError, match="neither undulate"):
+        how_run(Command("x", 1, "pip install '.[nothing]'", None, ()))
+    assert how_run(Command("x", 1, "pip install '.[test,prepare]' && undulate fish", None,
+                           ())) == "run"
+    assert how_run(Command("x", 1, "python3 -m venv .venv && pip install .", None,
+                           ())) == "by .ci/run"
+
+
+# --- running them ---------------------------------------------------------------------
+
+def page_setup(page: str, folder: Path) -> None:
+    """Write the files a page's commands expect the reader to have."""
+    shutil.copytree(ROOT / "examples", folder / "examples")
+    text = (ROOT / page).read_text()
+    for lang, _, body in fenced_blocks(text):
+        first = body.splitlines()[0] if body.strip() else ""
+        if lang == "toml" and re.fullmatch(r"# [\w.-]+\.toml", first.strip()):
+            (folder / first.strip()[2:]).write_text(body)
+    if page == "docs/your-swimmer.md":  # the reader's scan: the built-in swimmer in mm
+        import trimesh
+
+        scan = trimesh.load(ROOT / "src/undulate/data/swimmer-female/female_streamline.stl")
+        scan.apply_scale(1000.0)
+        scan.export(folder / "scan.stl")
+
+
+@dataclass
+class Outcome:
+    """What one command did: the exit status of each ``undulate`` part and the output."""
+
+    codes: list[int]
+    stdout: str
+    stderr: str
+    cpu: float = 0.0
+
+
+def run_undulate(argv: list[str]) -> tuple[int, str, str]:
+    from undulate.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+def run_command(command: Command) -> Outcome:
+    """Run the ``undulate`` parts of ``command`` in the working folder, in order."""
+    start = time.process_time()
+    outcome = Outcome([], "", "")
+    for seg in segments(command):
+        if not _UNDULATE.match(seg):
+            continue
+        part, _, pipe = seg.partition("|")
+        code, out, err = run_undulate(shlex.split(part)[1:] + list(command.add))
+        if pipe:  # `| head [-n N]`: what the reader sees
+            n = int(pipe.split()[-1].lstrip("-n")) if len(pipe.split()) > 1 else 10
+            out = "".join(out.splitlines(keepends=True)[:n])
+        outcome.codes.append(code)
+        outcome.stdout += out
+        outcome.stderr += err
+        if code != 0:
+            break
+    outcome.cpu = time.process_time() - start
+    return outcome
+
+
+def how_run_or_none(command: Command) -> str | None:
+    try:
+        return how_run(command)
+    except ValueError:
+        return None
+
+
+@pytest.fixture(scope="session")
+def doc_runs(tmp_path_factory):
+    """Every runnable command of every page, run once: {command id: Outcome}, and the folders."""
+    results, folders = {}, {}
+    here = Path.cwd()
+    try:
+        for page in PAGES:
+            commands = [c for c in COMMANDS
+                        if c.page == rel(page) and how_run_or_none(c) == "run"]
+            if not commands:
+                continue
+            folder = tmp_path_factory.mktemp(rel(page).replace("/", "_").replace(".", "_"))
+            page_setup(rel(page), folder)
+            folders[rel(page)] = folder
+            os.chdir(folder)
+            for command in commands:
+                results[command.id] = run_command(command)
+    finally:
+        os.chdir(here)
+    return results, folders
+
+
+RUN = [c for c in COMMANDS if c.not_run is None and how_run_or_none(c) == "run"]
+
+
+@pytest.mark.parametrize("command", RUN, ids=lambda c: c.id)
+def test_the_command_runs_as_written(command, doc_runs):
+    outcome = doc_runs[0][command.id]
+    assert outcome.codes and all(c == 0 for c in outcome.codes), (
+        f"{command.id}: {command.text!r} exited {outcome.codes}: {outcome.stderr[-600:]}")
+
+
+# --- what the pages say about the outputs of those commands ---------------------------
+
+def documented_keys(page: Path, heading: str) -> set[str]:
+    """The backticked names in the first column of the tables under ``heading``."""
+    text = page.read_text().split(f"## {heading}", 1)[1].split("\n## ", 1)[0]
+    keys = set()
+    for row in re.findall(r"^\|([^|\n]+)\|", text, flags=re.M):
+        keys |= set(re.findall(r"`([^`]+)`", row))
+    return keys
+
+
+def matches(key: str, documented: set[str]) -> bool:
+    return any(re.fullmatch(re.sub(r"<\w+>", r"\\w+", re.escape(d)), key) for d in documented)
+
+
+def test_every_key_of_summary_json_is_documented(doc_runs):
+    folder = doc_runs[1]["README.md"]
+    documented = documented_keys(ROOT / "docs" / "your-swimmer.md", "Every key of `summary.json`")
+    for kind in ("fish", "human"):
+        summary = json.loads((folder / "out" / kind / "summary.json").read_text())
+        missing = sorted(k for k in summary if not matches(k, documented))
+        assert not missing, f"summary.json of `undulate {kind}` has undocumented keys {missing}"
+    text = (ROOT / "docs" / "your-swimmer.md").read_text()
+    formats = re.search(r"^\| `formats` \|(.*)$", text, flags=re.M).group(1)
+    from undulate.vocabulary import FORMATS
+
+    assert all(f"`{f}`" in formats for f in FORMATS)
+
+
+# --- the figures the pages quote ------------------------------------------------------
+
+DATA = ROOT / "docs" / "figures" / "data"
+
+
+def agrees(quoted: str, value: float) -> bool:
+    """Whether ``value`` rounds to ``quoted`` at the precision it is quoted with.
+
+    The tolerance is half a unit of the last digit written ("0.0067" admits 0.00665 to
+    0.00675, "2.7e-9" 2.65e-9 to 2.75e-9), with 1e-9 of slack for the binary value.
+    """
+    mant, _, exp = quoted.lower().replace("−", "-").partition("e")
+    decimals = len(mant.split(".")[1]) if "." in mant else 0
+    unit = 10.0 ** (-decimals + (int(exp) if exp else 0))
+    return abs(float(quoted.replace("−", "-")) - value) <= 0.5 * unit * (1 + 1e-9)
+
+
+def test_agrees_reads_the_precision_of_the_quote():
+    assert agrees("0.0067", 0.006661) and not agrees("0.01", 0.006661)
+    assert agrees("2.7e-9", 2.69587e-9) and not agrees("2.7e-9", 2.8e-9)
+    assert agrees("41", 41) and agrees("−0.220", -0.2198) and not agrees("6e-13", 5.4e-13)
+
+
+def section(page: str, start: str, stop: str = "\n## ") -> str:
+    text = (ROOT / page).read_text()
+    return text.split(start, 1)[1].split(stop, 1)[0]
+
+
+def test_the_lamprey_figures_are_those_of_the_generated_tables():
+    fit = json.loads((DATA / "fit_wave_lamprey.json").read_text())["report"]
+    run = json.loads((DATA / "fit_lamprey_run.json").read_text())
+    text = section("docs/fitting.md", "## A published data set")
+    quotes = {
+        r"frames, cycles \| (\S+), (\S+) \|": (fit["frames"], fit["cycles"]),
+        r"length `L` \| (\S+) m": (fit["length_m"],),
+        r"tail-beat frequency \| (\S+) Hz": (fit["frequency_hz"],),
+        r"`a`, `b`, `c` \| (\S+) 1/m, (\S+), (\S+) 1/m \(wavelength (\S+) mm":
+            (fit["a_per_m"], fit["b"], fit["c_per_m"], fit["wavelength_m"] * 1e3),
+        r"classic: variance explained, RMS \| (\S+) %, (\S+) mm":
+            (fit["classic_explained"] * 100, fit["classic_rms_m"] * 1e3),
+        r"harmonic\): variance explained, RMS \| (\S+) %, (\S+) mm":
+            (fit["tabulated_explained"] * 100, fit["tabulated_rms_m"] * 1e3),
+        r"cycle differ by \| (\S+) mm": (fit["cycle_mismatch_m"] * 1e3,),
+        r"not modelled\) \| (\S+) mm": (fit["fix_point_sway_m"] * 1e3,),
+        r"\((\S+) triangles, (\S+) m\)": (run["faces"], run["L0"]),
+        r"length error at most (\S+) %": (run["length_error_max_pct"],),
+        r"volume error at most (\S+) %": (run["volume_error_max_pct"],),
+    }
+    for pattern, values in quotes.items():
+        found = re.search(pattern, text)
+        assert found, f"docs/fitting.md no longer quotes {pattern!r}"
+        for quoted, value in zip(found.groups(), values, strict=True):
+            assert agrees(quoted.replace(",", ""), value), f"{pattern}: {quoted} against {value}"
+
+
+def test_the_walkthrough_table_4_is_the_generated_one():
+    generated = section("docs/figures/data/tables.md", "## Table 4")
+    quoted = section("docs/walkthrough.md", "## 4. The three models side by side")
+    for name in ("flexible fish (length-corrected)", "rigid swimmer (volume-corrected)",
+                 "hybrid swimmer"):
+        gen = re.search(rf"^\| {re.escape(name)} \|(.*)$", generated, re.M).group(1).split("|")
+        doc = re.search(rf"^\| {re.escape(name)} \|(.*)$", quoted, re.M).group(1).split("|")
+        for q, g in zip(doc, gen[:6], strict=False):
+            if q.strip():
+                assert agrees(q.strip(), float(g)), f"Table 4, {name}: {q.strip()} against {g}"
+    # the prose quotes the same rounding-level maxima as the table
+    volume_max = float(re.search(r"^\| rigid swimmer \(volume-corrected\) \|(.*)$", generated,
+                                 re.M).group(1).split("|")[3])
+    for q in re.findall(r"stays at (\S+) %|volume (\S+) % \(exact N\)",
+                        (ROOT / "docs" / "walkthrough.md").read_text()):
+        assert agrees(next(x for x in q if x), volume_max)
+
+
+def test_the_bench_table_is_that_of_the_generated_json():
+    from undulate.bench.run import bench_table
+
+    table = bench_table(json.loads((DATA / "bench.json").read_text()))
+    text = (ROOT / "docs" / "performance.md").read_text()
+    block = next(b for lang, _, b in fenced_blocks(text) if b.startswith("figure "))
+    assert [r.rstrip() for r in block.splitlines()] == [r.rstrip() for r in table.splitlines()]
+
+
+def test_the_runs_of_the_readme_stay_at_the_errors_it_quotes(doc_runs):
+    folder = doc_runs[1]["README.md"]
+    fish = json.loads((folder / "out" / "fish" / "summary.json").read_text())
+    human = json.loads((folder / "out" / "human" / "summary.json").read_text())
+    # README's Python example and METHODS: the trout's length to < 1e-6 %
+    assert fish["length_error_max_pct"] < 1e-6 and fish["folds_max"] == 0
+    # the swimmer's volume to rounding: Table 4 of the walk-through, 5.5e-13 % over 40
+    # frames; rounding of another frame count stays below 1e-11 %
+    assert human["volume_error_max_pct"] < 1e-11 and human["folds_max"] == 0
+
+
+def orientation_lines(stdout: str) -> str:
+    return stdout.split("orientation (", 1)[1].split("CFD-clean", 1)[0]
+
+
+def test_the_axes_prepare_md_quotes_are_what_check_finds(doc_runs):
+    runs = doc_runs[0]
+    table = section("docs/prepare.md", "| mesh | known axes | found | confidence |", "\n\n")
+    blub = next(c for c in RUN if c.page == "docs/prepare.md" and "blub_fish.obj" in c.text)
+    found = orientation_lines(runs[blub.id].stdout)
+    row = next(r for r in table.splitlines() if r.startswith("| Blub"))
+    tilt = re.search(r"not all decided; ([\d.]+)°", found).group(1)
+    plane = re.search(r"plane: undecided between \w \(([\d.]+) < 1.3\)", found).group(1)
+    assert "axial = '-z'" in found and f"{tilt}° off" in row and f"{plane}× deeper" in row
+    scan = next(c for c in RUN if c.page == "docs/your-swimmer.md"
+                and c.text == "undulate check scan.stl --body human")
+    found = orientation_lines(runs[scan.id].stdout)
+    row = next(r for r in table.splitlines() if r.startswith("| built-in female swimmer"))
+    assert "axial = '-z', dorsal = '+y'" in found
+    head = float(re.search(r"head: undecided between \S+ \(([\d.]+) < 0.03\)", found).group(1))
+    toes = float(re.search(r"back: undecided between \S+ \(([\d.]+) < 0.02\)", found).group(1))
+    quoted = re.search(r"head offset ([\d.]+) % .*toes ([\d.]+) % forward", row).groups()
+    assert agrees(quoted[0], head * 100) and agrees(quoted[1], toes * 100)

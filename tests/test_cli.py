@@ -1,6 +1,7 @@
 """The command line end to end: outputs of METHODS §7, exit codes, folders, input frames."""
 
 import json
+import re
 import shutil
 from pathlib import Path
 
@@ -73,10 +74,17 @@ def test_frames_come_back_in_the_input_units_axes_and_order(tmp_path):
     assert summary["volume_error_max_pct"] < 1e-9
 
 
+def full_wave(example: Path, to: Path) -> None:
+    """``examples/blub.toml`` with the full trout wave, which folds Blub (the example's is 0.4)."""
+    text = example.read_text()
+    assert "\nparameters = " in text
+    to.write_text(re.sub(r"(?m)^parameters = .*\n", "", text))
+
+
 def test_blub_example_reports_where_it_folds(tmp_path):
     src = ROOT / "examples"
     shutil.copytree(src / "blub", tmp_path / "blub")
-    shutil.copy(src / "blub.toml", tmp_path / "blub.toml")
+    full_wave(src / "blub.toml", tmp_path / "blub.toml")
     out = tmp_path / "run"
     code = main(["run", str(tmp_path / "blub.toml"), "--frames", "4", "--out", str(out),
                  "--self-intersections", "none"])
@@ -89,7 +97,7 @@ def test_blub_example_reports_where_it_folds(tmp_path):
 def test_on_fold_stop_ends_the_run(tmp_path, capsys):
     src = ROOT / "examples"
     shutil.copytree(src / "blub", tmp_path / "blub")
-    shutil.copy(src / "blub.toml", tmp_path / "blub.toml")
+    full_wave(src / "blub.toml", tmp_path / "blub.toml")
     code = main(["run", str(tmp_path / "blub.toml"), "--frames", "4", "--out",
                  str(tmp_path / "run"), "--on-fold", "stop", "--self-intersections", "none"])
     assert code == 7

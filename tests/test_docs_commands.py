@@ -161,13 +161,14 @@ def inline_commands(text: str) -> list[str]:
             continue  # `undulate fit kick`, `undulate prepare --faces`: a name, not a command
         if any(_PLACEHOLDER.search(w) for w in words[1:] if w != "|"):
             continue
-        found.append(" ".join(words))
+        found.append(" ".join(words).removeprefix(".venv/bin/"))
     return found
 
 
 @pytest.mark.parametrize("page", PAGES, ids=rel)
 def test_every_command_in_the_prose_is_one_of_the_pages_commands(page):
-    listed = {" ".join(c.text.split()) for c in COMMANDS if c.page == rel(page)}
+    listed = {part.removeprefix(".venv/bin/") for c in COMMANDS if c.page == rel(page)
+              for part in [c.text, *segments(c)]}
     missing = [c for c in inline_commands(page.read_text()) if c not in listed]
     assert not missing, (f"{rel(page)}: commands quoted in the prose but in no ```sh block "
                          f"of the page (run or marked): {missing}")
@@ -263,9 +264,11 @@ def how_run_or_none(command: Command) -> str | None:
         return None
 
 
-@pytest.fixture(scope="session")
-def doc_runs(tmp_path_factory):
-    """Every runnable command of every page, run once: {command id: Outcome}, and the folders."""
+def run_pages(make_folder) -> tuple[dict, dict]:
+    """Run every runnable command of every page, each page in ``make_folder(name)``.
+
+    Returns ``{command id: Outcome}`` and ``{page: its folder}``.
+    """
     results, folders = {}, {}
     here = Path.cwd()
     try:
@@ -274,7 +277,7 @@ def doc_runs(tmp_path_factory):
                         if c.page == rel(page) and how_run_or_none(c) == "run"]
             if not commands:
                 continue
-            folder = tmp_path_factory.mktemp(rel(page).replace("/", "_").replace(".", "_"))
+            folder = make_folder(rel(page).replace("/", "_").replace(".", "_"))
             page_setup(rel(page), folder)
             folders[rel(page)] = folder
             os.chdir(folder)
@@ -288,11 +291,30 @@ def doc_runs(tmp_path_factory):
 RUN = [c for c in COMMANDS if c.not_run is None and how_run_or_none(c) == "run"]
 
 
-@pytest.mark.parametrize("command", RUN, ids=lambda c: c.id)
-def test_the_command_runs_as_written(command, doc_runs):
+def check_the_command_runs_as_written(command, doc_runs):
     outcome = doc_runs[0][command.id]
     assert outcome.codes and all(c == 0 for c in outcome.codes), (
         f"{command.id}: {command.text!r} exited {outcome.codes}: {outcome.stderr[-600:]}")
+
+
+def test_the_commands_run_and_the_pages_say_what_they_do(tmp_path_factory):
+    """One test for all the runs (under pytest-xdist a fixture shared by several tests
+    would run in each worker): every command as written, then what the pages say of them.
+    """
+    doc_runs = run_pages(tmp_path_factory.mktemp)
+    failed = []
+    checks = [(c.id, check_the_command_runs_as_written, (c,)) for c in RUN]
+    checks += [(f.__name__, f, ()) for f in (
+        check_every_key_of_summary_json_is_documented,
+        check_the_runs_of_the_readme_stay_at_the_errors_they_quote,
+        check_the_axes_prepare_md_quotes_are_what_check_finds,
+        check_the_blub_figures_are_those_of_the_generated_table_and_the_test_run)]
+    for name, check, args in checks:
+        try:
+            check(*args, doc_runs)
+        except AssertionError as exc:
+            failed.append(f"{name}: {exc}")
+    assert not failed, "\n".join(failed)
 
 
 # --- what the pages say about the outputs of those commands ---------------------------
@@ -310,7 +332,7 @@ def matches(key: str, documented: set[str]) -> bool:
     return any(re.fullmatch(re.sub(r"<\w+>", r"\\w+", re.escape(d)), key) for d in documented)
 
 
-def test_every_key_of_summary_json_is_documented(doc_runs):
+def check_every_key_of_summary_json_is_documented(doc_runs):
     folder = doc_runs[1]["README.md"]
     documented = documented_keys(ROOT / "docs" / "your-swimmer.md", "Every key of `summary.json`")
     for kind in ("fish", "human"):
@@ -318,6 +340,12 @@ def test_every_key_of_summary_json_is_documented(doc_runs):
         missing = sorted(k for k in summary if not matches(k, documented))
         assert not missing, f"summary.json of `undulate {kind}` has undocumented keys {missing}"
     text = (ROOT / "docs" / "your-swimmer.md").read_text()
+    every_run = text.split("Keys of every run:", 1)[1].split("Fish bodies add:", 1)[0]
+    keys = {k for row in re.findall(r"^\|([^|\n]+)\|", every_run, flags=re.M)
+            for k in re.findall(r"`([^`]+)`", row)}
+    for kind in ("fish", "human"):
+        summary = json.loads((folder / "out" / kind / "summary.json").read_text())
+        assert sorted(keys - set(summary)) == [], f"keys of every run missing from {kind}'s"
     formats = re.search(r"^\| `formats` \|(.*)$", text, flags=re.M).group(1)
     from undulate.vocabulary import FORMATS
 
@@ -342,7 +370,7 @@ def agrees(quoted: str, value: float) -> bool:
 
 
 def test_agrees_reads_the_precision_of_the_quote():
-    assert agrees("0.0067", 0.006661) and not agrees("0.01", 0.006661)
+    assert agrees("0.0067", 0.006661) and not agrees("0.007", 0.0062)
     assert agrees("2.7e-9", 2.69587e-9) and not agrees("2.7e-9", 2.8e-9)
     assert agrees("41", 41) and agrees("−0.220", -0.2198) and not agrees("6e-13", 5.4e-13)
 
@@ -406,7 +434,7 @@ def test_the_bench_table_is_that_of_the_generated_json():
     assert [r.rstrip() for r in block.splitlines()] == [r.rstrip() for r in table.splitlines()]
 
 
-def test_the_runs_of_the_readme_stay_at_the_errors_it_quotes(doc_runs):
+def check_the_runs_of_the_readme_stay_at_the_errors_they_quote(doc_runs):
     folder = doc_runs[1]["README.md"]
     fish = json.loads((folder / "out" / "fish" / "summary.json").read_text())
     human = json.loads((folder / "out" / "human" / "summary.json").read_text())
@@ -421,7 +449,7 @@ def orientation_lines(stdout: str) -> str:
     return stdout.split("orientation (", 1)[1].split("CFD-clean", 1)[0]
 
 
-def test_the_axes_prepare_md_quotes_are_what_check_finds(doc_runs):
+def check_the_axes_prepare_md_quotes_are_what_check_finds(doc_runs):
     runs = doc_runs[0]
     table = section("docs/prepare.md", "| mesh | known axes | found | confidence |", "\n\n")
     blub = next(c for c in RUN if c.page == "docs/prepare.md" and "blub_fish.obj" in c.text)
@@ -439,3 +467,40 @@ def test_the_axes_prepare_md_quotes_are_what_check_finds(doc_runs):
     toes = float(re.search(r"back: undecided between \S+ \(([\d.]+) < 0.02\)", found).group(1))
     quoted = re.search(r"head offset ([\d.]+) % .*toes ([\d.]+) % forward", row).groups()
     assert agrees(quoted[0], head * 100) and agrees(quoted[1], toes * 100)
+
+
+def check_the_blub_figures_are_those_of_the_generated_table_and_the_test_run(doc_runs):
+    data = json.loads((DATA / "blub_run.json").read_text())
+    ex, full = data["example"], data["full_trout_wave"]
+    readme = section("README.md", "## Configuration")
+    quotes = {r"up to (\d+) folded\s+vertices a frame, in (\d+) of the 40 frames":
+              (full["folds_max"], len(full["folded_frames"])),
+              r"volume error of at most\s+(\S+) %": (ex["volume_error_max_pct"],)}
+    example = (ROOT / "examples" / "blub.toml").read_text().replace("\n# ", " ")
+    quotes_toml = {r"up to (\d+) folded vertices a frame, in (\d+) of the 40 frames":
+                   (full["folds_max"], len(full["folded_frames"])),
+                   r"tail-beat amplitude (\S+) L": (ex["tail_amplitude_L"],),
+                   r"length error (\S+) %": (ex["length_error_max_pct"],),
+                   r"volume error at most (\S+) %": (ex["volume_error_max_pct"],)}
+    for text, table in ((readme, quotes), (example, quotes_toml)):
+        for pattern, values in table.items():
+            found = re.search(pattern, text)
+            assert found, f"no longer quoted: {pattern!r}"
+            for quoted, value in zip(found.groups(), values, strict=True):
+                assert agrees(quoted, value), f"{pattern}: {quoted} against {value}"
+    assert ex["folds_max"] == 0 and ex["self_intersections_added_max"] == 0
+    # the test's own run (2 frames: t = 0 and 0.5) is frames 0 and 20 of the table's
+    folder = doc_runs[1]["README.md"] / "examples" / "out" / "blub"
+    import csv
+
+    rows = list(csv.DictReader((folder / "metrics.csv").open()))
+    for row, ref in zip(rows, ex["frames_0_and_20"], strict=True):
+        for key in ("t", "length", "volume", "area", "folds"):
+            assert float(row[key]) == pytest.approx(ref[key], rel=1e-9, abs=1e-12), key
+
+
+def test_the_key_table_is_read_with_its_placeholders():
+    documented = documented_keys(ROOT / "docs" / "your-swimmer.md", "Every key of `summary.json`")
+    assert {"status", "wave", "fold_places", "fold_guidance", "formats"} <= documented
+    assert matches("radius_knee_m", documented) and matches("k2_hip", documented)
+    assert not matches("radius_knee", documented) and not matches("no_such_key", documented)

@@ -6,6 +6,7 @@ No timing is asserted: only that every figure exists and every ratio is finite a
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -85,6 +86,18 @@ def test_bench_smoke(tmp_path):
         tg["met"] = False
     _, red2, green2 = red_and_green(plot_bench(flagged, tmp_path / "c.png"))
     assert red2 > 1000 and green2 < green // 10 and red2 > red
+
+
+def test_plot_alone_names_the_default_file():
+    import argparse
+
+    from undulate.commands import bench as command
+
+    p = argparse.ArgumentParser()
+    command.add_args(p)
+    assert p.parse_args(["--plot"]).plot == command.DEFAULT_PLOT == Path("bench.png")
+    assert p.parse_args(["--plot", "b.png", "--scaling"]).plot == Path("b.png")
+    assert p.parse_args(["--plot", "--scaling"]).scaling and p.parse_args([]).plot is None
 
 
 def test_bench_and_compare_sizes_are_bounded():

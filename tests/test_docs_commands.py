@@ -504,3 +504,34 @@ def test_the_key_table_is_read_with_its_placeholders():
     assert {"status", "wave", "fold_places", "fold_guidance", "formats"} <= documented
     assert matches("radius_knee_m", documented) and matches("k2_hip", documented)
     assert not matches("radius_knee", documented) and not matches("no_such_key", documented)
+
+
+def generated(table: str, method: str, column: str) -> float:
+    """A cell of ``figures/data/tables.md`` (written by ``undulate compare``)."""
+    text = section("docs/figures/data/tables.md", f"## {table}")
+    head = next(r for r in text.splitlines() if r.startswith("| method |"))
+    names = [c.strip() for c in head.strip("|").split("|")]
+    row = re.search(rf"^\| {re.escape(method)} \|.*$", text, re.M).group(0)
+    return float([c.strip() for c in row.strip("|").split("|")][names.index(column)])
+
+
+def test_the_walkthrough_prose_quotes_the_generated_tables():
+    text = (ROOT / "docs" / "walkthrough.md").read_text()
+    t2, t3 = "Table 2", "Table 3"
+    quotes = {
+        r"simple method \(blue\) is (\S+) % longer on average \((\S+) % at most\) and (\S+) %":
+            [generated(t2, "simple", "length mean"), generated(t2, "simple", "length max"),
+             generated(t2, "simple", "volume mean")],
+        r"lies on the ideal line: (\S+) % length error":
+            [generated(t2, "length-corrected", "length max")],
+        r"\n(\S+) % volume, the discretisation error of a 50,000-triangle mesh":
+            [generated(t2, "length-corrected", "volume max")],
+        r"close to undulate's \((\S+) %\)": [generated(t2, "simple", "volume mean")],
+        r"skin-stretched chains lose or gain at most (\S+) % and (\S+) % of the volume":
+            [generated(t3, "rigid", "volume max"), generated(t3, "skin-stretched", "volume max")],
+    }
+    for pattern, values in quotes.items():
+        found = re.search(pattern, text)
+        assert found, f"docs/walkthrough.md no longer quotes {pattern!r}"
+        for quoted, value in zip(found.groups(), values, strict=True):
+            assert agrees(quoted, value), f"{pattern}: {quoted} against {value}"

@@ -535,3 +535,36 @@ def test_the_walkthrough_prose_quotes_the_generated_tables():
         assert found, f"docs/walkthrough.md no longer quotes {pattern!r}"
         for quoted, value in zip(found.groups(), values, strict=True):
             assert agrees(quoted, value), f"{pattern}: {quoted} against {value}"
+
+
+def subparsers(parser) -> dict:
+    import argparse
+
+    return next((a.choices for a in parser._actions
+                 if isinstance(a, argparse._SubParsersAction)), {})
+
+
+def test_every_option_of_a_synopsis_is_one_the_command_takes():
+    from undulate.cli import build_parser
+
+    commands = subparsers(build_parser())
+    unknown, checked = [], []
+    for page in PAGES:
+        for lang, first, body in fenced_blocks(page.read_text()):
+            if lang != "text":
+                continue
+            parser = None
+            for k, line in enumerate(body.splitlines()):
+                words = line.split("#")[0].split()
+                if words[:1] == ["undulate"]:
+                    parser = commands.get(words[1])
+                    assert parser is not None, f"{rel(page)}:{first + 1 + k}: no {words[1]}"
+                    parser = subparsers(parser).get(words[2], parser) if len(words) > 2 else parser
+                if parser is None:
+                    continue
+                known = {s for a in parser._actions for s in a.option_strings}
+                options = re.findall(r"(?<![\w-])--[a-z][a-z-]*", line)
+                checked.extend(options)
+                unknown += [f"{rel(page)}:{first + 1 + k}: {o}" for o in options if o not in known]
+    assert not unknown, f"options in a synopsis that the command does not take: {unknown}"
+    assert len(checked) > 50  # README's, prepare.md's and fitting.md's synopses

@@ -8,10 +8,13 @@ import pytest
 from undulate.body.build import build_body
 from undulate.config import validate
 from undulate.cycle import frame_times, run_cycle
+from undulate.deform.backbone import ArcLengthMap
 from undulate.deform.build import build_deformation
 from undulate.measure.fish_summary import fold_summary, wave_summary
 from undulate.measure.fold_report import SIDE_NAMES
+from undulate.motion.fourier import fit_tabulated_wave, write_wave_table
 from undulate.motion.presets import get_preset
+from undulate.motion.wave import trout_wave
 
 
 def _run(motion):
@@ -39,6 +42,25 @@ def test_an_own_wave_in_metres_is_measured_and_flagged():
     w = wave_summary(body, d, s)
     assert w["preset"] is None and w["wavelength_L"] == pytest.approx(2 * math.pi / 6, rel=1e-9)
     assert w["tail_amplitude_L"] > 0.3 and "in metres as stated" in w["line"]
+
+
+def test_a_fitted_wave_is_labelled_and_measured_on_the_moved_tail(tmp_path):
+    # (M1) as a table (degree 10 x 1 harmonic, as `undulate fit wave` writes one)
+    w, xf, L = trout_wave(), 0.083, 0.40
+    X, t = np.meshgrid(np.linspace(-xf, L - xf, 41), np.arange(8) / 8, indexing="ij")
+    fit = fit_tabulated_wave(X, t, w.f(X, t), X_lo=-xf, X_hi=L - xf, degree=10, harmonics=1)
+    write_wave_table(fit.wave, tmp_path / "trout.table.csv")
+    s, body, d = _run({"table": str(tmp_path / "trout.table.csv"), "degree": 10,
+                       "harmonics": 1})
+    got = wave_summary(body, d, s)
+    assert got["preset"] is None and got["line"].startswith("wave (fitted, trout.table.csv): ")
+    # the length-corrected tail tip (M3) sweeps less than f at the prone tail (0.21 L)
+    tip = [f(ArcLengthMap.build(w.derivative(1), tt, -xf, L - xf, tol=1e-9)(
+        np.array([L - xf])), tt)[0] for tt in np.arange(64) / 64 for f in (w.f,)]
+    assert got["tail_amplitude_L"] == pytest.approx(0.5 * np.ptp(tip) / L, rel=2e-3)
+    assert got["tail_amplitude_L"] < 0.205
+    # the measured wavelength, not the trout preset's 1.05 L
+    assert got["wavelength_L"] == pytest.approx(2 * math.pi / 15 / L, rel=0.03)
 
 
 def test_fold_places_are_where_kappa_w0_reaches_one():

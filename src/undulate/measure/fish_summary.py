@@ -8,6 +8,7 @@ the terminal lines of :func:`undulate.measure.fold_report.fold_guidance`.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -18,6 +19,7 @@ from undulate.deform.fish.fish import FishDeformation
 from undulate.measure.fold_report import fold_guidance, fold_places, merge_places, side_name
 from undulate.measure.metrics import FrameMetrics
 from undulate.motion.presets import (
+    WaveFigures,
     get_preset,
     strouhal_number,
     tail_beat_frequency,
@@ -41,14 +43,20 @@ def wave_summary(body: Body, deformation: FishDeformation, settings: Settings) -
     Returns
     -------
     dict
-        ``preset`` (or None for an own expression), ``tail_amplitude_L``,
+        ``preset`` (or None for an own expression or a fitted table), ``tail_amplitude_L``,
         ``wavelength_L``, ``speed``, ``frequency_hz``, ``frequency_source``,
         ``strouhal`` (None without a speed or a frequency) and ``line``, the text printed.
+        A fitted wave (``motion.table``) is labelled ``fitted`` with its table's name, and
+        its figures are those of the moved tail (:func:`tail_figures`).
     """
     L, xf = body_length(body)
     wave = deformation.wave
-    figs = wave_figures(lambda u, t: wave.f(u * L, t) / L, 1.0 - xf)
-    own = settings.get("motion", "expression") is not None or bool(
+    table = settings.get("motion", "table")
+    if table is not None:
+        figs = tail_figures(body, deformation)
+    else:
+        figs = wave_figures(lambda u, t: wave.f(u * L, t) / L, 1.0 - xf)
+    own = table is not None or settings.get("motion", "expression") is not None or bool(
         settings.get("motion", "parameters"))
     preset = None if own else settings.get("motion", "preset", "trout")
     speed = settings.get("motion", "speed")
@@ -64,13 +72,14 @@ def wave_summary(body: Body, deformation: FishDeformation, settings: Settings) -
     wavelength = get_preset(preset).wavelength if preset is not None else figs.wavelength
     lam = "no travelling wave" if not np.isfinite(wavelength) else \
         f"wavelength {wavelength:.3g} L"
-    line = (f"wave ({preset or 'own expression'}): tail-beat amplitude "
+    kind = f"fitted, {Path(table).name}" if table is not None else preset or "own expression"
+    line = (f"wave ({kind}): tail-beat amplitude "
             f"{figs.tail_amplitude:.3g} L (peak to peak {2 * figs.tail_amplitude:.3g} L), {lam}")
     if st is not None:
         line += f", Strouhal {st:.3g} at U = {speed:.3g} m/s and f = {freq:.3g} Hz"
     else:
         line += " (give motion.speed for the Strouhal number)"
-    stated = own and settings.get("motion", "units", "stated") == "stated"
+    stated = own and table is None and settings.get("motion", "units", "stated") == "stated"
     if stated and (wavelength < 0.5 or figs.tail_amplitude > 0.3):
         line += (f"; note: the expression is in metres as stated, {1 / wavelength:.2g} "
                  "wavelengths along this body: motion.units = \"body\" or a motion.preset "
@@ -79,6 +88,44 @@ def wave_summary(body: Body, deformation: FishDeformation, settings: Settings) -
             "wavelength_L": wavelength if np.isfinite(wavelength) else None,
             "speed": speed, "frequency_hz": freq, "frequency_source": source,
             "strouhal": st, "line": line}
+
+
+#: Cycle times at which the tail is placed to measure a fitted wave's tail beat.
+TAIL_TIMES = 64
+
+
+def tail_figures(body: Body, deformation: FishDeformation):
+    """Tail-beat amplitude and wavelength of the moved body itself, in body lengths.
+
+    A fitted (tabulated) wave is known only where the data were: its Chebyshev series is
+    continued beyond, and the length-corrected tail reaches only ``X_t(s_tail)``, short of
+    the prone tail.  So the amplitude is half the lateral sweep of the tail tip as the
+    method places it (over :data:`TAIL_TIMES` cycle times), and the wavelength is measured
+    (:func:`~undulate.motion.presets.wave_figures`) over the posterior half up to the
+    nearest the tail comes to the fix point.
+
+    Parameters
+    ----------
+    body : Body
+        The fish.
+    deformation : FishDeformation
+        Its method.
+
+    Returns
+    -------
+    WaveFigures
+        ``tail_amplitude`` and ``wavelength`` over ``L``.
+    """
+    L, _ = body_length(body)
+    tip = np.asarray(body.landmarks["tail"], dtype=np.float64).reshape(1, 3)
+    w = body.bend_axis
+    placed = np.array([deformation.map_points(tip, k / TAIL_TIMES)[0]
+                       for k in range(TAIL_TIMES)])
+    reach = (float(placed[:, 0].min()) - deformation.x_f) / L
+    wave = deformation.wave
+    figs = wave_figures(lambda u, t: wave.f(u * L, t) / L, reach)
+    return WaveFigures(tail_amplitude=0.5 * float(np.ptp(placed[:, w])) / L,
+                      wavelength=figs.wavelength)
 
 
 def fold_summary(body: Body, deformation: FishDeformation, metrics: Sequence[FrameMetrics]

@@ -35,7 +35,7 @@ from undulate.errors import MotionError, OutputError, UndulateError
 from undulate.job import JobOptions, run_claims, run_inputs
 from undulate.measure.fish_summary import fold_summary, wave_summary
 from undulate.outputs.cfd.boundary_series import FoamSeries
-from undulate.outputs.figures.landmarks import plot_landmarks
+from undulate.outputs.figures.landmarks import plot_landmarks, unit_label
 from undulate.outputs.figures.run_figures import write_run_figures
 from undulate.outputs.folder import OutputFolder, check_output_folder
 from undulate.outputs.frames.record import failure_record
@@ -208,7 +208,8 @@ def write_found_landmarks(out: Path, body: Body, *, plot: bool = False) -> None:
         with atomic_path(out / "landmarks.png") as tmp:
             plot_landmarks(body.V, body.F, {k: body.frame.to_body(np.atleast_2d(v)).reshape(
                 np.shape(v)) for k, v in table["landmarks"].items()}, tmp,
-                title=f"{body.name}: landmarks found automatically")
+                title=f"{body.name}: landmarks found automatically", frame=body.frame,
+                unit=unit_label(table.get("unit", "m")))
 
 
 def _extra_summary(body: Body, deformation, options: JobOptions) -> dict:

@@ -5,7 +5,8 @@ frame by ``--unit``, ``--axial`` and ``--dorsal``, its pose checked
 (:mod:`undulate.body.pose_check`) and its landmarks found from the geometry
 (:mod:`undulate.body.landmarks_auto`).  The JSON is written in the mesh's own
 coordinates, the format ``[body] landmarks`` reads; ``--plot`` draws them on front and
-side views of the body.
+side views of the body in the same coordinates (the file's axes and unit), so that a
+point read off the figure is the number to write in the JSON.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from undulate.body.pose_check import check_pose
 from undulate.errors import ConfigError
 from undulate.inputs import check_output_file
 from undulate.mesh.repair.load import load_body_mesh
-from undulate.outputs.figures.landmarks import plot_landmarks
+from undulate.outputs.figures.landmarks import plot_landmarks, unit_label
 from undulate.vocabulary import SIGNED_AXES
 
 
@@ -160,7 +161,8 @@ def run(args: argparse.Namespace, *, stream=None) -> int:
     atomic_write_bytes(args.out, (json.dumps(table, indent=1) + "\n").encode())
     if args.plot is not None:
         with atomic_path(args.plot) as tmp:
-            plot_landmarks(frame.to_body(V_in), F, lm, tmp, title=f"{mesh.name}: landmarks")
+            plot_landmarks(frame.to_body(V_in), F, lm, tmp, title=f"{mesh.name}: landmarks",
+                           frame=frame, unit=unit_label(args.unit))
     for name, p in points.items():
         print(f"{name:11s} {np.round(p, 5).tolist()}", file=out)
     print(f"wrote {args.out}" + (f" and {args.plot}" if args.plot else ""), file=out)

@@ -7,8 +7,8 @@ import pytest
 
 from undulate.deform.backbone import ArcLengthMap
 from undulate.errors import MotionError
-from undulate.motion.fit_wave import fit_wave, wave_fit_curves
-from undulate.motion.midlines import Midlines, read_midlines
+from undulate.motion.fit_wave import even_phase_frames, fit_wave, wave_fit_curves
+from undulate.motion.midlines import Midlines, least_sway_fraction, read_midlines
 from undulate.motion.wave import Wave, trout_wave
 
 L, XF = 0.40, 0.083
@@ -56,8 +56,40 @@ def backbone_error(wave, frames=40):
 
 
 @pytest.fixture(scope="module")
-def noisy():
-    return fit_wave(trout_midlines(), fix_fraction=FIX)
+def midlines():
+    return trout_midlines()
+
+
+@pytest.fixture(scope="module")
+def noisy(midlines):
+    # the fix point found as the point of least sway (the default of `undulate fit wave`)
+    return fit_wave(midlines, fix_fraction=None)
+
+
+def test_the_least_swaying_point_is_the_wave_s_fix_point(midlines, noisy):
+    # (M1) holds X = 0 still: 0.083 m of the 0.40 m trout; 0.5 mm noise moves it by
+    # less than a node spacing's tenth (20 mm / 10)
+    assert least_sway_fraction(midlines, period=0.5) == pytest.approx(FIX, abs=0.005)
+    assert noisy.samples.fix_fraction == pytest.approx(FIX, abs=0.005)
+
+
+def test_fitted_frames_within_2_mm_of_the_true_frames(noisy):
+    # The length-corrected midline of the fitted wave against that of (M1) at the same
+    # cycle time (both from their fix point): 0.5 mm noise; over five seeds at most
+    # 0.35 mm (docs/fitting.md); the fit's own 1-sd bound on f at the samples is
+    # below 1 mm.
+    w, tab = trout_wave(), noisy.tabulated
+    s = np.linspace(-XF, L - XF, 101)
+    worst = 0.0
+    for t in np.arange(20) / 20:
+        pts = []
+        for wave in (w, tab):
+            Xt = ArcLengthMap.build(wave.derivative(1), t, -XF, L - XF, tol=1e-10)(s)
+            pts.append(np.stack([Xt, wave.f(Xt, t)], axis=1))
+        worst = max(worst, float(np.linalg.norm(pts[1] - pts[0], axis=1).max()))
+    assert worst < 2e-3
+    assert 0 < noisy.frame_sd < 1e-3 and noisy.coef_sd.shape == tab.coef.shape
+    assert noisy.classic.sd["c"] < 0.04 and noisy.classic.sd["frequency"] < 5e-4
 
 
 def test_noisy_trout_recovers_a_b_c(noisy):
@@ -130,11 +162,31 @@ def test_csv_round_trip_and_dropped_frames(tmp_path):
 def test_figure_curves(noisy):
     c = wave_fit_curves(noisy)
     assert [i for i, *_ in c.nodes] == [0, 8, 14, 20]            # nose to tail of 21 nodes
-    assert len(c.midlines) == 4 and c.X.shape == (200,)
+    assert len(c.midlines) == 4
+    # four frames a quarter cycle apart (to a frame: 25 per cycle), each wave drawn over
+    # its frame's data only
+    phases = np.array([m[0] for m in c.midlines])
+    gaps = np.mod(np.diff(np.r_[phases, phases[0] + 1.0]), 1.0)
+    np.testing.assert_allclose(gaps, 0.25, atol=1.0 / 25)
+    for _, X, w, Xg, classic, tabulated in c.midlines:
+        assert Xg[0] == X.min() and Xg[-1] == X.max() and X.shape == w.shape
+        assert classic.shape == tabulated.shape == Xg.shape
     for _, tau, w, classic, tabulated in c.nodes:
         assert tau.shape == w.shape == classic.shape == tabulated.shape
         assert np.sqrt(np.mean((tabulated - w) ** 2)) < 2e-3    # 0.5 mm noise
     assert c.tabulated_explained == noisy.tabulated_explained and c.length == noisy.samples.length
+
+
+def test_even_phase_frames_spread_over_the_cycle():
+    # the lamprey's case: 41 frames at 3.68 cycles over 0.8 s; the first frames of the
+    # first cycle had phases 0.98, 0.27, 0.57, 0.94 (two almost equal)
+    t = 3.683 * np.arange(41) / 50 + 0.98
+    k = even_phase_frames(t, 4)
+    ph = np.mod(t[k], 1.0)
+    assert len(set(k)) == 4
+    np.testing.assert_allclose(np.abs(np.mod(ph - [0, 0.25, 0.5, 0.75] + 0.5, 1) - 0.5), 0,
+                               atol=0.5 * 3.683 / 50)
+    assert even_phase_frames(np.zeros(4), 4) == [0, 1, 2, 3]  # all different when it must
 
 
 # ------------------------------------------------------------------------ bad data

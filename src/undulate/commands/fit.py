@@ -64,8 +64,9 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                    help="time harmonics of the tabulated wave, a number or 'auto' (BIC)")
     w.add_argument("--degree", default="auto",
                    help="Chebyshev degree in X of the tabulated wave, a number or 'auto' (BIC)")
-    w.add_argument("--fix-point", type=float, default=0.2,
-                   help="fix point as a fraction of the arc length from the nose (default 0.2)")
+    w.add_argument("--fix-point", default="auto",
+                   help="fix point as a fraction of the arc length from the nose, or 'auto' "
+                        "(default: the point that sways least)")
     w.add_argument("--envelope-degree", type=int, default=2,
                    help="degree of the classic amplitude envelope in X/L (default 2: (M1))")
     w.add_argument("--start", type=float, default=None, help="use frames from this time (s)")
@@ -119,12 +120,25 @@ def _check_options(args) -> None:
         v = getattr(args, name)
         if v is not None and not math.isfinite(v):
             raise ConfigError(f"--{name} {v:g}: give a time in seconds")
-    if not 0.0 < args.fix_point < 1.0:
-        raise ConfigError(f"--fix-point {args.fix_point!r}: give the fix point's fraction of "
-                          "the length from the nose, between 0 and 1 (default 0.2)")
+    _fix_point(args.fix_point)
     if not 1 <= args.envelope_degree <= MAX_ENVELOPE_DEGREE:
         raise ConfigError(f"--envelope-degree {args.envelope_degree}: give a degree from 1 to "
                           f"{MAX_ENVELOPE_DEGREE} (2 is the (M1) form)")
+
+
+def _fix_point(text) -> float | None:
+    """``--fix-point``: a fraction in (0, 1), or None for ``auto``."""
+    if str(text).strip().lower() == "auto":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.0 < value < 1.0:
+        raise ConfigError(f"--fix-point {text!r}: give the fix point's fraction of the length "
+                          "from the nose, between 0 and 1, or 'auto' (the point that sways "
+                          "least; the default)")
+    return value
 
 
 def table_path(out: Path, table: str | None) -> Path:
@@ -184,6 +198,12 @@ def _check_outputs(inputs, outputs) -> None:
         seen.add(key)
 
 
+def _warn(lines) -> None:
+    """Each plausibility warning of a fit as one line on standard error."""
+    for line in lines:
+        print(f"undulate: warning: {line}", file=sys.stderr)
+
+
 def _write_text(path: Path, text: str) -> None:
     with atomic_path(path) as tmp:
         tmp.write_text(text)
@@ -220,10 +240,12 @@ def _kick(args, out) -> int:
     _check_outputs([args.markers], [(args.out, ".toml", "--out"),
                                     (args.plot, ".png", "--plot")])
     H = _count(args.harmonics, "harmonics")
-    markers = read_markers(args.markers, unit=_unit(args.unit))
+    unit = _unit(args.unit)
+    markers = read_markers(args.markers, unit=unit)
     prone = prone_pivots(swimmer_body())
     fit = fit_kick(markers, prone=prone, harmonics="auto" if H is None else H,
-                   frequency=args.frequency)
+                   frequency=args.frequency, unit=unit)
+    _warn(fit.warnings)
     r = fit.report()
     print(f"{args.markers}: {r['frames']} frames, {r['cycles']:.2f} cycles at "
           f"{r['frequency_hz']:.4g} Hz, swimming {r['swimming_velocity_m_s']:.3g} m/s", file=out)
@@ -247,7 +269,8 @@ def _wave(args, out) -> int:
                                      (args.plot, ".png", "--plot")])
     harmonics = _count(args.harmonics, "harmonics")
     degree = _count(args.degree, "degree", hi=max(DEGREES))
-    mid = read_midlines(args.midlines, unit=_unit(args.unit))
+    unit = _unit(args.unit)
+    mid = read_midlines(args.midlines, unit=unit)
     keep = np.ones(mid.t.size, dtype=bool)
     if args.start is not None:
         keep &= mid.t >= args.start
@@ -260,8 +283,9 @@ def _wave(args, out) -> int:
                           f"{mid.t.size} frames (the data span t = {mid.t[0]:g} … "
                           f"{mid.t[-1]:g} s); choose a window inside it")
     mid = Midlines(t=mid.t[keep], nodes=mid.nodes, xy=mid.xy[keep], source=mid.source)
-    fit = fit_wave(mid, fix_fraction=args.fix_point, harmonics=harmonics, degree=degree,
-                   envelope_degree=args.envelope_degree, frequency=args.frequency)
+    fit = fit_wave(mid, fix_fraction=_fix_point(args.fix_point), harmonics=harmonics, degree=degree,
+                   envelope_degree=args.envelope_degree, frequency=args.frequency, unit=unit)
+    _warn(fit.warnings)
     r = fit.report()
     print(f"{args.midlines}: {r['frames']} frames ({r['frames_dropped']} dropped), "
           f"{r['cycles']:.2f} cycles at {r['frequency_hz']:.4g} Hz, L = {r['length_m']:.4g} m",
@@ -273,7 +297,13 @@ def _wave(args, out) -> int:
           f"explains {r['tabulated_explained']:.1%}, RMS {1e3 * r['tabulated_rms_m']:.3g} mm",
           file=out)
     print(f"first and last cycle differ by {1e3 * r['cycle_mismatch_m']:.3g} mm RMS; the fix "
-          f"point sways {1e3 * r['fix_point_sway_m']:.3g} mm (not modelled)", file=out)
+          f"point ({r['fix_fraction']:.3g} L from the nose"
+          f"{', the least swaying' if _fix_point(args.fix_point) is None else ''}) sways "
+          f"{1e3 * r['fix_point_sway_m']:.3g} mm (not modelled)", file=out)
+    sd = r["sd"]
+    print(f"uncertainty (1 standard error): frequency ± {sd['frequency_hz']:.2g} Hz, c ± "
+          f"{sd['c_per_m']:.2g} 1/m; tabulated f ± {1e3 * sd['tabulated_frame_max_m']:.2g} mm "
+          "at most", file=out)
     write_wave_table(fit.tabulated, table)
     _write_text(args.out, wave_config_text(fit, table.name, source=Path(args.midlines).name))
     print(f"wrote {args.out} and {table}", file=out)

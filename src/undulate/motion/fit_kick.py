@@ -45,6 +45,7 @@ from scipy.optimize import minimize_scalar
 
 from undulate.errors import MotionError
 from undulate.limits import MIN_LENGTH
+from undulate.motion.fit_checks import check_frequency, check_size, speed_warning
 from undulate.motion.fit_wave import comment_text
 from undulate.motion.fourier import (
     TWO_PI,
@@ -309,6 +310,9 @@ class KickFit:
         RMS difference of the first and the last cycle, same units.
     cycles : float
         Cycles in the record.
+    warnings : tuple of str
+        Implausible figures that did not stop the fit
+        (:func:`undulate.motion.fit_checks.speed_warning`).
     """
 
     kick: DolphinKick
@@ -318,6 +322,7 @@ class KickFit:
     residual: dict
     mismatch: dict
     cycles: float
+    warnings: tuple = ()
 
     def cycle_time(self, tau) -> np.ndarray:
         """Cycle time of lab time ``tau`` (s)."""
@@ -365,9 +370,41 @@ def _mismatch(t: np.ndarray, y: np.ndarray) -> float:
     return float(np.sqrt(np.mean(d * d)))
 
 
+def _kick_frequency(tau: np.ndarray, th: np.ndarray) -> float:
+    """Step 4: one sinusoid through all angles, then the 3-harmonic residual minimised (Hz)."""
+    Y = th / np.nanstd(th, axis=0).clip(1e-12)
+    F0 = dominant_frequency(tau, Y)
+
+    def cost(F):
+        t = F * tau
+        return sum(fit_fourier(t, Y[:, j], 3).rms ** 2 for j in range(5))
+
+    return float(minimize_scalar(cost, bounds=(0.97 * F0, 1.03 * F0), method="bounded",
+                                 options={"xatol": 1e-9 * F0}).x)
+
+
+def _check_chain(markers: Markers, prone, unit: float) -> float:
+    """Refuse markers ten times the size of the driven body; its fingertip-to-toe length (m).
+
+    The size is the sum of the median segment lengths (arm, torso, thigh, shank, foot),
+    of the markers and of the prone pivots (:func:`~undulate.motion.fit_checks.check_size`).
+    """
+    P = np.asarray(markers.P, dtype=np.float64)
+    measured = float(np.nansum(np.nanmedian(np.linalg.norm(_segments(P), axis=-1), axis=0)))
+    if prone is None:
+        return measured
+    pr = np.asarray(prone, dtype=np.float64)
+    pr = pr[:, [0, 2]] if pr.shape == (6, 3) else pr
+    expected = float(np.linalg.norm(_segments(pr), axis=-1).sum())
+    if measured > 0 and expected > 0:
+        check_size(markers.source, measured, expected, what="fingertip-to-toe chain of the "
+                   "markers", unit=unit)
+    return expected
+
+
 def fit_kick(markers: Markers, *, prone=None, harmonics: int | str = "auto",
              frequency: float | None = None,
-             periodic_tolerance: float = PERIODIC_TOLERANCE_DEG) -> KickFit:
+             periodic_tolerance: float = PERIODIC_TOLERANCE_DEG, unit: float = 1.0) -> KickFit:
     """Fit every joint angle and the heave as a Fourier series (module notes, steps 1–6).
 
     Parameters
@@ -383,6 +420,9 @@ def fit_kick(markers: Markers, *, prone=None, harmonics: int | str = "auto",
         Kick frequency (Hz); estimated if not given.
     periodic_tolerance : float
         Degrees (see :data:`PERIODIC_TOLERANCE_DEG`).
+    unit : float
+        Metres per unit of the file the markers were read from (for the messages of the
+        plausibility checks, :mod:`undulate.motion.fit_checks`).
 
     Returns
     -------
@@ -392,12 +432,14 @@ def fit_kick(markers: Markers, *, prone=None, harmonics: int | str = "auto",
     ------
     MotionError
         Too few frames for the harmonics, a jumping marker, non-periodic data, fewer than
-        :data:`MIN_CYCLES` cycles.
+        :data:`MIN_CYCLES` cycles; a chain ten times the size of ``prone``'s (a wrong
+        unit), a frequency below 0.1 Hz (times not in seconds).
     """
     src = markers.source
     if frequency is not None and not float(frequency) > 0:
         raise MotionError(f"frequency {frequency!r}: must be positive (Hz)")
     ang = measure_angles(markers, prone=prone, frequency=frequency)
+    length = _check_chain(markers, prone, unit)
     tau, th = ang.tau, ang.theta
     spread = float(np.nanmax(np.nanstd(th, axis=0)))
     if not spread > STILL_ANGLE:
@@ -406,24 +448,15 @@ def fit_kick(markers: Markers, *, prone=None, harmonics: int | str = "auto",
             f"{math.degrees(spread):.2g} deg): the markers keep their places relative to each "
             "other, there is no kick to fit; check the marker columns"
         )
-    z = ang.heave - np.nanmean(ang.heave)
-    # Frequency: one sinusoid through all angles, then the 3-harmonic residual minimised.
-    Y = th / np.nanstd(th, axis=0).clip(1e-12)
     if frequency is None:
-        F0 = dominant_frequency(tau, Y)
-
-        def cost(F):
-            t = F * tau
-            return sum(fit_fourier(t, Y[:, j], 3).rms ** 2 for j in range(5))
-
-        F = float(minimize_scalar(cost, bounds=(0.97 * F0, 1.03 * F0), method="bounded",
-                                  options={"xatol": 1e-9 * F0}).x)
+        F = _kick_frequency(tau, th)
         # The angles do not depend on the velocity; the heave does: remove the velocity
         # again, fitted at the refined frequency.
         ang = measure_angles(markers, prone=prone, frequency=F)
-        z = ang.heave - np.nanmean(ang.heave)
     else:
         F = float(frequency)
+    z = ang.heave - np.nanmean(ang.heave)
+    check_frequency(src, F, given=frequency is not None)
     span = float(tau[-1] - tau[0])
     cycles = span * F
     if cycles < MIN_CYCLES:
@@ -483,8 +516,9 @@ def fit_kick(markers: Markers, *, prone=None, harmonics: int | str = "auto",
         fitted = {n: s.shifted(delta) for n, s in fitted.items()}
         tau0 += delta / F
     kick = DolphinKick.from_series(fitted, F)
+    warn = speed_warning(src, float(np.hypot(*ang.velocity)), length)
     return KickFit(kick=kick, angles=ang, tau0=tau0, harmonics=Hs, residual=res,
-                   mismatch=mism, cycles=cycles)
+                   mismatch=mism, cycles=cycles, warnings=(warn,) if warn else ())
 
 
 @dataclass(frozen=True)

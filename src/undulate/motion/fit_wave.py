@@ -40,13 +40,20 @@ Both report the fraction of the data's variance they explain.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from undulate.errors import MotionError
 from undulate.limits import MIN_LENGTH
+from undulate.motion.fit_checks import (
+    check_fish_length,
+    check_frequency,
+    lateral_excursion,
+    node_order,
+    speed_warning,
+)
 from undulate.motion.fourier import (
     TWO_PI,
     TabulatedFit,
@@ -60,6 +67,7 @@ from undulate.motion.midlines import (
     WaveSamples,
     cycle_mismatch,
     estimate_frequency,
+    least_sway_fraction,
     prepare_midlines,
     sample_noise,
 )
@@ -105,6 +113,9 @@ class ClassicWave:
         Fraction of the data's variance explained.
     rms : float
         RMS residual (m).
+    sd : dict of str to float
+        Standard errors of ``frequency``, ``c``, ``a`` and ``b`` (their units) from the
+        least-squares covariance ``σ² (JᵀJ)⁻¹`` at the solution.
     """
 
     envelope: np.ndarray
@@ -114,6 +125,7 @@ class ClassicWave:
     length: float
     explained: float
     rms: float
+    sd: dict = field(default_factory=dict)
 
     @property
     def a(self) -> float:
@@ -216,8 +228,12 @@ def fit_classic(samples: WaveSamples, frequency: float, *, degree: int = 2) -> C
     r = best.fun
     rss = float(r @ r)
     tss = float(np.sum((ws - ws.mean()) ** 2))
+    cov = np.linalg.pinv(best.jac.T @ best.jac) * rss / max(ws.size - q.size, 1)
+    sd = np.sqrt(np.diag(cov))
+    sds = {"frequency": float(sd[0]), "c": float(sd[2]),
+           "b": float(sd[3] / L), "a": float(sd[4] / L**2) if degree > 1 else 0.0}
     return ClassicWave(envelope=p, c=c, frequency=F, tau0=t0, length=L,
-                       explained=1.0 - rss / tss, rms=math.sqrt(rss / ws.size))
+                       explained=1.0 - rss / tss, rms=math.sqrt(rss / ws.size), sd=sds)
 
 
 # ---------------------------------------------------------------------- tabulated
@@ -308,6 +324,16 @@ class WaveFit:
     sway : float
         Peak-to-peak lateral excursion of the fix point in the lab frame (m), after
         removing its mean line: what the model (fix point at rest) leaves out.
+    speed : float
+        Mean swimming speed of the fix point (m/s).
+    warnings : tuple of str
+        Implausible figures that did not stop the fit (:mod:`undulate.motion.fit_checks`).
+    coef_sd : ndarray
+        Standard error of each coefficient of the tabulated wave (shape of its ``coef``),
+        m, from the least-squares covariance.
+    frame_sd : float
+        Largest standard error of the tabulated ``f`` at the samples (m): how far the
+        fitted frames may be from the true ones by the fit's own account.
     """
 
     samples: WaveSamples
@@ -320,6 +346,10 @@ class WaveFit:
     cycles: float
     mismatch: float
     sway: float
+    speed: float = 0.0
+    warnings: tuple = ()
+    coef_sd: np.ndarray | None = None
+    frame_sd: float = math.nan
 
     def report(self) -> dict:
         """Figures of the fit (SI units) for printing or a JSON summary."""
@@ -334,21 +364,28 @@ class WaveFit:
             "tabulated_rms_m": self.tabulated_rms, "tabulated_degree": self.degree,
             "tabulated_harmonics": self.harmonics, "cycle_mismatch_m": self.mismatch,
             "fix_point_sway_m": self.sway, "length_spread": self.samples.length_spread,
+            "speed_m_s": self.speed, "fix_fraction": self.samples.fix_fraction,
+            "sd": {"frequency_hz": cl.sd.get("frequency"), "a_per_m": cl.sd.get("a"),
+                   "b": cl.sd.get("b"), "c_per_m": cl.sd.get("c"),
+                   "tabulated_coef_m": None if self.coef_sd is None else
+                   self.coef_sd[1:].tolist(), "tabulated_frame_max_m": self.frame_sd},
         }
 
 
-def fit_wave(mid: Midlines, *, fix_fraction: float = 0.2, harmonics: int | None = None,
+def fit_wave(mid: Midlines, *, fix_fraction: float | None = 0.2,
+             harmonics: int | None = None,
              degree: int | None = None, envelope_degree: int = 2,
              frequency: float | None = None,
-             periodic_tolerance: float = PERIODIC_TOLERANCE) -> WaveFit:
+             periodic_tolerance: float = PERIODIC_TOLERANCE, unit: float = 1.0) -> WaveFit:
     """Fit the classic and the tabulated backbone motion to midlines (module notes).
 
     Parameters
     ----------
     mid : Midlines
         As read by :func:`read_midlines`.
-    fix_fraction : float
-        Fix point as a fraction of the arc length from the nose.
+    fix_fraction : float or None
+        Fix point as a fraction of the arc length from the nose; None: the point that
+        sways least (:func:`~undulate.motion.midlines.least_sway_fraction`).
     harmonics, degree : int, optional
         Harmonics ``H`` and Chebyshev degree ``K`` of the tabulated wave (default: BIC).
     envelope_degree : int
@@ -357,6 +394,9 @@ def fit_wave(mid: Midlines, *, fix_fraction: float = 0.2, harmonics: int | None 
         Tail-beat frequency (Hz) if known; else estimated.
     periodic_tolerance : float
         Largest first-to-last-cycle RMS difference as a fraction of the RMS offset.
+    unit : float
+        Metres per unit of the file the midlines were read from (for the messages of the
+        plausibility checks, :mod:`undulate.motion.fit_checks`).
 
     Returns
     -------
@@ -368,7 +408,9 @@ def fit_wave(mid: Midlines, *, fix_fraction: float = 0.2, harmonics: int | None 
         Bad data: more than :data:`MAX_SAMPLES` samples, spanning less than
         :data:`~undulate.limits.MIN_LENGTH`, midlines that do not bend, too few frames or
         cycles, a jumping node, non-periodic motion, a wave explaining less than
-        :data:`MIN_EXPLAINED` of the data.
+        :data:`MIN_EXPLAINED` of the data; implausible figures
+        (:mod:`undulate.motion.fit_checks`): midlines longer than 30 m, a frequency below
+        0.1 Hz, nodes numbered from the tail.
     """
     src = mid.source
     n = int(np.isfinite(mid.xy[..., 0]).sum())
@@ -382,7 +424,8 @@ def fit_wave(mid: Midlines, *, fix_fraction: float = 0.2, harmonics: int | None 
     if not extent >= MIN_LENGTH:
         raise MotionError(f"{src}: the midlines span {extent:.3g} m, less than {MIN_LENGTH:g} m; "
                           "check the unit (--unit, metres per unit of the file)")
-    s = prepare_midlines(mid, fix_fraction=fix_fraction)
+    s = prepare_midlines(mid, fix_fraction=0.2 if fix_fraction is None else fix_fraction)
+    check_fish_length(src, s.length, unit=unit)
     bend = float(np.sqrt(np.nanmean(s.W**2)))
     if not bend > STRAIGHT_SHARE * s.length:
         raise MotionError(
@@ -392,6 +435,9 @@ def fit_wave(mid: Midlines, *, fix_fraction: float = 0.2, harmonics: int | None 
     F = estimate_frequency(s.tau, s.W) if frequency is None else float(frequency)
     if not F > 0:
         raise MotionError(f"frequency {frequency!r}: must be positive (Hz)")
+    check_frequency(src, F, given=frequency is not None)
+    if fix_fraction is None:
+        fix_fraction = least_sway_fraction(mid, period=1.0 / F)
     s = prepare_midlines(mid, fix_fraction=fix_fraction, period=1.0 / F)
     span = float(s.tau[-1] - s.tau[0])
     cycles = span * F
@@ -401,6 +447,7 @@ def fit_wave(mid: Midlines, *, fix_fraction: float = 0.2, harmonics: int | None 
             f"{MIN_CYCLES} to fit a periodic motion and check it; record longer"
         )
     cl = fit_classic(s, F, degree=envelope_degree)
+    warnings = [node_order(src, lateral_excursion(mid.t, mid.xy, s.heading), cl.c)]
     tab, K, H = fit_tabulated(s, cl.frequency, cl.tau0, harmonics=harmonics, degree=degree)
     mism, wrms = cycle_mismatch(s.tau, s.W, cl.frequency)
     limit = periodic_tolerance * wrms + 3.0 * math.sqrt(2.0) * sample_noise(s.W)
@@ -422,9 +469,22 @@ def fit_wave(mid: Midlines, *, fix_fraction: float = 0.2, harmonics: int | None 
     side = fp @ lat
     A = np.stack([np.ones_like(s.tau), s.tau], axis=1)
     side = side - A @ np.linalg.lstsq(A, side, rcond=None)[0]
+    speed = float(np.hypot(*np.linalg.lstsq(A, fp, rcond=None)[0][1]))
+    warnings.append(speed_warning(src, speed, s.length))
     return WaveFit(samples=s, classic=cl, tabulated=tab.wave, tabulated_explained=tab.explained,
                    tabulated_rms=tab.rms, degree=K, harmonics=H, cycles=cycles, mismatch=mism,
-                   sway=float(np.ptp(side)))
+                   sway=float(np.ptp(side)), speed=speed,
+                   warnings=tuple(w for w in warnings if w), coef_sd=tab.stderr,
+                   frame_sd=_frame_sd(s, tab, cl))
+
+
+def _frame_sd(s: WaveSamples, tab: TabulatedFit, cl: ClassicWave) -> float:
+    """Largest standard error (m) of the tabulated ``f`` at the samples' ``(X, t)``."""
+    m = np.isfinite(s.W)
+    t = cl.frequency * (np.broadcast_to(s.tau[:, None], s.X.shape) - cl.tau0)
+    w = tab.wave
+    A = tabulated_design(s.X[m], t[m], w.X_lo, w.X_hi, w.degree, w.harmonics)
+    return float(np.sqrt(np.einsum("ij,jk,ik->i", A, tab.covariance, A).max()))
 
 
 @dataclass(frozen=True)
@@ -437,13 +497,12 @@ class WaveFitCurves:
         Four nodes from the nose to the tail: the node's index, then at its samples
         present the times ``τ`` (s), the measured offsets ``w``, and the classic and
         the tabulated wave there (m).
-    midlines : tuple of (float, ndarray, ndarray, ndarray, ndarray)
-        Four times over one cycle: the cycle time ``t`` mod 1, the measured ``X`` and
-        ``w`` of the nodes present (m), and the classic and the tabulated wave at
-        :attr:`X` (m).
-    X : ndarray, shape (200,)
-        Axial coordinates from the fix point over the body (m), where the waves of
-        :attr:`midlines` are given.
+    midlines : tuple of (float, ndarray, ndarray, ndarray, ndarray, ndarray)
+        Four frames spread evenly over the cycle (those nearest the cycle times 0,
+        1/4, 1/2 and 3/4): the cycle time ``t`` mod 1, the measured ``X`` and ``w`` of
+        the nodes present (m), 200 axial coordinates over that frame's data (from its
+        first to its last node, m), and the classic and the tabulated wave there (m):
+        the waves are not drawn where no data constrain them.
     classic_explained, tabulated_explained : float
         Fractions of the data's variance each wave explains.
     length : float
@@ -454,11 +513,35 @@ class WaveFitCurves:
 
     nodes: tuple
     midlines: tuple
-    X: np.ndarray
     classic_explained: float
     tabulated_explained: float
     length: float
     frequency: float
+
+
+def even_phase_frames(t: np.ndarray, n: int) -> list[int]:
+    """The frames whose cycle phases are nearest ``0, 1/n, …, (n − 1)/n``, all different.
+
+    Parameters
+    ----------
+    t : ndarray, shape (F,)
+        Cycle time of each frame.
+    n : int
+        Frames wanted (at most ``F``).
+
+    Returns
+    -------
+    list of int
+        Frame indices in the order of the target phases; the earliest frame among equally
+        near ones, so the frames come from the first cycles where they can.
+    """
+    phase = np.mod(t, 1.0)
+    picked: list[int] = []
+    for q in np.arange(n) / n:
+        d = np.abs(np.mod(phase - q + 0.5, 1.0) - 0.5)
+        d[picked] = np.inf
+        picked.append(int(np.argmin(d)))
+    return picked
 
 
 def wave_fit_curves(fit: WaveFit) -> WaveFitCurves:
@@ -481,14 +564,12 @@ def wave_fit_curves(fit: WaveFit) -> WaveFitCurves:
     for i in picks:
         m = np.isfinite(s.W[:, i])
         nodes.append((i, s.tau[m], s.W[m, i], cl.f(s.X[m, i], t[m]), tab.f(s.X[m, i], t[m])))
-    per = max(int(round(1.0 / (cl.frequency * np.median(np.diff(s.tau))))), 1)
-    ks = np.linspace(0, min(per, s.tau.size) - 1, 4).astype(int)
-    Xg = np.linspace(-s.fix_fraction * s.length, (1 - s.fix_fraction) * s.length, 200)
     midlines = []
-    for k in ks:
+    for k in even_phase_frames(t, 4):
         m = np.isfinite(s.W[k])
-        midlines.append((t[k] % 1, s.X[k, m], s.W[k, m], cl.f(Xg, t[k]), tab.f(Xg, t[k])))
-    return WaveFitCurves(nodes=tuple(nodes), midlines=tuple(midlines), X=Xg,
+        Xg = np.linspace(float(s.X[k, m].min()), float(s.X[k, m].max()), 200)
+        midlines.append((t[k] % 1, s.X[k, m], s.W[k, m], Xg, cl.f(Xg, t[k]), tab.f(Xg, t[k])))
+    return WaveFitCurves(nodes=tuple(nodes), midlines=tuple(midlines),
                          classic_explained=cl.explained,
                          tabulated_explained=fit.tabulated_explained, length=s.length,
                          frequency=cl.frequency)
@@ -515,6 +596,32 @@ def toml_string(text: str) -> str:
         else:
             out.append(c)
     return '"' + "".join(out) + '"'
+
+
+def uncertainty_comments(fit: WaveFit) -> list[str]:
+    """Comment lines of the fit's own uncertainty (one standard error, least squares).
+
+    Parameters
+    ----------
+    fit : WaveFit
+
+    Returns
+    -------
+    list of str
+        The classic form's ``a``, ``b``, ``c`` and frequency with their standard errors,
+        the tabulated wave's largest frame error, and its coefficients' standard errors
+        (rows ``k = 1..K`` of the Chebyshev degree, columns ``1, cos 2πt, sin 2πt, …``).
+    """
+    cl, sd = fit.classic, fit.classic.sd
+    out = [f"# uncertainty (1 standard error, least squares; assumes independent noise): "
+           f"frequency {cl.frequency:.6g} ± {sd.get('frequency', math.nan):.2g} Hz, "
+           f"c {cl.c:.5g} ± {sd.get('c', math.nan):.2g} 1/m, b {cl.b:.4g} ± "
+           f"{sd.get('b', math.nan):.2g}, a {cl.a:.4g} ± {sd.get('a', math.nan):.2g} 1/m;",
+           f"#   tabulated f within ± {1e3 * fit.frame_sd:.2g} mm at every sample; its "
+           "coefficients' standard errors (m), rows k = 1..K, columns 1, cos, sin, ...:"]
+    if fit.coef_sd is not None:
+        out += ["#     [" + ", ".join(f"{v:.2g}" for v in row) + "]" for row in fit.coef_sd[1:]]
+    return out
 
 
 def wave_config_text(fit: WaveFit, table: str, *, source: str = "midlines") -> str:
@@ -546,6 +653,7 @@ def wave_config_text(fit: WaveFit, table: str, *, source: str = "midlines") -> s
         f"#   classic {text}: explains {cl.explained:.1%}",
         f"#   {fit.samples.tau.size} frames over {fit.cycles:.2f} cycles; the fix point's "
         f"sway ({fit.sway:.3g} m peak to peak) is not modelled",
+        *uncertainty_comments(fit),
         "# The body is the built-in fish shape at the midlines' length.",
         "",
         "[body]",

@@ -565,12 +565,24 @@ class TabulatedFit:
         ``1 − RSS/TSS`` with TSS about the samples' mean.
     bic : float
         ``n ln(RSS/n) + p ln n`` with ``p = K (2H + 1)`` unknowns.
+    covariance : ndarray, shape (p, p), optional
+        Least-squares covariance of the coefficients ``C[1:]`` (flattened row by row),
+        ``σ² (AᵀA)⁻¹`` with ``σ² = RSS/(n − p)`` (m²): the fit's own uncertainty if the
+        residuals are independent noise.
     """
 
     wave: TabulatedWave
     rms: float
     explained: float
     bic: float
+    covariance: np.ndarray | None = None
+
+    @property
+    def stderr(self) -> np.ndarray:
+        """Standard error of each coefficient, shape of ``wave.coef`` (row 0 zero), m."""
+        out = np.zeros_like(self.wave.coef)
+        out[1:] = np.sqrt(np.diag(self.covariance)).reshape(out[1:].shape)
+        return out
 
 
 def fit_tabulated_wave(X, t, w, *, X_lo: float, X_hi: float, degree: int,
@@ -623,10 +635,15 @@ def fit_tabulated_wave(X, t, w, *, X_lo: float, X_hi: float, degree: int,
     C = np.zeros((degree + 1, 2 * harmonics + 1))
     C[1:] = sol.reshape(degree, 2 * harmonics + 1)
     n = X.size
+    # Covariance σ² (AᵀA)⁻¹ from the R factor of the scaled design (pseudo-inverse when
+    # a column is not determined by the samples).
+    Rf = scipy.linalg.qr(A / scale, mode="r", check_finite=False)[0][:p]
+    Rinv = np.linalg.pinv(Rf)
+    cov = (rss / max(n - p, 1)) * (Rinv @ Rinv.T) / np.outer(scale, scale)
     return TabulatedFit(
         wave=TabulatedWave(X_lo, X_hi, C), rms=math.sqrt(rss / n),
         explained=1.0 - rss / tss if tss > 0 else 1.0,
-        bic=n * math.log(max(rss / n, 1e-300)) + p * math.log(n),
+        bic=n * math.log(max(rss / n, 1e-300)) + p * math.log(n), covariance=cov,
     )
 
 

@@ -310,9 +310,49 @@ def prepare_midlines(mid: Midlines, *, fix_fraction: float = 0.2,
     MotionError
         Too few nodes or frames, a node that jumps.
     """
-    src = mid.source
     if not 0.0 < fix_fraction < 1.0:
         raise MotionError(f"fix point fraction {fix_fraction!r}: must be in (0, 1)")
+    tau, P, ok, heading, curves, lengths, dropped = _frame_curves(mid, period)
+    R = _rotation(heading)
+    L = float(np.median(lengths))
+    X = np.full(P.shape[:2], np.nan)
+    W = np.full(P.shape[:2], np.nan)
+    fix_path = np.empty((len(tau), 2))
+    for k, (sp, sc, s_nodes, okk) in enumerate(curves):
+        pf = sp(np.interp(fix_fraction * lengths[k], s_nodes, sc))  # the fix point
+        q = P[k, okk]
+        X[k, okk] = q[:, 0] - pf[0]
+        W[k, okk] = q[:, 1] - pf[1]
+        fix_path[k] = R.T @ pf
+    return WaveSamples(tau=tau, X=X, W=W, length=L, fix_fraction=float(fix_fraction),
+                       heading=heading, fix_path=fix_path, dropped=dropped,
+                       length_spread=float(np.ptp(lengths) / L))
+
+
+def _rotation(heading: float) -> np.ndarray:
+    """Lab → body axes: the rotation by ``−heading``."""
+    c, s = math.cos(heading), math.sin(heading)
+    return np.array([[c, s], [-s, c]])
+
+
+def _frame_curves(mid: Midlines, period: float | None):
+    """Steps 1–2 and the arc-length splines: the frames used, in body axes.
+
+    Returns
+    -------
+    tau : ndarray (F,)
+    P : ndarray (F, N, 2)
+        Node positions in body axes (lab turned by ``−heading``), m.
+    ok : ndarray of bool (F, N)
+    heading : float
+    curves : list of (CubicSpline, ndarray, ndarray, ndarray)
+        Per frame the spline over the chord parameter, the nodes' chord parameters, their
+        arc lengths and the mask of nodes present.
+    lengths : ndarray (F,)
+        Arc length of each frame (m).
+    dropped : int
+    """
+    src = mid.source
     F, N, _ = mid.xy.shape
     if N < 5:
         raise MotionError(f"{src}: {N} node(s) per midline; need at least 5 from nose to tail")
@@ -337,14 +377,10 @@ def prepare_midlines(mid: Midlines, *, fix_fraction: float = 0.2,
         A = np.stack([np.ones_like(tau)] + [f(h * om * (tau - tau[0])) for h in (1, 2, 3)
                                             for f in (np.cos, np.sin)], axis=1)
         heading = float(np.linalg.lstsq(A, ang, rcond=None)[0][0])
-    c, s = math.cos(heading), math.sin(heading)
-    R = np.array([[c, s], [-s, c]])  # lab → body axes (rotation by −heading)
-    P = xy @ R.T
+    P = xy @ _rotation(heading).T
     lengths = np.empty(len(tau))
-    X = np.full(P.shape[:2], np.nan)
-    W = np.full(P.shape[:2], np.nan)
-    fix_path = np.empty((len(tau), 2))
     curves = []
+    g, wg = np.polynomial.legendre.leggauss(8)
     for k in range(len(tau)):
         q = P[k, ok[k]]
         d = np.linalg.norm(np.diff(q, axis=0), axis=1)
@@ -354,25 +390,53 @@ def prepare_midlines(mid: Midlines, *, fix_fraction: float = 0.2,
         sc = np.concatenate([[0.0], np.cumsum(d)])
         sp = CubicSpline(sc, q, axis=0)
         # Arc length of the spline itself (Gauss–Legendre, 8 points per chord).
-        g, wg = np.polynomial.legendre.leggauss(8)
         mids = 0.5 * (sc[:-1] + sc[1:])[:, None] + 0.5 * d[:, None] * g
         speed = np.linalg.norm(sp(mids, 1), axis=2)
-        seg = 0.5 * d * (speed @ wg)
-        s_nodes = np.concatenate([[0.0], np.cumsum(seg)])
+        s_nodes = np.concatenate([[0.0], np.cumsum(0.5 * d * (speed @ wg))])
         lengths[k] = s_nodes[-1]
         curves.append((sp, sc, s_nodes, ok[k]))
-    L = float(np.median(lengths))
-    for k, (sp, sc, s_nodes, okk) in enumerate(curves):
-        s_fix = fix_fraction * lengths[k]
-        c_fix = np.interp(s_fix, s_nodes, sc)  # chord parameter of the fix point
-        pf = sp(c_fix)
-        q = P[k, okk]
-        X[k, okk] = q[:, 0] - pf[0]
-        W[k, okk] = q[:, 1] - pf[1]
-        fix_path[k] = R.T @ pf
-    return WaveSamples(tau=tau, X=X, W=W, length=L, fix_fraction=float(fix_fraction),
-                       heading=heading, fix_path=fix_path, dropped=dropped,
-                       length_spread=float(np.ptp(lengths) / L))
+    return tau, P, ok, heading, curves, lengths, dropped
+
+
+#: Fix-point fractions searched by :func:`least_sway_fraction` (then refined).
+SWAY_FRACTIONS = np.linspace(0.02, 0.6, 59)
+
+
+def least_sway_fraction(mid: Midlines, *, period: float | None = None) -> float:
+    """The arc-length fraction from the nose whose point sways least across the heading.
+
+    The model holds its fix point still (METHODS §2): the measured sway of that point is
+    left out of the fitted motion.  The point of least sway (the pivot of the body's
+    recoil; about 0.2 L in carangiform swimmers) leaves out the least; on midlines of a
+    model wave it is the wave's own fix point.
+
+    Parameters
+    ----------
+    mid : Midlines
+    period : float, optional
+        Cycle period (s), for the heading (:func:`prepare_midlines`).
+
+    Returns
+    -------
+    float
+        The fraction in ``[0.02, 0.6]`` of smallest RMS lateral excursion about a
+        straight path (a line in time, the mean swimming), refined by a parabola through
+        the best of :data:`SWAY_FRACTIONS` and its neighbours.
+    """
+    tau, P, ok, heading, curves, lengths, _ = _frame_curves(mid, period)
+    lat = np.empty((len(tau), SWAY_FRACTIONS.size))
+    for k, (sp, sc, s_nodes, _) in enumerate(curves):
+        lat[k] = sp(np.interp(SWAY_FRACTIONS * lengths[k], s_nodes, sc))[:, 1]
+    A = np.stack([np.ones_like(tau), tau], axis=1)
+    rel = lat - A @ np.linalg.lstsq(A, lat, rcond=None)[0]
+    rms = np.sqrt(np.mean(rel**2, axis=0))
+    i = int(np.clip(np.argmin(rms), 1, rms.size - 2))
+    a, b, c = rms[i - 1], rms[i], rms[i + 1]
+    den = a - 2.0 * b + c
+    shift = 0.5 * (a - c) / den if den > 0 else 0.0
+    h = float(SWAY_FRACTIONS[1] - SWAY_FRACTIONS[0])
+    return float(np.clip(SWAY_FRACTIONS[i] + float(np.clip(shift, -1.0, 1.0)) * h,
+                         SWAY_FRACTIONS[0], SWAY_FRACTIONS[-1]))
 
 
 def _check_jumps(src: str, tau: np.ndarray, xy: np.ndarray, nodes: np.ndarray) -> None:

@@ -77,11 +77,11 @@ def plot_wave_fit(curves: WaveFitCurves, path) -> Path:
                  f"tabulated (dashed, {curves.tabulated_explained:.1%})", fontsize=9)
     ax.legend(fontsize=7, ncol=2)
     ax = axes[1]
-    for j, (phase, X, w, classic, tabulated) in enumerate(curves.midlines):
+    for j, (phase, X, w, Xg, classic, tabulated) in enumerate(curves.midlines):
         col = f"C{j}"
         ax.plot(1e3 * X, 1e3 * w, "o", ms=3, color=col, label=f"t = {phase:.2f}")
-        ax.plot(1e3 * curves.X, 1e3 * classic, "-", color=col, lw=1)
-        ax.plot(1e3 * curves.X, 1e3 * tabulated, "--", color=col, lw=1)
+        ax.plot(1e3 * Xg, 1e3 * classic, "-", color=col, lw=1)
+        ax.plot(1e3 * Xg, 1e3 * tabulated, "--", color=col, lw=1)
     ax.set_xlabel("X from the fix point (mm)")
     ax.set_ylabel("w (mm)")
     ax.set_aspect("equal", adjustable="datalim")

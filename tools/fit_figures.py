@@ -98,7 +98,7 @@ def trout_midlines(*, nodes=21, frames=200, fps=50.0, noise=0.5e-3, seed=1) -> M
 
 def wave_figures(out: Path) -> dict:
     """Fit the synthetic trout midlines; plot; the tabulated wave's error on the backbone."""
-    fit = fit_wave(trout_midlines(), fix_fraction=0.083 / 0.40)
+    fit = fit_wave(trout_midlines(), fix_fraction=None)  # as `fit wave`: the least sway
     plot_wave_fit(wave_fit_curves(fit), out / "fit_wave_trout.png")
     w = trout_wave()
     s = np.linspace(-0.083, 0.317, 201)
@@ -107,7 +107,7 @@ def wave_figures(out: Path) -> dict:
         Xt = ArcLengthMap.build(w.derivative(1), t, -0.083, 0.317, tol=1e-12)(s)
         err.append(fit.tabulated.f(Xt, t) - w.f(Xt, t))
     err = np.array(err)
-    return {"report": fit.report(),
+    return {"report": fit.report(), "warnings": list(fit.warnings),
             "tabulated_backbone_rms_error_m": float(np.sqrt(np.mean(err**2))),
             "tabulated_backbone_max_error_m": float(np.abs(err).max())}
 
@@ -116,7 +116,8 @@ def lamprey_figures(path: Path, out: Path) -> dict:
     """Fit the lamprey midlines on their steady stretch from 0.8 s; plot."""
     m = read_midlines(path, unit=1e-3)
     keep = m.t >= 0.8
-    fit = fit_wave(Midlines(t=m.t[keep], nodes=m.nodes, xy=m.xy[keep], source=str(path)))
+    fit = fit_wave(Midlines(t=m.t[keep], nodes=m.nodes, xy=m.xy[keep], source=str(path)),
+                   fix_fraction=None)
     plot_wave_fit(wave_fit_curves(fit), out / "fit_wave_lamprey.png")
     return {"report": fit.report(), "window_s": [float(m.t[keep][0]), float(m.t[keep][-1])]}
 

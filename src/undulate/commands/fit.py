@@ -135,7 +135,7 @@ def _fix_point(text) -> float | None:
     except ValueError:
         value = math.nan
     if not 0.0 < value < 1.0:
-        raise ConfigError(f"--fix-point {text!r}: give the fix point's fraction of the length "
+        raise ConfigError(f"--fix-point {text}: give the fix point's fraction of the length "
                           "from the nose, between 0 and 1, or 'auto' (the point that sways "
                           "least; the default)")
     return value

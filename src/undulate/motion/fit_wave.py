@@ -447,7 +447,6 @@ def fit_wave(mid: Midlines, *, fix_fraction: float | None = 0.2,
             f"{MIN_CYCLES} to fit a periodic motion and check it; record longer"
         )
     cl = fit_classic(s, F, degree=envelope_degree)
-    warnings = [node_order(src, lateral_excursion(mid.t, mid.xy, s.heading), cl.c)]
     tab, K, H = fit_tabulated(s, cl.frequency, cl.tau0, harmonics=harmonics, degree=degree)
     mism, wrms = cycle_mismatch(s.tau, s.W, cl.frequency)
     limit = periodic_tolerance * wrms + 3.0 * math.sqrt(2.0) * sample_noise(s.W)
@@ -464,6 +463,8 @@ def fit_wave(mid: Midlines, *, fix_fraction: float | None = 0.2,
             "are mostly scatter; check the node order (nose to tail), the columns and the "
             "frames used"
         )
+    # after the scatter check: nodes at random would point either way
+    warnings = [node_order(src, lateral_excursion(mid.t, mid.xy, s.heading), cl.c)]
     fp = s.fix_path
     lat = np.array([-math.sin(s.heading), math.cos(s.heading)])
     side = fp @ lat

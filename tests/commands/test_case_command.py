@@ -273,7 +273,8 @@ def test_forces_are_read_across_a_restart_and_plotted(tmp_path, capsys):
     assert cli.main(["forces", str(case), "--plot", str(png)]) == 0
     assert png.read_bytes()[:4] == b"\x89PNG"
     out = capsys.readouterr().out
-    assert "mean drag 1.25 N" in out and "4 steps" in out
+    # the time mean by the trapezoidal rule over 0.1-0.4 s: (1.5 + 2.5 + 1) / 3
+    assert "mean drag 1.6667 N" in out and "4 steps" in out
 
 
 def test_forces_plot_never_overwrites_a_case_file(tmp_path, capsys):

@@ -3,6 +3,7 @@
 import json
 import re
 
+import numpy as np
 import pytest
 
 from undulate import cli
@@ -70,3 +71,45 @@ def test_plot_never_through_a_link(tmp_path, capsys):
     assert cli.main(["forces", str(tmp_path), "--plot", str(tmp_path / "plot.png")]) == 9
     assert "symbolic link" in capsys.readouterr().err
     assert (tmp_path / "mine.png").read_bytes() == b"mine"
+
+
+def _synthetic_case(tmp_path, cycles=4, steps=100):
+    """A force file of drag 0.3 + a start transient and lateral 0.6 sin(2π t) at 1 Hz."""
+    t = np.arange(1, steps * cycles + 1) / steps
+    drag = 0.3 + 2.0 * np.exp(-t / 0.3)
+    lat = 0.6 * np.sin(2 * np.pi * t)
+    f = tmp_path / "postProcessing" / "forces" / "0" / "force.dat"
+    f.parent.mkdir(parents=True)
+    f.write_text("# Force\n" + "".join(f"{a:.6f} ({d:.9g} {q:.9g} 0) ({d:.9g} {q:.9g} 0) "
+                                       "(0 0 0)\n" for a, d, q in zip(t, drag, lat, strict=True)))
+    write(tmp_path, {"flow_axis": 0, "lift_axis": 2, "f_hz": 1.0, "ramp_time": 1.0})
+
+
+def test_forces_per_cycle_from_the_end_of_the_ramp(tmp_path, capsys):
+    _synthetic_case(tmp_path)
+    assert cli.main(["forces", str(tmp_path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert "over the last whole cycle (3 … 4 s): mean drag 0.30003 N" in out[0]
+    rows = [line.split() for line in out[2:5]]
+    assert [r[:4] for r in rows] == [["1", "1", "…", "2"], ["2", "2", "…", "3"],
+                                     ["3", "3", "…", "4"]]
+    assert [float(r[5]) for r in rows] == pytest.approx([0.3 + 0.6 * (np.exp(-1 / 0.3) - np.exp(
+        -2 / 0.3)), 0.3 + 0.6 * (np.exp(-2 / 0.3) - np.exp(-3 / 0.3)), 0.3], abs=1e-4)
+    assert out[5].startswith("periodic from cycle 2 on")
+    assert cli.main(["forces", str(tmp_path), "--from", "0"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 1 + 1 + 3 + 1  # cycle 0-1 starts before the first row: left out
+    assert out[-1].startswith("periodic from cycle 2 on")
+
+
+def test_forces_from_after_the_last_row_is_an_error(tmp_path, capsys):
+    _synthetic_case(tmp_path, cycles=2)
+    assert cli.main(["forces", str(tmp_path), "--from", "5"]) != 0
+    err = capsys.readouterr().err
+    assert err.startswith(f"undulate: error: {tmp_path}: --from 5 s is after the last row")
+    assert cli.main(["forces", str(tmp_path), "--from", "1.5"]) == 0
+    assert "over t ≥ 1.5 s (less than a whole cycle)" in capsys.readouterr().out
+    assert cli.main(["forces", str(tmp_path), "--from", "0.5"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == (
+        "not yet periodic: the change from the cycle before is not below 1 % of the peak "
+        "force (one cycle only)")

@@ -1,7 +1,10 @@
 """``undulate forces CASE [--plot F]``: the force history of a flow case.
 
 Reads ``postProcessing/forces`` (:func:`undulate.outputs.cfd.forces.read_forces`)
-and prints the mean drag and lateral force over the last full cycle; with
+and prints, from ``--from T`` on (default: the end of the ramp), the mean and amplitude
+of drag and lateral force in each whole cycle and the change from one cycle to the next
+(which shows when the flow has become periodic), and the means over the last whole
+cycle; with
 ``--plot`` it draws drag/thrust and the lateral force over time.  The
 directions come from the case's ``undulate-case.json`` (written by
 ``undulate case``; its values are checked, :func:`case_directions`), else drag
@@ -18,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from undulate.errors import ConfigError
+from undulate.errors import ConfigError, OutputError
 from undulate.inputs import check_output_file, path_kind, read_input_bytes
 from undulate.limits import MAX_FREQUENCY, check_count, check_number
-from undulate.outputs.cfd.forces import read_forces
+from undulate.outputs.cfd.forces import PERIODIC_CHANGE, cycle_forces, read_forces, window_mean
 from undulate.outputs.figures.force_history import plot_forces
 
 #: The case's description, written by ``undulate case``.
@@ -33,6 +36,9 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     """Add the arguments of ``undulate forces`` to ``parser``."""
     parser.add_argument("case", type=Path, help="OpenFOAM case folder")
     parser.add_argument("--plot", type=Path, help="write the force plot (PNG) here")
+    parser.add_argument("--from", dest="start", type=float, default=None, metavar="T",
+                        help="summarise the forces from T s on (default: the end of the ramp, "
+                             "from undulate-case.json; else the first row)")
 
 
 def case_directions(path: Path) -> dict:
@@ -95,6 +101,53 @@ def case_directions(path: Path) -> dict:
     return out
 
 
+def _start(given: float | None, ramp_time: float | None, t: np.ndarray) -> float:
+    """The time the summary starts: ``--from``, else the end of the ramp, else the first row."""
+    if given is not None:
+        return check_number(given, key="--from", lo=0.0)
+    return float(ramp_time) if ramp_time is not None else float(t[0])
+
+
+def window_mean_or_one(t: np.ndarray, y: np.ndarray, window: np.ndarray) -> float:
+    """Time mean of ``y`` over the rows in ``window``; their value when there is one."""
+    tt, yy = t[window], y[window]
+    return float(yy[0]) if len(tt) == 1 else window_mean(tt, yy, float(tt[0]), float(tt[-1]))
+
+
+def cycle_table(cycles) -> str:
+    """The per-cycle forces as a text table, with the cycle-to-cycle change.
+
+    Parameters
+    ----------
+    cycles : tuple of CycleForces
+        From :func:`~undulate.outputs.cfd.forces.cycle_forces`.
+
+    Returns
+    -------
+    str
+        A header, one line a cycle and a last line saying from which cycle on the change
+        stays below :data:`~undulate.outputs.cfd.forces.PERIODIC_CHANGE` of the peak force.
+    """
+    lines = ["cycle   t (s)              steps  drag mean (N)  drag ampl. (N)  "
+             "lateral mean (N)  lateral ampl. (N)  change"]
+    for k, c in enumerate(cycles, 1):
+        change = "" if c.change is None else f"{100 * c.change:.3g} %"
+        lines.append(f"{k:<7d} {c.start:<8.4g} … {c.end:<8.4g} {c.steps:>6d}  "
+                     f"{c.drag_mean:>13.5g}  {c.drag_amplitude:>14.5g}  "
+                     f"{c.lateral_mean:>16.4g}  {c.lateral_amplitude:>17.5g}  {change}")
+    changes = [c.change for c in cycles[1:]]
+    settled = next((k for k in range(len(changes))
+                    if all(x is not None and x < PERIODIC_CHANGE for x in changes[k:])), None)
+    limit = f"{100 * PERIODIC_CHANGE:g} %"
+    if settled is None:
+        lines.append(f"not yet periodic: the change from the cycle before is not below {limit} "
+                     "of the peak force" + (" (one cycle only)" if len(cycles) < 2 else ""))
+    else:
+        lines.append(f"periodic from cycle {settled + 1} on: each later cycle's mean drag and "
+                     f"lateral amplitude within {limit} of the peak force of the one before")
+    return "\n".join(lines)
+
+
 def run(args) -> int:
     """Print the force summary of ``args.case`` (and plot it); return 0."""
     if args.plot is not None:  # never a PNG over system/controlDict or the body's STL
@@ -108,13 +161,26 @@ def run(args) -> int:
         print(f"undulate: note: {note}", file=sys.stderr)
     drag = history.along(axis, sign)
     t = history.t
-    window = t >= t[-1] - 1.0 / f_hz if f_hz else np.ones_like(t, dtype=bool)
-    what = "over the last cycle" if f_hz and t[-1] - t[0] >= 1.0 / f_hz else "over the run"
+    lat = history.total[:, lateral]
+    start = _start(args.start, info["ramp_time"], t)
+    window = t >= start
+    if not window.any():
+        raise OutputError(f"{args.case}: --from {start:g} s is after the last row "
+                          f"({t[-1]:g} s); give an earlier --from, or let the solver run on")
+    cycles = cycle_forces(t, drag, lat, f_hz=f_hz, start=start) if f_hz else ()
+    if cycles:
+        last = cycles[-1]
+        what = f"over the last whole cycle ({last.start:g} … {last.end:g} s)"
+        window = (t >= last.start) & (t <= last.end)
+    else:
+        what = f"over t ≥ {start:g} s" + (" (less than a whole cycle)" if f_hz else "")
     print(f"{args.case}: {len(t)} steps, t = {t[0]:g} … {t[-1]:g} s; {what}: mean drag "
-          f"{drag[window].mean():.5g} N (thrust where negative), lateral force "
-          f"{history.total[window, lateral].mean():.4g} N mean, "
-          f"{np.abs(history.total[window, lateral]).max():.4g} N peak; last total force "
+          f"{window_mean_or_one(t, drag, window):.5g} N (thrust where negative), lateral force "
+          f"{window_mean_or_one(t, lat, window):.4g} N mean, "
+          f"{np.abs(lat[window]).max():.4g} N peak; last total force "
           f"({' '.join(f'{v:.6g}' for v in history.total[-1])}) N")
+    if cycles:
+        print(cycle_table(cycles))
     if args.plot is not None:
         path = plot_forces(history, args.plot, flow_axis=axis, flow_sign=sign,
                            lateral_axis=lateral, f_hz=f_hz, ramp_time=info["ramp_time"],

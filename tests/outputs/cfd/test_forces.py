@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from undulate.errors import OutputError
-from undulate.outputs.cfd.forces import MAX_FORCE, read_forces
+from undulate.outputs.cfd.forces import (
+    MAX_FORCE,
+    PERIODIC_CHANGE,
+    cycle_forces,
+    read_forces,
+    window_mean,
+)
 
 HEAD = "# Force\n# Time (total) (pressure) (viscous)\n"
 
@@ -97,3 +103,43 @@ def test_the_case_folder_and_the_force_file_must_be_what_they_say(tmp_path):
     (tmp_path / "postProcessing" / "forces" / "0" / "force.dat").mkdir(parents=True)
     with pytest.raises(OutputError, match="is a folder, not a regular file"):
         read_forces(tmp_path)
+
+
+def synthetic(f_hz=1.0, steps=200, cycles=4, decay=0.3):
+    """Drag 0.3 + 0.015 cos(4π f t) + a start transient 2 exp(-t/decay), lateral 0.6 sin(2π f t)."""
+    t = np.arange(1, steps * cycles + 1) / (steps * f_hz)
+    drag = 0.3 + 0.015 * np.cos(4 * np.pi * f_hz * t) + 2.0 * np.exp(-t / decay)
+    lateral = 0.6 * np.sin(2 * np.pi * f_hz * t)
+    return t, drag, lateral
+
+
+def test_window_mean_of_a_sinusoid_over_a_period_is_zero():
+    t = np.linspace(0.0, 3.0, 3001)
+    assert abs(window_mean(t, np.sin(2 * np.pi * t), 0.25, 1.25)) < 1e-5
+    assert window_mean(t, 2 * t, 1.0, 2.0) == pytest.approx(3.0, rel=1e-12)
+
+
+def test_cycle_forces_mean_amplitude_and_the_change_that_shows_periodicity():
+    t, drag, lateral = synthetic()
+    cycles = cycle_forces(t, drag, lateral, f_hz=1.0, start=1.0)
+    assert [(c.start, c.end, c.steps) for c in cycles] == [(1.0, 2.0, 200), (2.0, 3.0, 200),
+                                                            (3.0, 4.0, 200)]
+    for c in cycles:  # the transient's mean over [a, b] in closed form, the rest exact
+        transient = 2.0 * 0.3 * (np.exp(-c.start / 0.3) - np.exp(-c.end / 0.3))
+        assert c.drag_mean == pytest.approx(0.3 + transient, abs=2e-6)
+        assert c.lateral_mean == pytest.approx(0.0, abs=1e-6)
+        assert c.lateral_amplitude == pytest.approx(0.6, rel=1e-3)
+    assert cycles[0].change is None
+    # the transient's mean falls by 0.6 (e^-10/3 - 2 e^-20/3 + e^-10) = 0.0199 N from cycle 1
+    # to 2: 3.3 % of the 0.6 N lateral peak
+    fall = 0.6 * (np.exp(-10 / 3) - 2 * np.exp(-20 / 3) + np.exp(-10))
+    assert cycles[1].change == pytest.approx(fall / 0.6, rel=1e-4)
+    assert cycles[2].change < PERIODIC_CHANGE
+
+
+def test_cycle_forces_counts_only_whole_cycles_from_the_first_row():
+    t, drag, lateral = synthetic(cycles=3)
+    t, drag, lateral = t[:-50], drag[:-50], lateral[:-50]  # 2.75 s
+    cycles = cycle_forces(t, drag, lateral, f_hz=1.0, start=0.5)
+    assert [c.start for c in cycles] == [0.5, 1.5]
+    assert cycle_forces(t, drag, lateral, f_hz=1.0, start=2.5) == ()

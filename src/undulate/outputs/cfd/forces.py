@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +28,8 @@ import numpy as np
 from undulate.errors import OutputError
 from undulate.inputs import path_kind, read_input_bytes
 
-__all__ = ["COLUMNS", "MAX_FORCE", "ForceHistory", "read_forces"]
+__all__ = ["COLUMNS", "MAX_FORCE", "PERIODIC_CHANGE", "CycleForces", "ForceHistory", "cycle_forces",
+           "read_forces", "window_mean"]
 
 #: Names of the ten numbers of a row, in the file's order.
 COLUMNS = ("time", "total_x", "total_y", "total_z", "pressure_x", "pressure_y", "pressure_z",
@@ -193,3 +194,106 @@ def read_forces(case_dir: str | os.PathLike[str], name: str = "forces") -> Force
                           "solver's first time step, or run the solver (./Allrun)")
     return ForceHistory(t=table[:, 0], total=table[:, 1:4], pressure=table[:, 4:7],
                         viscous=table[:, 7:10], notes=tuple(notes))
+
+
+#: Cycle-to-cycle change below which the forces are called periodic: the change of the
+#: mean drag and of the lateral amplitude from one cycle to the next, as a fraction of the
+#: cycle's peak force (the larger of the peak drag and the peak lateral force).
+PERIODIC_CHANGE = 0.01
+
+
+@dataclass(frozen=True)
+class CycleForces:
+    """The forces of one cycle.
+
+    Attributes
+    ----------
+    start, end : float
+        The cycle's times (s).
+    steps : int
+        Rows of the force file in ``(start, end]``.
+    drag_mean, drag_amplitude : float
+        Time mean of the drag (N; thrust where negative) and half its range.
+    lateral_mean, lateral_amplitude : float
+        The same of the lateral force (N).
+    change : float or None
+        The larger of ``|Δ drag_mean|`` and ``|Δ lateral_amplitude|`` from the cycle
+        before, as a fraction of this cycle's peak force; None for the first.
+    """
+
+    start: float
+    end: float
+    steps: int
+    drag_mean: float
+    drag_amplitude: float
+    lateral_mean: float
+    lateral_amplitude: float
+    change: float | None
+
+
+def window_mean(t: np.ndarray, y: np.ndarray, a: float, b: float) -> float:
+    """Time mean of a sampled signal over ``[a, b]`` by the trapezoidal rule.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Increasing times (s), covering ``[a, b]``.
+    y : ndarray, shape (n,)
+        The signal at ``t``.
+    a, b : float
+        The window, ``a < b``; its ends are interpolated linearly.
+
+    Returns
+    -------
+    float
+        ``∫_a^b y dt / (b − a)``.
+    """
+    inside = (t > a) & (t < b)
+    tt = np.concatenate([[a], t[inside], [b]])
+    yy = np.concatenate([[np.interp(a, t, y)], y[inside], [np.interp(b, t, y)]])
+    return float(np.sum(0.5 * (yy[1:] + yy[:-1]) * np.diff(tt)) / (b - a))
+
+
+def cycle_forces(t: np.ndarray, drag: np.ndarray, lateral: np.ndarray, *, f_hz: float,
+                 start: float) -> tuple[CycleForces, ...]:
+    """Mean and amplitude of drag and lateral force in each whole cycle after ``start``.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Increasing times (s).
+    drag, lateral : ndarray, shape (n,)
+        Drag (N, along the flow) and lateral force (N) at ``t``.
+    f_hz : float
+        Cycle frequency (Hz): the cycles are ``[start + k/f, start + (k+1)/f]``.
+    start : float
+        Time the first cycle starts (s), e.g. the end of the ramp.
+
+    Returns
+    -------
+    tuple of CycleForces
+        The whole cycles inside ``[max(start, t[0]), t[-1]]``, first to last (a cycle
+        whose end is within 1e-9 of a period of the last row counts as whole).
+    """
+    period = 1.0 / f_hz
+    first = start + period * max(0, math.ceil((t[0] - start) / period - 1e-9))
+    n = int(math.floor((t[-1] - first) / period + 1e-9)) if t[-1] > first else 0
+    out: list[CycleForces] = []
+    for k in range(n):
+        a, b = first + k * period, min(first + (k + 1) * period, t[-1])
+        sel = (t >= a - 1e-12 * period) & (t <= b + 1e-12 * period)
+        d, q = drag[sel], lateral[sel]
+        peak = max(np.abs(d).max(), np.abs(q).max()) if sel.any() else 0.0
+        cyc = CycleForces(start=a, end=b, steps=int(((t > a) & (t <= b + 1e-12)).sum()),
+                          drag_mean=window_mean(t, drag, a, b),
+                          drag_amplitude=0.5 * float(np.ptp(d)) if sel.any() else 0.0,
+                          lateral_mean=window_mean(t, lateral, a, b),
+                          lateral_amplitude=0.5 * float(np.ptp(q)) if sel.any() else 0.0,
+                          change=None)
+        if out and peak > 0:
+            prev = out[-1]
+            delta = max(abs(cyc.drag_mean - prev.drag_mean),
+                        abs(cyc.lateral_amplitude - prev.lateral_amplitude))
+            cyc = replace(cyc, change=float(delta / peak))
+        out.append(cyc)
+    return tuple(out)

@@ -26,7 +26,7 @@ below give each bound and its reason):
 ==================================  ====================================================
 option                              range
 ==================================  ====================================================
-``--speed``                         (0, MAX_SPEED] m/s (:func:`check_speed`)
+``--speed``                         [0, MAX_SPEED] m/s (:func:`check_speed`; 0: still water)
 ``--viscosity``                     [MIN_VISCOSITY, MAX_VISCOSITY] m²/s
 Reynolds number ``U L / nu``        at most MAX_REYNOLDS
 ``--cell``                          at most L / MIN_CELLS_PER_LENGTH
@@ -206,7 +206,9 @@ def check_point(value, *, key: str, where: str = "",
 
 def check_speed(value, *, key: str = "--speed", where: str = "",
                 error: type[UndulateError] = ConfigError) -> float:
-    """A free-stream speed in m/s within (0, :data:`MAX_SPEED`]; its bounds live only here.
+    """A free-stream speed in m/s within [0, :data:`MAX_SPEED`]; its bounds live only here.
+
+    0 is still water: a tethered or hovering body, moved only by its own motion.
 
     Parameters
     ----------
@@ -219,4 +221,4 @@ def check_speed(value, *, key: str = "--speed", where: str = "",
     -------
     float
     """
-    return check_number(value, key=key, where=where, positive=True, hi=MAX_SPEED, error=error)
+    return check_number(value, key=key, where=where, lo=0.0, hi=MAX_SPEED, error=error)

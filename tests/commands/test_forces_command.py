@@ -107,6 +107,11 @@ def test_forces_from_after_the_last_row_is_an_error(tmp_path, capsys):
     assert cli.main(["forces", str(tmp_path), "--from", "5"]) != 0
     err = capsys.readouterr().err
     assert err.startswith(f"undulate: error: {tmp_path}: --from 5 s is after the last row")
+    write(tmp_path, {"flow_axis": 0, "lift_axis": 2, "f_hz": 1.0, "ramp_time": 3.0})
+    assert cli.main(["forces", str(tmp_path)]) == 0  # the ramp not over yet
+    out, err = capsys.readouterr()
+    assert "the run has not reached the end of the ramp (3 s) yet" in err
+    assert "over the last whole cycle (0.01 … 1.01 s)" in out
     assert cli.main(["forces", str(tmp_path), "--from", "1.5"]) == 0
     assert "over t ≥ 1.5 s (less than a whole cycle)" in capsys.readouterr().out
     assert cli.main(["forces", str(tmp_path), "--from", "0.5"]) == 0

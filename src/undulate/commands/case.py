@@ -106,7 +106,9 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--frames", type=int, default=None,
                         help="boundary-data samples per cycle K (default: one per solver step)")
     parser.add_argument("--speed", type=float, default=None,
-                        help="free-stream speed in m/s (default 0.3 fish, 1.0 swimmer)")
+                        help="free-stream speed in m/s (default 0.3 fish, 1.0 swimmer; 0: "
+                             "still water, a tethered body, Re and the coefficients on the "
+                             "fastest wall speed)")
     parser.add_argument("--viscosity", type=float, default=None,
                         help="kinematic viscosity in m^2/s (default: Reynolds number 500 on "
                              "the body length for a fish, 5000 for a swimmer)")
@@ -257,12 +259,14 @@ def write(args) -> int:
     deformation = build_deformation(body, settings)
     length = float(np.ptp(body.V[:, 0]))
     speed = args.speed if args.speed is not None else (0.3 if kind == "fish" else 1.0)
-    reynolds = 500.0 if kind == "fish" else 5000.0
-    nu = args.viscosity if args.viscosity is not None else speed * length / reynolds
-    cell = args.cell if args.cell is not None else (round(length / 80, 4) or length / 80)
-    re_number = _check_flow(cell, speed, nu, length, body.name)
     envelope, fastest = _motion_envelope(body, deformation, f_hz, max(frames or 40, 2),
                                          args.ramp_cycles)
+    # Still water (--speed 0): the Reynolds number of the motion, on the fastest wall speed.
+    u_ref = speed if speed > 0 else fastest
+    reynolds = 500.0 if kind == "fish" else 5000.0
+    nu = args.viscosity if args.viscosity is not None else u_ref * length / reynolds
+    cell = args.cell if args.cell is not None else (round(length / 80, 4) or length / 80)
+    re_number = _check_flow(cell, u_ref, nu, length, body.name)
     flow_axis, flow_sign = _axis(body.frame.vector_to_input(np.array([1.0, 0, 0])), "axial")
     lift_axis, _ = _axis(body.frame.vector_to_input(np.array([0, 0, 1.0])), "dorsal")
     if kind == "fish":
@@ -313,7 +317,8 @@ def write(args) -> int:
     print(f"{args.out}: {len(written)} files; {body.name} ({len(V_in)} points, L = "
           f"{length:.3g} m) in a {' x '.join(f'{s:.3g}' for s in layout.hi - layout.lo)} m box of "
           f"{'x'.join(str(c) for c in layout.cells)} cells of {layout.h0:g} m, {cell:g} m at the "
-          f"body; U = {speed:g} m/s, nu = {nu:.3g} m^2/s (Re = {re_number:.0f}), "
+          f"body; U = {speed:g} m/s, nu = {nu:.3g} m^2/s (Re = {re_number:.0f}"
+          f"{' on the fastest wall speed: still water' if speed == 0 else ''}), "
           f"{args.turbulence}; {args.ramp_cycles} ramp + {args.cycles} cycles at {f_hz:g} Hz, "
           f"{layout.frames} samples per cycle, dt = {layout.delta_t:.4g} s (Courant number "
           f"of free stream + fastest wall {fastest:.3g} m/s: {courant:.2f}); "

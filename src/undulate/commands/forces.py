@@ -163,6 +163,10 @@ def run(args) -> int:
     t = history.t
     lat = history.total[:, lateral]
     start = _start(args.start, info["ramp_time"], t)
+    if args.start is None and start > t[-1]:
+        print(f"undulate: note: the run has not reached the end of the ramp ({start:g} s) "
+              f"yet: the forces from the first row ({t[0]:g} s)", file=sys.stderr)
+        start = float(t[0])
     window = t >= start
     if not window.any():
         raise OutputError(f"{args.case}: --from {start:g} s is after the last row "

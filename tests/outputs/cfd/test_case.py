@@ -206,12 +206,43 @@ def test_default_samples_one_per_solver_step():
     spec = _spec(frames=None)
     lay = case_spec.case_layout(spec)
     K = int(np.ceil((0.3 + 0.4) / (case_spec.MAX_COURANT * 0.01 * 1.0)))  # 87.5 -> 88
-    assert lay.frames == K == 88 and lay.steps_per_sample == 1
-    assert lay.delta_t == pytest.approx(1 / 88)
+    assert K == 88 and (0.3 + 0.4) / ((K - 1) * 0.01) > case_spec.MAX_COURANT
+    # then the next count whose step is a short decimal: 1/88 ... 1/99 s are not
+    assert lay.frames == 100 and lay.steps_per_sample == 1
+    assert lay.delta_t == 0.01
     assert (0.3 + 0.4) * lay.delta_t / 0.01 <= case_spec.MAX_COURANT
-    assert (0.3 + 0.4) / ((K - 1) * 0.01) > case_spec.MAX_COURANT
-    allrun = foam_case.case_files(spec)["Allrun"].decode()
+    files = foam_case.case_files(spec)
+    allrun = files["Allrun"].decode()
     assert "writeInterval 2; endTime 3;" in allrun  # mesh-motion checks every 2nd step
+    control = files["system/controlDict"].decode()
+    assert "writeInterval   10;" in control and "timePrecision   8;" in control
+
+
+@pytest.mark.parametrize("least, f_hz, frames", [
+    (179, 1.0, 200),  # the trout: 0.005 s
+    (88, 1.0, 100),
+    (20, 2.0, 20),  # 0.025 s
+    (130, 2.0, 160),  # 0.003125 s
+    (50, 1.37, 50),  # no short decimal step at 1.37 Hz: the Courant count
+])
+def test_round_frames(least, f_hz, frames):
+    assert case_spec.round_frames(least, f_hz) == frames
+
+
+@pytest.mark.parametrize("steps, target, every", [
+    (600, 20, 20), (537, 17, 17), (590, 20, 10), (510, 20, 17), (97, 10, 10),
+])
+def test_write_interval_divides_the_steps(steps, target, every):
+    got = case_spec.write_interval(steps, target)
+    assert got == every
+    assert steps % got == 0 or not any(steps % d == 0 for d in range(target // 2, 2 * target + 1))
+
+
+def test_time_digits_name_every_step_exactly():
+    assert case_spec.time_digits(0.005, 3.0) == 8
+    assert case_spec.time_digits(0.003125, 2500.0) == 10  # 2499.996875
+    name = f"{2499.996875:.{case_spec.time_digits(0.003125, 2500.0)}g}"
+    assert float(name) == 2499.996875
 
 
 def test_location_inside_the_body_is_refused():
@@ -392,9 +423,22 @@ def test_case_size_refusals_name_the_option_and_the_fix(change, needle):
 
 def test_speed_has_one_lower_bound():
     with pytest.raises(ConfigError, match="'speed'"):
-        foam_case.case_files(_spec(speed=0.0))
+        foam_case.case_files(_spec(speed=-0.1))
+    with pytest.raises(ConfigError, match="still water"):
+        foam_case.case_files(_spec(speed=0.0, max_wall_speed=0.0))
     with pytest.raises(ConfigError, match="at most 50"):
         foam_case.case_files(_spec(speed=60.0))
+
+
+def test_still_water_takes_the_wall_speed_for_the_coefficients_and_the_inlet():
+    files = foam_case.case_files(_spec(speed=0.0, turbulence="kOmegaSST"))
+    control = files["system/controlDict"].decode()
+    assert "magUInf         0.4;" in control  # the fastest wall speed
+    assert "internalField   uniform (0 0 0);" in files["0.orig/U"].decode()
+    k = 1.5 * (0.01 * 0.4) ** 2
+    assert f"uniform {k:.12g}" in files["0.orig/k"].decode().replace("2.4e-05", f"{k:.12g}")
+    lay = case_spec.case_layout(_spec(speed=0.0))
+    assert lay.delta_t * 0.4 / 0.01 <= case_spec.MAX_COURANT  # the wall alone sets the step
 
 
 # Stand-ins for the OpenFOAM tools and undulate that Allrun calls: each notes its call in

@@ -1,12 +1,14 @@
 """With a real OpenFOAM (v1912): ``Allrun`` stops at a failed step and a re-run redoes it.
 
-A coarse trout case (2000 triangles, 2 cm cells, 8 samples per cycle, 2 solver steps)
+A coarse trout case (2000 triangles, 2 cm cells, 8 samples per cycle, 2 solver steps of 1/32 s)
 whose body surface is moved out of the background box: snappyHexMesh meshes the box
 without the body and exits 0, which is the silent failure of a coarse ``--cell``.  The
 body-patch check must stop ``Allrun`` there, naming its log, before the boundary data
 and the solver.  With the surface put back, the re-run must mesh again (the earlier
-mesh steps succeeded but the mesh as a whole did not) and run to the end, and the
-trout must feel the flow.  Skipped without OpenFOAM (``.ci/openfoam.sh``).
+mesh steps succeeded but the mesh as a whole did not) and run to the end.  The case is
+in still water (``--speed 0``): pimpleFoam runs from the fluid at rest with no free
+stream, the coefficients on the fastest wall speed, and
+the end time is written.  Skipped without OpenFOAM (``.ci/openfoam.sh``).
 """
 
 from __future__ import annotations
@@ -52,7 +54,7 @@ def test_a_lost_body_stops_allrun_and_the_rerun_meshes_again(tmp_path):
     case = tmp_path / "case"
     assert cli.main(["case", "fish", "--config", str(cfg), "--out", str(case), "--cell", "0.02",
                      "--levels", "2", "--frames", "8", "--cycles", "1", "--ramp-cycles", "1",
-                     "--end-time", "0.04"]) == 0
+                     "--end-time", "0.0625", "--speed", "0"]) == 0
     surface = case / "constant" / "triSurface" / "trout.stl"
     kept = surface.read_bytes()
     T = read_stl(surface).triangles.reshape(-1, 3)
@@ -75,5 +77,10 @@ def test_a_lost_body_stops_allrun_and_the_rerun_meshes_again(tmp_path):
     assert _done(case) == ["blockMesh", "checkBody", "checkMesh.initial", "initialFields",
                            "pimpleFoam", "snappyHexMesh", "undulate"]
     forces = read_forces(case)
-    assert len(forces.t) == 2
-    assert abs(forces.total[:, 0]).max() > 1e-4  # the trout is in the flow
+    assert len(forces.t) == 2 and np.isfinite(forces.total).all()
+    log = (case / "log.pimpleFoam").read_text()
+    assert "Increased the timePrecision" not in log and "FOAM Warning" not in log
+    assert list((case / "0.0625").glob("U*"))  # the end time, 2 steps of 1/32 s, written
+    coeffs = next((case / "postProcessing" / "forceCoeffs").glob("*/coefficient.dat"))
+    rows = [r.split() for r in coeffs.read_text().splitlines() if r and r[0] != "#"]
+    assert len(rows) == 2 and np.isfinite(np.array(rows, dtype=float)).all()

@@ -4,9 +4,11 @@ A coarse trout case (4000 triangles, 2 cm cells at the body, 10 samples per
 cycle) is written by ``undulate case fish``; ``./Allrun mesh-motion`` meshes
 it, writes the ramped boundary data with ``undulate foam`` and moves the mesh
 through the ramp and one full cycle: ``checkMesh`` must pass at every sample
-time.  Then ``pimpleFoam`` runs a few steps serially and on 2 processes
-(``./Allrun``, the v1912 boundary-data path handled there): the forces on the
-trout must agree.  Skipped without OpenFOAM (``.ci/openfoam.sh``) or ``mpirun``.
+time.  Then ``pimpleFoam`` (second-order ``backward`` time) runs a few steps
+serially and on 2 processes (``./Allrun``, the v1912 boundary-data path handled
+there, then ``reconstructPar``): the forces on the trout must agree, the end time
+must be written and reconstructed, and the time names must keep their precision.
+Skipped without OpenFOAM (``.ci/openfoam.sh``) or ``mpirun``.
 """
 
 from __future__ import annotations
@@ -136,6 +138,10 @@ def test_serial_and_parallel_forces_agree(case, mesh_motion, tmp_path):
     assert (case / "processor1").is_dir()
     log = (case / "log.pimpleFoam").read_text()
     assert "Finalising parallel run" in log and "FOAM FATAL" not in log
+    assert "Increased the timePrecision" not in log
+    assert "backward" in (case / "system" / "fvSchemes").read_text()
+    # reconstructPar: the end time (5 steps of 0.02 s) in the case folder, with its points
+    assert list((case / "0.1").glob("U*")) and list((case / "0.1" / "polyMesh").glob("points*"))
     a, b = _forces(serial), _forces(case)
     assert len(a) == len(b) == 5
     np.testing.assert_allclose(a[:, 0], b[:, 0])

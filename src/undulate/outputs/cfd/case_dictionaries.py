@@ -15,7 +15,14 @@ import numpy as np
 from undulate.limits import (
     MAX_CASE_CELLS,
 )
-from undulate.outputs.cfd.case_spec import SOLVER_TIME_DIGITS, CaseLayout, CaseSpec, wetted_area
+from undulate.outputs.cfd.case_spec import (
+    CaseLayout,
+    CaseSpec,
+    reference_speed,
+    time_digits,
+    wetted_area,
+    write_interval,
+)
 from undulate.outputs.cfd.foam import FIELD_NAME, time_name
 
 __all__ = [
@@ -223,7 +230,7 @@ def point_displacement_field(spec: CaseSpec) -> str:
 
 def turbulence_fields(spec: CaseSpec) -> dict[str, str]:
     """k, omega, nut for kOmegaSST: 1 % intensity, eddy viscosity ratio 1 at the inlet."""
-    k = 1.5 * (0.01 * spec.speed) ** 2
+    k = 1.5 * (0.01 * reference_speed(spec)) ** 2
     omega = k / spec.viscosity  # nut / nu = 1
     out = {}
     for name, dims, value, wall in (("k", "[0 2 -2 0 0 0 0]", k, "kqRWallFunction"),
@@ -281,6 +288,8 @@ def dynamic_mesh_dict(spec: CaseSpec) -> str:
 def control_dict(spec: CaseSpec, lay: CaseLayout) -> str:
     """``system/controlDict``: times, writing, and the forces on the body patch."""
     write_every = spec.write_every or max(1, lay.frames // 10)
+    steps = max(1, round(lay.end_time / lay.delta_t))
+    every = write_interval(steps, lay.steps_per_sample * write_every)
     lift = _unit(spec.lift_axis)
     drag = _unit(spec.flow_axis, spec.flow_sign)
     pitch = _unit(3 - spec.flow_axis - spec.lift_axis)
@@ -292,10 +301,13 @@ def control_dict(spec: CaseSpec, lay: CaseLayout) -> str:
         f"// {lay.steps_per_sample} steps per boundary-data sample "
         f"({foam_float(lay.sample_dt)} s)\n"
         f"deltaT          {foam_float(lay.delta_t)};\n\n"
-        f"writeControl    timeStep;\nwriteInterval   {lay.steps_per_sample * write_every};\n"
+        f"// every {every} of the {steps} steps: a divisor, so that the end time is written\n"
+        f"writeControl    timeStep;\nwriteInterval   {every};\n"
         "purgeWrite      0;\nwriteFormat     ascii;\nwritePrecision  12;\n"
         "writeCompression on;\ntimeFormat      general;\n"
-        f"timePrecision   {SOLVER_TIME_DIGITS};\nrunTimeModifiable false;\nadjustTimeStep  no;\n\n"
+        "// enough digits to name every time n deltaT exactly (a short decimal step)\n"
+        f"timePrecision   {time_digits(lay.delta_t, lay.end_time)};\n"
+        "runTimeModifiable false;\nadjustTimeStep  no;\n\n"
         "// `./Allrun mesh-motion` writes about 40 times a cycle to the last sample:\n"
         "// its copy of this folder holds that override.\n"
         '#includeIfPresent "controlDict.meshMotion"\n\n'
@@ -316,7 +328,9 @@ def control_dict(spec: CaseSpec, lay: CaseLayout) -> str:
         f"        CofR            {_vec(spec.centre)};\n"
         f"        liftDir         {lift};\n        dragDir         {drag};\n"
         f"        pitchAxis       {pitch};\n"
-        f"        magUInf         {foam_float(spec.speed)};\n"
+        + ("        // still water: the coefficients at the fastest wall speed\n"
+           if spec.speed == 0 else "") +
+        f"        magUInf         {foam_float(reference_speed(spec))};\n"
         f"        lRef            {foam_float(spec.length)};\n"
         "        // wetted area of the prone body, m^2\n"
         f"        Aref            {foam_float(area)};\n"
@@ -335,7 +349,9 @@ def fv_schemes(spec: CaseSpec) -> str:
             if spec.turbulence != "laminar" else "")
     return (
         _header("dictionary", "fvSchemes", "system")
-        + "ddtSchemes\n{\n    default         Euler;\n}\n\n"
+        + "// Second order in time (three time levels); the step keeps the Courant number of\n"
+        "// the free stream plus the fastest wall at the body cell below MAX_COURANT.\n"
+        "ddtSchemes\n{\n    default         backward;\n}\n\n"
         "gradSchemes\n{\n    default         Gauss linear;\n"
         "    grad(U)         cellLimited Gauss linear 1;\n}\n\n"
         "divSchemes\n{\n    default         none;\n"
@@ -360,6 +376,7 @@ def fv_solution(spec: CaseSpec) -> str:
         "    pFinal\n    {\n        $p;\n        relTol          0;\n    }\n\n"
         '    "pcorr.*"\n    {\n        $p;\n        tolerance       1e-5;\n'
         "        relTol          0;\n    }\n\n"
+
         '    "U(Final)?"\n    {\n        solver          smoothSolver;\n'
         "        smoother        symGaussSeidel;\n        tolerance       1e-8;\n"
         "        relTol          0;\n    }\n\n" + turb +
@@ -373,6 +390,7 @@ def fv_solution(spec: CaseSpec) -> str:
         '    "cellDisplacement.*"\n    {\n        solver          PCG;\n'
         "        preconditioner  DIC;\n        tolerance       1e-30;\n"
         "        relTol          0;\n        maxIter         1000;\n    }\n}\n\n"
+
         "PIMPLE\n{\n    momentumPredictor   yes;\n    correctPhi          yes;\n"
         "    moveMeshOuterCorrectors no;\n    nOuterCorrectors    1;\n"
         "    nCorrectors         2;\n    nNonOrthogonalCorrectors 1;\n"

@@ -27,7 +27,8 @@ def _allrun_head(spec: CaseSpec) -> str:
     return f"""#!/bin/sh
 # Flow around a swimming body with pimpleFoam, written by undulate.
 #
-#   ./Allrun              mesh, boundary data, {'decompose, ' if n > 1 else ''}solve
+#   ./Allrun              mesh, boundary data, {
+    'decompose, solve, reconstruct' if n > 1 else 'solve'}
 #   ./Allrun mesh-motion  mesh, boundary data, moveMesh only, checkMesh about
 #                         40 times a cycle -> mesh_quality.csv
 #
@@ -56,7 +57,7 @@ def _allrun_steps(spec: CaseSpec) -> str:
     return f"""# The steps in order: those both modes share, then each mode's own.
 SHARED="blockMesh snappyHexMesh checkMesh.initial checkBody initialFields undulate"
 MOTION="moveMesh checkMesh.motion"
-SOLVE="{'decomposePar ' if n > 1 else ''}pimpleFoam"
+SOLVE="{'decomposePar pimpleFoam reconstructPar' if n > 1 else 'pimpleFoam'}"
 
 # Forget the success of a step and of every step that depends on it, in either mode.
 forgetFrom()
@@ -138,7 +139,6 @@ def _allrun_run(spec: CaseSpec, lay: CaseLayout) -> str:
     """The steps run in order: mesh, boundary data, then the mesh motion or the solver."""
     foam = " ".join(shlex.quote(a) for a in ("--patch", spec.patch, *spec.foam_args,
                                              "--overwrite"))
-    n = spec.processors
     return f"""# 1. Mesh: background block, snapped onto the prone body; redone as a whole unless
 #    all of it succeeded.
 [ -f log.checkBody.done ] || rm -f log.blockMesh.done
@@ -179,7 +179,7 @@ if [ "$mode" = mesh-motion ]; then
     exit $status
 fi
 
-{_solver_lines(n)}"""
+{_solver_lines(spec)}"""
 
 
 def _motion_write(lay: CaseLayout) -> int:
@@ -187,11 +187,12 @@ def _motion_write(lay: CaseLayout) -> int:
     return lay.steps_per_sample * max(1, lay.frames // CHECKS_PER_CYCLE)
 
 
-def _solver_lines(n: int) -> str:
+def _solver_lines(spec: CaseSpec) -> str:
+    n = spec.processors
     if n == 1:
         return "# 3. Solve.\nrunStep pimpleFoam pimpleFoam\n"
-    return f"""# 3. Solve on {n} processes.  OpenFOAM v1912 reads the boundary data of the
-#    processors from "../constant/boundaryData", relative to the working
+    return f"""# 3. Solve on {n} processes.  OpenFOAM v1912 reads the boundary data of
+#    the processors from "../constant/boundaryData", relative to the working
 #    directory, not to the case: the run starts inside processor0 so that
 #    "../constant" is this case's constant/ for every process.
 runStep decomposePar decomposePar -force
@@ -203,6 +204,8 @@ parallelSolve()
     (cd processor0 && $MPIRUN pimpleFoam -parallel -case ..)
 }}
 runStep pimpleFoam parallelSolve
+# 4. The written times (fields and moved points) back into the case folder.
+runStep reconstructPar reconstructPar
 """
 
 

@@ -30,14 +30,19 @@ __all__ = [
     "DIFFUSIVITIES",
     "MAX_COURANT",
     "MIN_FRAMES",
+    "ROUND_STEP_DIGITS",
     "SOLVER_TIME_DIGITS",
     "TURBULENCE",
     "case_layout",
+    "reference_speed",
+    "write_interval",
     "check_case_size",
     "estimate_cells",
     "expected_memory",
     "min_body_faces",
+    "round_frames",
     "solid_angle_winding",
+    "time_digits",
     "wetted_area",
 ]
 
@@ -211,6 +216,96 @@ REFINE_WAKE = 0.5
 #: steps ``1/(m K f)`` that are not exact binary fractions, so after a few
 #: hundred steps it is off by ~1e-13 s; 8 digits name it 0.6, not 0.599999999976.
 SOLVER_TIME_DIGITS = 8
+#: Most significant digits of a time step called round (``0.005``, ``0.0025``, ``0.003125``).
+ROUND_STEP_DIGITS = 4
+
+
+def reference_speed(spec: CaseSpec) -> float:
+    """The speed of the force coefficients and the inlet turbulence (m/s).
+
+    The free stream, or in still water (``speed = 0``: a tethered or hovering body) the
+    fastest wall speed of the motion.
+    """
+    return float(spec.speed) if spec.speed > 0 else float(spec.max_wall_speed)
+
+
+def write_interval(steps: int, target: int) -> int:
+    """Solver steps between writes: a divisor of ``steps`` near ``target``, so the end is written.
+
+    Parameters
+    ----------
+    steps : int
+        Solver steps of the run (end time / Δt, rounded).
+    target : int
+        The interval asked for.
+
+    Returns
+    -------
+    int
+        The divisor of ``steps`` in ``[target / 2, 2 target]`` nearest ``target`` (OpenFOAM
+        v1912 writes at ``writeControl timeStep`` only every ``writeInterval`` steps, and
+        not at the end otherwise); ``target`` when there is none.
+    """
+    target = max(1, int(target))
+    near = [d for d in range(max(1, target // 2), 2 * target + 1) if steps % d == 0]
+    return min(near, key=lambda d: (abs(d - target), d)) if near else target
+
+
+def round_frames(least: int, f_hz: float) -> int:
+    """The fewest samples per cycle ``K ≥ least`` whose step ``1 / (K f)`` is a short decimal.
+
+    Parameters
+    ----------
+    least : int
+        The fewest samples per cycle the Courant limit allows.
+    f_hz : float
+        Cycle frequency (Hz).
+
+    Returns
+    -------
+    int
+        The smallest ``K`` in ``[least, 2 least]`` with ``1 / (K f)`` of at most
+        :data:`ROUND_STEP_DIGITS` significant digits (the trout at 1 Hz: 179 → 200,
+        Δt = 0.005 s); ``least`` when there is none (a frequency such as 1.37 Hz).
+
+    Notes
+    -----
+    OpenFOAM v1912 names a time folder with ``timePrecision`` significant digits and
+    adds a digit whenever the name read back differs from the time by more than
+    ``10^-precision`` s: with a step such as 1/179 s every name is rounded, and the
+    precision crept from 8 to 13 digits over the trout's 537 steps.  With a short
+    decimal step every time ``n Δt`` has a short exact name, and the sum of the steps
+    stays within round-off of it, so the precision stays where it was set.
+    """
+    for k in range(int(least), 2 * int(least) + 1):
+        dt = 1.0 / (k * f_hz)
+        if math.isclose(float(f"{dt:.{ROUND_STEP_DIGITS}g}"), dt, rel_tol=1e-12):
+            return k
+    return int(least)
+
+
+def time_digits(delta_t: float, end_time: float) -> int:
+    """Significant digits that name every time ``n Δt`` up to the end exactly.
+
+    Parameters
+    ----------
+    delta_t, end_time : float
+        Solver time step and end time (s).
+
+    Returns
+    -------
+    int
+        At least :data:`SOLVER_TIME_DIGITS`; the decimals of ``Δt`` (as a short decimal)
+        plus the integer digits of the end time.
+    """
+    text = f"{delta_t:.{ROUND_STEP_DIGITS}g}"
+    decimals = max(0, -int(math.floor(math.log10(delta_t)))) + ROUND_STEP_DIGITS
+    if "e" not in text and "." in text:
+        decimals = len(text.split(".")[1])
+    whole = max(1, int(math.floor(math.log10(max(end_time, 1.0)))) + 1)
+    return max(SOLVER_TIME_DIGITS, min(decimals + whole, 17))
+
+
 #: Fewest samples per cycle a case takes when it chooses them itself.
 MIN_FRAMES = 20
 #: Samples per cycle at which ``./Allrun mesh-motion`` writes and checks the mesh.
@@ -255,6 +350,9 @@ def check_spec(spec: CaseSpec) -> None:
     for name in ("length", "cell", "viscosity", "density", "f_hz"):
         _positive(getattr(spec, name), name)
     check_speed(spec.speed, key="speed")
+    if spec.speed == 0 and not spec.max_wall_speed > 0:
+        raise ConfigError("speed = 0 (still water) on a body that does not move: nothing "
+                          "moves the fluid; give a free-stream speed")
     if spec.max_wall_speed < 0 or not math.isfinite(spec.max_wall_speed):
         raise ConfigError(f"max_wall_speed = {spec.max_wall_speed!r}: expected >= 0")
     _count(spec.levels, "levels", 1)
@@ -396,8 +494,10 @@ def case_layout(spec: CaseSpec) -> CaseLayout:
 
     u = spec.speed + spec.max_wall_speed
     if spec.frames is None:
-        # One sample per step: K f Δt = 1 with Δt the largest step allowed.
-        frames = max(MIN_FRAMES, math.ceil(u / (MAX_COURANT * spec.cell * spec.f_hz) - 1e-9))
+        # One sample per step: K f Δt = 1 with Δt the largest step allowed, then the
+        # next K whose step is a short decimal (exact time names).
+        least = max(MIN_FRAMES, math.ceil(u / (MAX_COURANT * spec.cell * spec.f_hz) - 1e-9))
+        frames = round_frames(least, spec.f_hz)
     else:
         frames = int(spec.frames)
     sample_dt = 1.0 / (frames * spec.f_hz)

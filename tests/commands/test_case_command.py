@@ -108,6 +108,8 @@ def test_case_command_writes_a_complete_case(written, config, trout, capsys):
     assert info["patch"] == "trout" and info["kind"] == "fish"
     assert info["flow_axis"] == 0 and info["flow_sign"] == 1 and info["lift_axis"] == 2
     assert info["length"] == pytest.approx(0.4)
+    # the animal's flow: water at 20 C, RANS k-omega SST (Re = 0.3 * 0.4 / 1e-6 = 1.2e5)
+    assert info["turbulence"] == "kOmegaSST" and info["viscosity"] == 1e-6
     assert info["last_sample"] == pytest.approx(3.0)  # 1 ramp + 2 cycles at 1 Hz
     surface = written / "constant" / "triSurface" / "trout.stl"
     stl = read_stl(surface)
@@ -145,10 +147,14 @@ def test_case_command_says_its_size_before_it_writes(written, capsys, config, tm
     info = json.loads((written / "undulate-case.json").read_text())
     assert 1000 < info["estimated_cells"] < 10000 and info["min_body_faces"] > 10
     assert cli.main(["case", "fish", "--config", str(config), "--out", str(tmp_path / "c"),
-                     "--frames", "8", "--cell", "0.02", "--levels", "2"]) == 0
+                     "--frames", "8", "--cell", "0.02", "--levels", "2", "--laminar"]) == 0
     first, second = capsys.readouterr().out.splitlines()[:2]
     assert f"about {info['estimated_cells']:,} cells, about 0.13 GB of memory" in first
-    assert "17 files" in second
+    assert "17 files" in second  # laminar: no k, omega and nut
+    assert "(Re = 500), laminar, no prism layers" in second
+    assert cli.main(["case", "fish", "--out", str(tmp_path / "d"), "--laminar",
+                     "--turbulence", "kOmegaSST"]) != 0
+    assert "--laminar with --turbulence kOmegaSST" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("option, value, needle", [

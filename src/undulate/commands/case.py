@@ -65,14 +65,18 @@ from undulate.outputs.cfd.case_spec import (
     check_case_size,
     expected_memory,
     min_body_faces,
+    reference_speed,
+    wall_layers,
 )
 from undulate.outputs.cfd.foam_checks import PATCH_NAME
 from undulate.outputs.cfd.preflight import (
+    WALL_FUNCTION_Y_PLUS,
     displacement_steps,
     first_invalid,
     motion_iterations,
     nearest_regions,
     parse_check_mesh,
+    read_y_plus,
     write_mesh_quality,
 )
 from undulate.outputs.cfd.ramp import ramp_weight
@@ -84,6 +88,13 @@ CASE_INFO = "undulate-case.json"
 
 #: Exit status of ``--check`` when the mesh became invalid (as for folded frames).
 EXIT_INVALID_MESH = 10
+
+#: Kinematic viscosity of water at 20 °C (m²/s): the default.
+WATER_VISCOSITY = 1.0e-6
+
+#: The Reynolds numbers of ``--laminar`` (the low-Re case a laminar solve on the default
+#: cells resolves), by body kind.
+LOW_REYNOLDS = {"fish": 500.0, "human": 5000.0}
 
 #: Body regions of a fish along its length (fractions of L from the nose).
 FISH_REGIONS = (("head", 0.2), ("trunk", 0.6), ("peduncle", 0.9), ("tail", 1.0))
@@ -110,8 +121,9 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                              "still water, a tethered body, Re and the coefficients on the "
                              "fastest wall speed)")
     parser.add_argument("--viscosity", type=float, default=None,
-                        help="kinematic viscosity in m^2/s (default: Reynolds number 500 on "
-                             "the body length for a fish, 5000 for a swimmer)")
+                        help="kinematic viscosity in m^2/s (default water at 20 C, 1.0e-6; "
+                             "with --laminar: Reynolds number 500 on the body length for a "
+                             "fish, 5000 for a swimmer)")
     parser.add_argument("--cell", type=float, default=None,
                         help="cell size at the body in m (default L/80: 5 mm for the trout)")
     parser.add_argument("--levels", type=int, default=3,
@@ -122,8 +134,12 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="solver end time in s (default the last sample, (R + N)/f)")
     parser.add_argument("--diffusivity", choices=DIFFUSIVITIES,
                         default="quadratic inverseDistance", help="mesh-motion diffusivity")
-    parser.add_argument("--turbulence", choices=TURBULENCE, default="laminar",
-                        help="flow model (default laminar)")
+    parser.add_argument("--turbulence", choices=TURBULENCE, default=None,
+                        help="flow model (default kOmegaSST with wall-function prism layers)")
+    parser.add_argument("--laminar", action="store_true",
+                        help="the low-Reynolds-number laminar case instead of the animal's "
+                             "flow: laminar, no prism layers, the viscosity for Re 500 (fish) "
+                             "or 5000 (swimmer) unless --viscosity")
     parser.add_argument("--f-hz", dest="f_hz", type=float, default=None,
                         help="cycle frequency in Hz (default the configuration's, else 1 for a "
                              "fish and 2 for a swimmer)")
@@ -201,6 +217,8 @@ def _motion_envelope(body, deformation, f_hz: float, frames: int, ramp_cycles: i
 
 def _check_numbers(args) -> None:
     """Every number of the command line within its bounds (:mod:`undulate.limits`), first."""
+    if args.laminar and args.turbulence not in (None, "laminar"):
+        raise ConfigError(f"--laminar with --turbulence {args.turbulence}: give one of them")
     if args.cell is not None:
         check_number(args.cell, key="--cell", positive=True)
     if args.speed is not None:
@@ -263,8 +281,13 @@ def write(args) -> int:
                                          args.ramp_cycles)
     # Still water (--speed 0): the Reynolds number of the motion, on the fastest wall speed.
     u_ref = speed if speed > 0 else fastest
-    reynolds = 500.0 if kind == "fish" else 5000.0
-    nu = args.viscosity if args.viscosity is not None else u_ref * length / reynolds
+    turbulence = "laminar" if args.laminar else (args.turbulence or "kOmegaSST")
+    if args.viscosity is not None:
+        nu = args.viscosity
+    elif args.laminar:  # the low-Re case a laminar solve on these cells resolves
+        nu = u_ref * length / LOW_REYNOLDS[kind]
+    else:
+        nu = WATER_VISCOSITY
     cell = args.cell if args.cell is not None else (round(length / 80, 4) or length / 80)
     re_number = _check_flow(cell, u_ref, nu, length, body.name)
     flow_axis, flow_sign = _axis(body.frame.vector_to_input(np.array([1.0, 0, 0])), "axial")
@@ -284,7 +307,7 @@ def write(args) -> int:
     spec = CaseSpec(patch=patch, V=V_in, F=input_faces(body), envelope=envelope,
                     flow_axis=flow_axis, flow_sign=flow_sign, lift_axis=lift_axis, length=length,
                     centre=centre, cell=cell, levels=args.levels, speed=speed, viscosity=nu,
-                    turbulence=args.turbulence, f_hz=f_hz, frames=frames, cycles=args.cycles,
+                    turbulence=turbulence, f_hz=f_hz, frames=frames, cycles=args.cycles,
                     ramp_cycles=args.ramp_cycles, processors=args.processors,
                     end_time=args.end_time, diffusivity=args.diffusivity,
                     max_wall_speed=fastest, program=_program())
@@ -302,6 +325,7 @@ def write(args) -> int:
     info = {"patch": patch, "kind": kind, "length": length, "cell": cell,
             "flow_axis": flow_axis, "flow_sign": flow_sign, "lift_axis": lift_axis,
             "f_hz": f_hz, "ramp_time": args.ramp_cycles / f_hz,
+            "turbulence": turbulence, "viscosity": nu, "speed": speed,
             "nose": body.frame.to_input(body.V[np.argmin(body.V[:, 0])][None])[0].tolist(),
             "steps_per_sample": layout.steps_per_sample, "sample_dt": layout.sample_dt,
             "frames": layout.frames,
@@ -319,7 +343,7 @@ def write(args) -> int:
           f"{'x'.join(str(c) for c in layout.cells)} cells of {layout.h0:g} m, {cell:g} m at the "
           f"body; U = {speed:g} m/s, nu = {nu:.3g} m^2/s (Re = {re_number:.0f}"
           f"{' on the fastest wall speed: still water' if speed == 0 else ''}), "
-          f"{args.turbulence}; {args.ramp_cycles} ramp + {args.cycles} cycles at {f_hz:g} Hz, "
+          f"{_model(spec)}; {args.ramp_cycles} ramp + {args.cycles} cycles at {f_hz:g} Hz, "
           f"{layout.frames} samples per cycle, dt = {layout.delta_t:.4g} s (Courant number "
           f"of free stream + fastest wall {fastest:.3g} m/s: {courant:.2f}); "
           f"run {args.out}/Allrun")
@@ -328,6 +352,15 @@ def write(args) -> int:
               f"{layout.last_sample:g} s: the body would stop there; add --cycles",
               file=sys.stderr)
     return 0
+
+
+def _model(spec: CaseSpec) -> str:
+    """The flow model in words, with the layers and the y+ they aim at."""
+    if spec.turbulence == "laminar":
+        return "laminar, no prism layers"
+    w = wall_layers(reference_speed(spec), spec.length, spec.viscosity, spec.cell)
+    return (f"{spec.turbulence} with wall functions, {w.count} prism layers from "
+            f"{w.first * 1e3:.3g} mm (first-cell y+ about {w.y_plus:.0f} expected)")
 
 
 def _program() -> str:
@@ -406,6 +439,7 @@ def check(case: Path) -> int:
                 if moved.size and moved.min() == 0:
                     print(f"warning: {log}: a mesh-motion solve took 0 iterations: the interior "
                           "was not solved (tolerance above the initial residual)", file=sys.stderr)
+    status = _report_y_plus(case, patch, info.get("turbulence")) or status
     log = case / "log.checkMesh.motion"
     if log.is_file():
         rows = parse_check_mesh(log.read_text(errors="replace"))
@@ -423,6 +457,27 @@ def check(case: Path) -> int:
                   f"{where}", file=sys.stderr)
             status = EXIT_INVALID_MESH
     return status
+
+
+def _report_y_plus(case: Path, patch: str, turbulence) -> int:
+    """Print the body's y+ from the solver's ``yPlus`` function object; 1 when out of range."""
+    root = case / "postProcessing" / "yPlus"
+    files = sorted(root.glob("*/yPlus.dat")) if root.is_dir() else []
+    rows = np.concatenate([read_y_plus(f.read_text(errors="replace"), patch) for f in files]) \
+        if files else np.zeros((0, 4))
+    if not len(rows):
+        print(f"no y+ yet in {root}/<time>/yPlus.dat (the solver writes it at every step)")
+        return 0
+    lo, hi = WALL_FUNCTION_Y_PLUS
+    mean = float(rows[:, 3].mean())
+    print(f"y+ on {patch} over {len(rows)} steps to t = {rows[-1, 0]:g} s: min "
+          f"{rows[:, 1].min():.3g}, mean {mean:.3g}, max {rows[:, 2].max():.3g} (face values; "
+          f"wall functions want {lo:g}–{hi:g} at the first cell)")
+    if turbulence != "laminar" and not lo <= mean <= hi:
+        print(f"warning: the mean y+ {mean:.3g} is outside {lo:g}–{hi:g}, where the wall "
+              "functions hold: change --cell (the first layer follows it)", file=sys.stderr)
+        return 1
+    return 0
 
 
 def read_case_info(path: Path) -> dict:

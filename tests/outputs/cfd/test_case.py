@@ -317,8 +317,9 @@ def test_dictionaries_hold_the_entries_the_run_needs():
     sol = files["system/fvSolution"]
     motion = sol.split('"cellDisplacement.*"')[1].split("}")[0]
     assert _entry(motion, "relTol") == "0" and float(_entry(motion, "tolerance")) <= 1e-24
-    assert _entry(files["constant/turbulenceProperties"], "simulationType") == "laminar"
+    assert _entry(files["constant/turbulenceProperties"], "simulationType") == "RAS"
     assert float(_entry(files["constant/transportProperties"], "nu")) == 2.4e-4
+    assert "type            yPlus;" in files["system/controlDict"]
     allrun = files["Allrun"]
     assert allrun.startswith("#!/bin/sh")
     assert "mpirun" in allrun and "-np 2" in allrun and "cd processor0" in allrun
@@ -329,9 +330,27 @@ def test_dictionaries_hold_the_entries_the_run_needs():
 
 
 def test_serial_case_runs_without_mpi_and_laminar_has_no_turbulence_fields():
-    files = foam_case.case_files(_spec())
+    files = foam_case.case_files(_spec(turbulence="laminar"))
     assert b"mpirun" not in files["Allrun"]
     assert not any(k.startswith("0.orig/") and k[7:] in ("k", "omega", "nut") for k in files)
+    assert _entry(files["system/snappyHexMeshDict"].decode(), "addLayers") == "false"
+
+
+def test_wall_layers_from_the_flat_plate_friction():
+    # The trout in water: Re 1.2e5, Cf = 0.026 Re^(-1/7) = 0.00489, u_tau = 0.0148 m/s.
+    w = case_spec.wall_layers(0.3, 0.4, 1e-6, 0.02)
+    assert w.friction_velocity == pytest.approx(0.3 * np.sqrt(0.013 * 1.2e5 ** (-1 / 7)))
+    assert w.y_plus == pytest.approx(case_spec.TARGET_Y_PLUS)
+    total = w.first * (w.expansion ** w.count - 1) / (w.expansion - 1)
+    assert total >= 0.02 > w.first * (w.expansion ** (w.count - 1) - 1) / (w.expansion - 1)
+    fine = case_spec.wall_layers(0.3, 0.4, 1e-6, 0.005)  # capped
+    assert fine.first == 0.005 and 30 < fine.y_plus < case_spec.TARGET_Y_PLUS
+    water = _spec(cell=0.02, viscosity=1e-6)
+    files = {k: v.decode() for k, v in foam_case.case_files(water).items()}
+    shm = files["system/snappyHexMeshDict"]
+    assert _entry(shm, "addLayers") == "true" and _entry(shm, "relativeSizes") == "false"
+    assert int(_entry(shm, "nSurfaceLayers")) == w.count
+    assert float(_entry(shm, "firstLayerThickness")) == pytest.approx(w.first)
 
 
 def test_k_omega_sst_on_request_writes_its_fields():
@@ -595,3 +614,12 @@ def test_displacement_steps_and_regions():
                                         body, np.array([0, 0, 1, 1]), names)
     assert regions[0][:2] == ("tail", 2) and regions[1][:2] == ("head", 1)
     assert regions[0][2] == pytest.approx(0.01)
+
+
+def test_y_plus_rows_of_the_body_patch():
+    text = ("# y+ ()\n# Time            \tpatch\tmin\tmax\taverage\n"
+            "0.005\ttrout\t12.5\t80.25\t41\n0.005\tinlet\t1\t2\t1.5\n"
+            "0.01\ttrout\t13\t81\t42.5\n0.015\ttrout\t13")
+    rows = preflight.read_y_plus(text, "trout")
+    np.testing.assert_array_equal(rows, [[0.005, 12.5, 80.25, 41], [0.01, 13, 81, 42.5]])
+    assert preflight.read_y_plus("", "trout").shape == (0, 4)

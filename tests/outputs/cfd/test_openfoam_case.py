@@ -159,10 +159,20 @@ def test_serial_and_parallel_forces_agree(case, mesh_motion, tmp_path):
 def test_check_reports_the_case(case, mesh_motion, capsys):
     from undulate import cli
 
-    assert cli.main(["case", "--check", str(case)]) == 0
-    out = capsys.readouterr().out
+    status = cli.main(["case", "--check", str(case)])
+    out, err = capsys.readouterr()
     assert "largest body-point step per solver step" in out
     assert "mesh_quality.csv: 20 times, 20 valid" in out
+    if not (case / "postProcessing" / "yPlus").is_dir():
+        assert status == 0
+        return
+    # The solver has run: the body's y+ over its steps, and a warning (status 1) when the
+    # mean is outside the wall functions' 30-300 (this 2 cm mesh at the impulsive start).
+    line = next(x for x in out.splitlines() if x.startswith("y+ on trout over 5 steps"))
+    print(line)
+    mean = float(line.split("mean ")[1].split(",")[0])
+    assert status == (0 if 30 <= mean <= 300 else 1)
+    assert ("warning: the mean y+" in err) == (status == 1)
 
 
 def test_forces_command_plots(case, mesh_motion, tmp_path):

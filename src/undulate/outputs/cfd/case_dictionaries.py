@@ -20,6 +20,7 @@ from undulate.outputs.cfd.case_spec import (
     CaseSpec,
     reference_speed,
     time_digits,
+    wall_layers,
     wetted_area,
     write_interval,
 )
@@ -109,13 +110,31 @@ def block_mesh_dict(spec: CaseSpec, lay: CaseLayout) -> str:
     )
 
 
+def _layer_controls(spec: CaseSpec) -> tuple[str, str]:
+    """``addLayers`` and the sizes of ``addLayersControls``: wall-function layers with RANS."""
+    if spec.turbulence == "laminar":
+        return "false", ("    relativeSizes true;\n    layers {}\n    expansionRatio 1.2;\n"
+                         "    finalLayerThickness 0.5;\n    minThickness 0.1;\n")
+    w = wall_layers(reference_speed(spec), spec.length, spec.viscosity, spec.cell)
+    return "true", (
+        f"    // Wall functions: first cell centre at y+ about {w.y_plus:.0f} (flat-plate\n"
+        f"    // u_tau {w.friction_velocity:.3g} m/s), {w.count} layers about one body cell.\n"
+        "    relativeSizes false;\n"
+        f"    layers\n    {{\n        {spec.patch}\n        {{\n"
+        f"            nSurfaceLayers {w.count};\n        }}\n    }}\n"
+        f"    firstLayerThickness {foam_float(w.first)};\n"
+        f"    expansionRatio {foam_float(w.expansion)};\n"
+        f"    minThickness {foam_float(0.1 * w.first)};\n")
+
+
 def snappy_hex_mesh_dict(spec: CaseSpec, lay: CaseLayout) -> str:
-    """``system/snappyHexMeshDict``: castellate, snap, no layers (the mesh must move)."""
+    """``system/snappyHexMeshDict``: castellate, snap, and prism layers with RANS."""
     p = spec.patch
     n = spec.levels
+    add, sizes = _layer_controls(spec)
     return (
         _header("dictionary", "snappyHexMeshDict", "system")
-        + "castellatedMesh true;\nsnap            true;\naddLayers       false;\n\n"
+        + f"castellatedMesh true;\nsnap            true;\naddLayers       {add};\n\n"
         "geometry\n{\n"
         f"    {p}.stl\n    {{\n        type triSurfaceMesh;\n        name {p};\n    }}\n"
         "    sweptVolume\n    {\n        type searchableBox;\n"
@@ -139,13 +158,16 @@ def snappy_hex_mesh_dict(spec: CaseSpec, lay: CaseLayout) -> str:
         "snapControls\n{\n    nSmoothPatch 3;\n    tolerance 2.0;\n    nSolveIter 100;\n"
         "    nRelaxIter 5;\n    nFeatureSnapIter 10;\n    implicitFeatureSnap true;\n"
         "    explicitFeatureSnap false;\n    multiRegionFeatureSnap false;\n}\n\n"
-        "addLayersControls\n{\n    relativeSizes true;\n    layers {}\n"
-        "    expansionRatio 1.2;\n    finalLayerThickness 0.5;\n    minThickness 0.1;\n"
-        "    nGrow 0;\n    featureAngle 60;\n    nRelaxIter 3;\n    nSmoothSurfaceNormals 1;\n"
+        "addLayersControls\n{\n" + sizes +
+        "    // Extrude over the fins' and the tail's edges too, and relax the mesh checks\n"
+        "    // when a layer fails them (snappyHexMesh kept 0.47 of 3 layers on the 2 cm\n"
+        "    // trout, 6 % of the thickness, with featureAngle 60, medial ratio 0.3 and no\n"
+        "    // relaxed checks; 1.34 layers, 40 % with these).\n"
+        "    nGrow 0;\n    featureAngle 180;\n    nRelaxIter 5;\n    nSmoothSurfaceNormals 1;\n"
         "    nSmoothNormals 3;\n    nSmoothThickness 10;\n    maxFaceThicknessRatio 0.5;\n"
-        "    maxThicknessToMedialRatio 0.3;\n    minMedialAxisAngle 90;\n"
+        "    maxThicknessToMedialRatio 1;\n    minMedialAxisAngle 90;\n"
         "    nBufferCellsNoExtrude 0;\n"
-        "    nLayerIter 50;\n}\n\n"
+        "    nLayerIter 50;\n    nRelaxedIter 20;\n}\n\n"
         "meshQualityControls\n{\n    #include \"meshQualityDict\"\n}\n\n"
         "mergeTolerance 1e-6;\n" + _FOOTER
     )
@@ -157,7 +179,9 @@ def mesh_quality_dict() -> str:
         _header("dictionary", "meshQualityDict", "system")
         + '#includeEtc "caseDicts/mesh/generation/meshQualityDict.cfg"\n\n'
         "// A mesh that will move starts with margin: at most 60 degrees.\n"
-        "maxNonOrtho 60;\n" + _FOOTER
+        "maxNonOrtho 60;\n\n"
+        "// What a prism layer may reach when it fails the checks above (nRelaxedIter).\n"
+        "relaxed\n{\n    maxNonOrtho 75;\n}\n" + _FOOTER
     )
 
 
@@ -335,6 +359,9 @@ def control_dict(spec: CaseSpec, lay: CaseLayout) -> str:
         "        // wetted area of the prone body, m^2\n"
         f"        Aref            {foam_float(area)};\n"
         "    }\n\n"
+        "    yPlus\n    {\n        type            yPlus;\n"
+        '        libs            ("libfieldFunctionObjects.so");\n'
+        "        writeControl    timeStep;\n        writeInterval   1;\n    }\n\n"
         "    courant\n    {\n        type            CourantNo;\n"
         '        libs            ("libfieldFunctionObjects.so");\n'
         "        writeControl    writeTime;\n    }\n"

@@ -32,7 +32,9 @@ __all__ = [
     "MIN_FRAMES",
     "ROUND_STEP_DIGITS",
     "SOLVER_TIME_DIGITS",
+    "TARGET_Y_PLUS",
     "TURBULENCE",
+    "WallLayers",
     "case_layout",
     "reference_speed",
     "write_interval",
@@ -43,6 +45,7 @@ __all__ = [
     "round_frames",
     "solid_angle_winding",
     "time_digits",
+    "wall_layers",
     "wetted_area",
 ]
 
@@ -92,6 +95,8 @@ class CaseSpec:
     density : float
         Density for the forces (kg/m³); the solver is kinematic.
     turbulence : {"laminar", "kOmegaSST"}
+        The flow model; with ``kOmegaSST`` snappyHexMesh adds prism layers on the body
+        sized for wall functions (:func:`wall_layers`).
     f_hz : float
         Cycle frequency (Hz).
     frames : int or None
@@ -137,9 +142,9 @@ class CaseSpec:
     cell: float = 0.005
     levels: int = 3
     speed: float = 0.3
-    viscosity: float = 2.4e-4
+    viscosity: float = 1.0e-6
     density: float = 1000.0
-    turbulence: str = "laminar"
+    turbulence: str = "kOmegaSST"
     f_hz: float = 1.0
     frames: int | None = None
     cycles: int = 2
@@ -218,6 +223,77 @@ REFINE_WAKE = 0.5
 SOLVER_TIME_DIGITS = 8
 #: Most significant digits of a time step called round (``0.005``, ``0.0025``, ``0.003125``).
 ROUND_STEP_DIGITS = 4
+
+
+#: First-cell-centre y+ the prism layers aim at: wall functions want 30 to 300.
+TARGET_Y_PLUS = 60.0
+#: Growth of the prism layers away from the wall (snappyHexMesh ``expansionRatio``).
+LAYER_EXPANSION = 1.2
+#: Most prism layers a case asks snappyHexMesh for.
+MAX_LAYERS = 8
+
+
+@dataclass(frozen=True)
+class WallLayers:
+    """Prism layers on the body sized for wall functions.
+
+    Attributes
+    ----------
+    first : float
+        Thickness of the first layer at the wall (m).
+    count : int
+        Number of layers.
+    expansion : float
+        Growth from one layer to the next.
+    friction_velocity : float
+        ``u_τ = U √(C_f / 2)`` of the flat-plate estimate (m/s).
+    y_plus : float
+        Expected y+ at the first cell's centre, ``first / 2 · u_τ / ν``.
+    """
+
+    first: float
+    count: int
+    expansion: float
+    friction_velocity: float
+    y_plus: float
+
+
+def wall_layers(speed: float, length: float, viscosity: float, cell: float) -> WallLayers:
+    """Size prism layers for wall functions from the flat-plate skin friction.
+
+    Parameters
+    ----------
+    speed : float
+        Reference speed U (m/s), > 0.
+    length : float
+        Body length L (m).
+    viscosity : float
+        Kinematic viscosity ν (m²/s).
+    cell : float
+        Cell size at the body (m): the layers together are about one cell thick.
+
+    Returns
+    -------
+    WallLayers
+
+    Notes
+    -----
+    ``C_f = 0.026 Re_L^(-1/7)`` (Prandtl's one-seventh-power flat plate, turbulent),
+    ``u_τ = U √(C_f / 2)``; the first layer ``2 y⁺ ν / u_τ`` for y⁺ =
+    :data:`TARGET_Y_PLUS` at its centre, at most the body cell; then as many layers
+    growing by :data:`LAYER_EXPANSION` as make up one body cell (at least 2, at most
+    :data:`MAX_LAYERS`).  The trout (0.40 m, 0.3 m/s, water, 5 mm cells): u_τ =
+    0.0148 m/s, a 8.1 mm first layer capped at 5 mm, y⁺ about 37.
+    """
+    reynolds = speed * length / viscosity
+    cf = 0.026 * reynolds ** (-1.0 / 7.0)
+    u_tau = speed * math.sqrt(cf / 2.0)
+    first = min(2.0 * TARGET_Y_PLUS * viscosity / u_tau, cell)
+    r = LAYER_EXPANSION
+    count = math.ceil(math.log(1.0 + cell * (r - 1.0) / first) / math.log(r) - 1e-9)
+    count = max(2, min(MAX_LAYERS, count))
+    return WallLayers(first=first, count=count, expansion=r, friction_velocity=u_tau,
+                      y_plus=0.5 * first * u_tau / viscosity)
 
 
 def reference_speed(spec: CaseSpec) -> float:

@@ -35,11 +35,13 @@ from undulate.errors import OutputError
 
 __all__ = [
     "MESH_QUALITY_COLUMNS",
+    "WALL_FUNCTION_Y_PLUS",
     "MeshQuality",
     "displacement_steps",
     "first_invalid",
     "motion_iterations",
     "nearest_regions",
+    "read_y_plus",
     "parse_check_mesh",
     "write_mesh_quality",
 ]
@@ -260,3 +262,38 @@ def nearest_regions(points: np.ndarray, body_points: np.ndarray, labels: np.ndar
         sel = lab == value
         out.append((str(names[int(value)]), int(sel.sum()), float(dist[sel].min())))
     return sorted(out, key=lambda r: -r[1])
+
+
+#: The y+ range wall functions are meant for (first cell centre).
+WALL_FUNCTION_Y_PLUS = (30.0, 300.0)
+
+
+def read_y_plus(text: str, patch: str) -> np.ndarray:
+    """The rows of ``postProcessing/yPlus/<time>/yPlus.dat`` for one patch.
+
+    Parameters
+    ----------
+    text : str
+        The file as OpenFOAM v1912's ``yPlus`` function object writes it: ``#``
+        comments, then ``time patch min max average`` per step and patch.
+    patch : str
+        The body patch.
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+        ``time, min, max, average`` of the patch's face y+, in the file's order; rows
+        that are not five fields with numbers are skipped (a line being written).
+    """
+    rows = []
+    for line in text.splitlines():
+        parts = line.split()
+        if len(parts) != 5 or line.lstrip().startswith("#") or parts[1] != patch:
+            continue
+        try:
+            values = [float(parts[0]), *(float(v) for v in parts[2:])]
+        except ValueError:
+            continue
+        if all(np.isfinite(values)):
+            rows.append(values)
+    return np.array(rows, dtype=np.float64).reshape(-1, 4)

@@ -298,3 +298,15 @@ def test_forces_plot_never_overwrites_a_case_file(tmp_path, capsys):
 def test_forces_without_a_run_is_an_error(tmp_path, capsys):
     assert cli.main(["forces", str(tmp_path)]) != 0
     assert "run the solver first" in capsys.readouterr().err
+
+
+def test_case_sphere_writes_the_validation_case(tmp_path, capsys):
+    out = tmp_path / "sphere"
+    assert cli.main(["case", "sphere", "--reynolds", "300", "--levels", "4", "--out",
+                     str(out)]) == 0
+    assert "Re = 300 (nu = 0.00333 m^2/s), laminar" in capsys.readouterr().out
+    info = json.loads((out / "undulate-case.json").read_text())
+    assert info["reference_cd"] == 0.656 and info["ramp_time"] == 0.0
+    assert (out / "constant" / "triSurface" / "sphere.stl").is_file()
+    assert cli.main(["case", "fish", "--reynolds", "300", "--out", str(tmp_path / "f")]) != 0
+    assert "--reynolds is for the sphere" in capsys.readouterr().err

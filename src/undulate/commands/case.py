@@ -80,6 +80,7 @@ from undulate.outputs.cfd.preflight import (
     write_mesh_quality,
 )
 from undulate.outputs.cfd.ramp import ramp_weight
+from undulate.outputs.cfd.sphere import JOHNSON_PATEL_CD, sphere_spec
 from undulate.outputs.frames.series import cycle_frequency
 from undulate.vocabulary import FEET, FISH_METHODS, HUMAN_METHODS, PART_NAMES, SHANKS, THIGHS, TORSO
 
@@ -102,8 +103,12 @@ FISH_REGIONS = (("head", 0.2), ("trunk", 0.6), ("peduncle", 0.9), ("tail", 1.0))
 
 def add_args(parser: argparse.ArgumentParser) -> None:
     """Add the arguments of ``undulate case`` to ``parser``."""
-    parser.add_argument("kind", nargs="?", choices=("fish", "human"),
-                        help="body: the built-in trout (fish) or swimmer (human) unless --config")
+    parser.add_argument("kind", nargs="?", choices=("fish", "human", "sphere"),
+                        help="body: the built-in trout (fish) or swimmer (human) unless "
+                             "--config; sphere: a rigid sphere at rest (D = 1 m, U = 1 m/s), "
+                             "the validation case against the standard drag curve")
+    parser.add_argument("--reynolds", type=float, default=None,
+                        help="sphere only: the Reynolds number U D / nu (default 100)")
     parser.add_argument("--check", type=Path, metavar="DIR",
                         help="pre-flight check of a written case instead of writing one")
     parser.add_argument("--config", type=Path, help="TOML configuration of the body and motion")
@@ -158,7 +163,51 @@ def run(args) -> int:
         raise ConfigError("undulate case: give --out DIR (the new case folder)")
     if args.kind is None and args.config is None:
         raise ConfigError("undulate case: give the body, fish or human, or --config F")
+    if args.kind == "sphere":
+        return write_sphere(args)
+    if args.reynolds is not None:
+        raise ConfigError("--reynolds is for the sphere; give --viscosity for a swimmer")
     return write(args)
+
+
+def write_sphere(args) -> int:
+    """Write the sphere's case (``undulate case sphere --reynolds R --out DIR``)."""
+    if args.config is not None:
+        raise ConfigError("undulate case sphere takes no --config (the sphere is built in)")
+    reynolds = check_number(100.0 if args.reynolds is None else args.reynolds,
+                            key="--reynolds", positive=True, hi=MAX_REYNOLDS)
+    if args.cell is not None:
+        check_number(args.cell, key="--cell", positive=True, hi=0.1)
+    check_count(args.levels, key="--levels", hi=MAX_LEVELS)
+    check_count(args.processors, key="--processors", hi=MAX_PROCESSORS)
+    check_count(args.cycles, key="--cycles", hi=MAX_CYCLES)
+    check_case_folder(args.out, overwrite=args.overwrite, inputs=())
+    spec = sphere_spec(reynolds, cell=args.cell, levels=args.levels,
+                       convective_times=args.cycles, processors=args.processors,
+                       turbulence=args.turbulence or "laminar", program=_program())
+    layout = case_layout(spec)
+    cells = check_case_size(spec, layout)
+    with tempfile.TemporaryDirectory() as tmp:
+        data = write_stl(Path(tmp) / "sphere.stl", spec.V, spec.F, binary=False,
+                         header="sphere").read_bytes()
+    info = {"patch": "sphere", "kind": "sphere", "length": 1.0, "cell": spec.cell,
+            "flow_axis": 0, "flow_sign": 1, "lift_axis": 2, "f_hz": spec.f_hz,
+            "ramp_time": 0.0, "turbulence": spec.turbulence, "viscosity": spec.viscosity,
+            "speed": spec.speed, "reynolds": reynolds, "reference_cd": JOHNSON_PATEL_CD.get(
+                int(reynolds)) if float(reynolds).is_integer() else None,
+            "steps_per_sample": layout.steps_per_sample, "sample_dt": layout.sample_dt,
+            "frames": layout.frames, "last_sample": layout.last_sample,
+            "end_time": layout.end_time, "estimated_cells": cells,
+            "min_body_faces": min_body_faces(spec)}
+    written = write_case(args.out, spec, data, overwrite=args.overwrite, command=shlex.join(
+        ["undulate", *sys.argv[1:]]), extra={CASE_INFO: (json.dumps(info, indent=2)
+                                                       + "\n").encode()})
+    print(f"{args.out}: {len(written)} files; a sphere of D = 1 m at rest in U = 1 m/s, Re = "
+          f"{reynolds:g} (nu = {spec.viscosity:.3g} m^2/s), {spec.turbulence}; about {cells:,} "
+          f"cells, {spec.cell:g} m at the sphere; {args.cycles} convective times D/U, dt = "
+          f"{layout.delta_t:.4g} s; Cd is the forceCoeffs Cd (Aref = pi D^2 / 4); run "
+          f"{args.out}/Allrun")
+    return 0
 
 
 # ------------------------------------------------------------------------ writing

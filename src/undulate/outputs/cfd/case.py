@@ -96,6 +96,8 @@ def case_files(spec: CaseSpec) -> dict[str, bytes]:
     }
     if spec.turbulence != "laminar":
         files.update({f"0.orig/{k}": v for k, v in turbulence_fields(spec).items()})
+    if not spec.moving:
+        del files[f"0.orig/{FIELD_NAME}"]
     return {k: v.encode("ascii") for k, v in files.items()}
 
 

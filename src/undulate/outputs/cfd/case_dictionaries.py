@@ -295,6 +295,10 @@ def turbulence_properties(spec: CaseSpec) -> str:
 
 def dynamic_mesh_dict(spec: CaseSpec) -> str:
     """``constant/dynamicMeshDict``: the displacement Laplacian and its diffusivity."""
+    if not spec.moving:
+        return (_header("dictionary", "dynamicMeshDict", "constant")
+                + "// A rigid body at rest: the mesh does not move.\n"
+                "dynamicFvMesh   staticFvMesh;\n" + _FOOTER)
     d = spec.diffusivity
     arg = f" ({spec.patch})" if "inverseDistance" in d else ""
     return (
@@ -317,7 +321,7 @@ def control_dict(spec: CaseSpec, lay: CaseLayout) -> str:
     lift = _unit(spec.lift_axis)
     drag = _unit(spec.flow_axis, spec.flow_sign)
     pitch = _unit(3 - spec.flow_axis - spec.lift_axis)
-    area = wetted_area(spec.V, spec.F)
+    area = spec.reference_area or wetted_area(spec.V, spec.F)
     return (
         _header("dictionary", "controlDict", "system")
         + "application     pimpleFoam;\n\nstartFrom       startTime;\nstartTime       0;\n"
@@ -356,7 +360,8 @@ def control_dict(spec: CaseSpec, lay: CaseLayout) -> str:
            if spec.speed == 0 else "") +
         f"        magUInf         {foam_float(reference_speed(spec))};\n"
         f"        lRef            {foam_float(spec.length)};\n"
-        "        // wetted area of the prone body, m^2\n"
+        + ("        // wetted area of the prone body, m^2\n" if spec.reference_area is None
+           else "        // the reference area given (a sphere: its frontal area), m^2\n") +
         f"        Aref            {foam_float(area)};\n"
         "    }\n\n"
         "    yPlus\n    {\n        type            yPlus;\n"

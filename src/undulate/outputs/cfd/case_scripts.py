@@ -24,13 +24,17 @@ def allrun_script(spec: CaseSpec, lay: CaseLayout) -> str:
 def _allrun_head(spec: CaseSpec) -> str:
     """What the script does and how, its folder, OpenFOAM's and the undulate to call."""
     n = spec.processors
-    return f"""#!/bin/sh
-# Flow around a swimming body with pimpleFoam, written by undulate.
+    run = 'decompose, solve, reconstruct' if n > 1 else 'solve'
+    modes = (f"""# Flow around a swimming body with pimpleFoam, written by undulate.
 #
-#   ./Allrun              mesh, boundary data, {
-    'decompose, solve, reconstruct' if n > 1 else 'solve'}
+#   ./Allrun              mesh, boundary data, {run}
 #   ./Allrun mesh-motion  mesh, boundary data, moveMesh only, checkMesh about
-#                         40 times a cycle -> mesh_quality.csv
+#                         40 times a cycle -> mesh_quality.csv""" if spec.moving else
+             f"""# Flow around a body at rest with pimpleFoam, written by undulate.
+#
+#   ./Allrun              mesh, {run}""")
+    return f"""#!/bin/sh
+{modes}
 #
 # Each step writes log.<step> and, when it succeeded, log.<step>.done.  A re-run
 # skips what succeeded before and redoes every step from the first that did not
@@ -55,7 +59,8 @@ def _allrun_steps(spec: CaseSpec) -> str:
     """The steps of both modes, and ``runStep``, which runs one unless it succeeded before."""
     n = spec.processors
     return f"""# The steps in order: those both modes share, then each mode's own.
-SHARED="blockMesh snappyHexMesh checkMesh.initial checkBody initialFields undulate"
+SHARED="blockMesh snappyHexMesh checkMesh.initial checkBody initialFields{
+    ' undulate' if spec.moving else ''}"
 MOTION="moveMesh checkMesh.motion"
 SOLVE="{'decomposePar pimpleFoam reconstructPar' if n > 1 else 'pimpleFoam'}"
 
@@ -128,8 +133,9 @@ initialFields()
 
 mode=${{1:-solve}}
 case "$mode" in
-    solve|mesh-motion) ;;
-    *) echo "usage: ./Allrun [mesh-motion]" >&2; exit 2 ;;
+    {'solve|mesh-motion' if spec.moving else 'solve'}) ;;
+    *) echo "usage: ./Allrun{' [mesh-motion]' if spec.moving else ' (a body at rest)'}" >&2
+       exit 2 ;;
 esac
 
 """
@@ -139,7 +145,7 @@ def _allrun_run(spec: CaseSpec, lay: CaseLayout) -> str:
     """The steps run in order: mesh, boundary data, then the mesh motion or the solver."""
     foam = " ".join(shlex.quote(a) for a in ("--patch", spec.patch, *spec.foam_args,
                                              "--overwrite"))
-    return f"""# 1. Mesh: background block, snapped onto the prone body; redone as a whole unless
+    mesh = """# 1. Mesh: background block, snapped onto the prone body; redone as a whole unless
 #    all of it succeeded.
 [ -f log.checkBody.done ] || rm -f log.blockMesh.done
 runStep blockMesh blockMesh
@@ -148,7 +154,11 @@ runStep checkMesh.initial checkMesh
 runStep checkBody checkBody
 runStep initialFields initialFields
 
-# 2. The motion at the mesh's own body points: ramp from the prone surface,
+"""
+    if not spec.moving:
+        return mesh + "# 2. A body at rest: no boundary data, no mesh motion.\n\n" + \
+            _solver_lines(spec)
+    return mesh + f"""# 2. The motion at the mesh's own body points: ramp from the prone surface,
 #    then the periodic cycles (constant/boundaryData/{spec.patch}).
 runStep undulate $UNDULATE foam --case . {foam}
 

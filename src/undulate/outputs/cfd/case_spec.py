@@ -128,6 +128,14 @@ class CaseSpec:
     program : str
         The ``undulate`` program ``Allrun`` calls (the one that wrote the case;
         ``$UNDULATE`` overrides it, ``undulate`` on the ``PATH`` when it is gone).
+    moving : bool
+        False for a rigid body at rest (the sphere of the validation): a static mesh,
+        no boundary data, no mesh-motion mode.
+    reference_area : float or None
+        ``Aref`` of ``forceCoeffs`` (m²); None: the wetted area of the prone body.
+    far_field : (float, float, float) or None
+        Upstream, downstream and side extents of the box in body lengths; None:
+        :data:`UPSTREAM`, :data:`DOWNSTREAM`, :data:`SIDE`.
     """
 
     patch: str
@@ -157,6 +165,9 @@ class CaseSpec:
     write_every: int | None = None
     foam_args: tuple[str, ...] = field(default_factory=tuple)
     program: str = "undulate"
+    moving: bool = True
+    reference_area: float | None = None
+    far_field: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -531,12 +542,13 @@ def case_layout(spec: CaseSpec) -> CaseLayout:
     env = np.asarray(spec.envelope, dtype=np.float64)
     a = spec.flow_axis
     h0 = spec.cell * 2 ** spec.levels
-    grow_lo = np.full(3, SIDE * L)
-    grow_hi = np.full(3, SIDE * L)
+    upstream, downstream, side = spec.far_field or (UPSTREAM, DOWNSTREAM, SIDE)
+    grow_lo = np.full(3, side * L)
+    grow_hi = np.full(3, side * L)
     # The nose is at the low end along the flow axis when flow_sign = +1.
     up, down = (0, 1) if spec.flow_sign > 0 else (1, 0)
-    (grow_lo if up == 0 else grow_hi)[a] = UPSTREAM * L
-    (grow_hi if down == 1 else grow_lo)[a] = DOWNSTREAM * L
+    (grow_lo if up == 0 else grow_hi)[a] = upstream * L
+    (grow_hi if down == 1 else grow_lo)[a] = downstream * L
     centre = 0.5 * (env[0] + env[1])
     lo_raw = env[0] - grow_lo
     hi_raw = env[1] + grow_hi

@@ -488,7 +488,7 @@ def check(case: Path) -> int:
                 if moved.size and moved.min() == 0:
                     print(f"warning: {log}: a mesh-motion solve took 0 iterations: the interior "
                           "was not solved (tolerance above the initial residual)", file=sys.stderr)
-    status = _report_y_plus(case, patch, info.get("turbulence")) or status
+    status = _report_y_plus(case, patch, info) or status
     log = case / "log.checkMesh.motion"
     if log.is_file():
         rows = parse_check_mesh(log.read_text(errors="replace"))
@@ -508,8 +508,14 @@ def check(case: Path) -> int:
     return status
 
 
-def _report_y_plus(case: Path, patch: str, turbulence) -> int:
-    """Print the body's y+ from the solver's ``yPlus`` function object; 1 when out of range."""
+def _report_y_plus(case: Path, patch: str, info: dict) -> int:
+    """Print the body's y+ from the solver's ``yPlus`` function object; 1 when out of range.
+
+    With wall functions OpenFOAM's y+ is ``y C_mu^(1/4) √k / ν`` (``nutkWallFunction``):
+    before one flow-through time ``L / U`` the k next to the body is still about the
+    inlet's, so the range is only judged after it.
+    """
+    turbulence = info.get("turbulence")
     root = case / "postProcessing" / "yPlus"
     files = sorted(root.glob("*/yPlus.dat")) if root.is_dir() else []
     rows = np.concatenate([read_y_plus(f.read_text(errors="replace"), patch) for f in files]) \
@@ -522,6 +528,12 @@ def _report_y_plus(case: Path, patch: str, turbulence) -> int:
     print(f"y+ on {patch} over {len(rows)} steps to t = {rows[-1, 0]:g} s: min "
           f"{rows[:, 1].min():.3g}, mean {mean:.3g}, max {rows[:, 2].max():.3g} (face values; "
           f"wall functions want {lo:g}–{hi:g} at the first cell)")
+    speed, length = info.get("speed"), info.get("length")
+    through = float(length) / float(speed) if speed and length else 0.0
+    if turbulence != "laminar" and rows[-1, 0] < through:
+        print(f"note: before one flow-through time (L / U = {through:.3g} s) the wall "
+              "functions' y+ follows a k that is still about the inlet's: judge it later")
+        return 0
     if turbulence != "laminar" and not lo <= mean <= hi:
         print(f"warning: the mean y+ {mean:.3g} is outside {lo:g}–{hi:g}, where the wall "
               "functions hold: change --cell (the first layer follows it)", file=sys.stderr)
@@ -570,6 +582,8 @@ def read_case_info(path: Path) -> dict:
                           f"(letters, digits, _ . : + -); {again}")
     for key in ("cell", "length"):
         check_number(info.get(key), key=key, where=where, positive=True)
+    if info.get("speed") is not None:
+        check_speed(info["speed"], key="speed", where=where)
     check_count(info.get("steps_per_sample"), key="steps_per_sample", where=where)
     check_count(info.get("flow_axis"), key="flow_axis", where=where, lo=0, hi=2)
     if info.get("flow_sign") not in (1, -1) or isinstance(info.get("flow_sign"), bool):

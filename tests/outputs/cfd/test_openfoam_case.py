@@ -166,13 +166,13 @@ def test_check_reports_the_case(case, mesh_motion, capsys):
     if not (case / "postProcessing" / "yPlus").is_dir():
         assert status == 0
         return
-    # The solver has run: the body's y+ over its steps, and a warning (status 1) when the
-    # mean is outside the wall functions' 30-300 (this 2 cm mesh at the impulsive start).
+    # The solver has run: the body's y+ over its steps (5 steps, 0.1 s: before one
+    # flow-through time L/U = 1.33 s, so noted and not judged).
     line = next(x for x in out.splitlines() if x.startswith("y+ on trout over 5 steps"))
     print(line)
-    mean = float(line.split("mean ")[1].split(",")[0])
-    assert status == (0 if 30 <= mean <= 300 else 1)
-    assert ("warning: the mean y+" in err) == (status == 1)
+    assert float(line.split("min ")[1].split(",")[0]) > 0
+    assert "note: before one flow-through time (L / U = 1.33 s)" in out
+    assert status == 0 and "warning" not in err
 
 
 def test_forces_command_plots(case, mesh_motion, tmp_path):

@@ -65,17 +65,22 @@ from undulate.outputs.cfd.case_spec import (
     check_case_size,
     expected_memory,
     min_body_faces,
+    reference_speed,
+    wall_layers,
 )
 from undulate.outputs.cfd.foam_checks import PATCH_NAME
 from undulate.outputs.cfd.preflight import (
+    WALL_FUNCTION_Y_PLUS,
     displacement_steps,
     first_invalid,
     motion_iterations,
     nearest_regions,
     parse_check_mesh,
+    read_y_plus,
     write_mesh_quality,
 )
 from undulate.outputs.cfd.ramp import ramp_weight
+from undulate.outputs.cfd.sphere import JOHNSON_PATEL_CD, sphere_spec
 from undulate.outputs.frames.series import cycle_frequency
 from undulate.vocabulary import FEET, FISH_METHODS, HUMAN_METHODS, PART_NAMES, SHANKS, THIGHS, TORSO
 
@@ -85,14 +90,25 @@ CASE_INFO = "undulate-case.json"
 #: Exit status of ``--check`` when the mesh became invalid (as for folded frames).
 EXIT_INVALID_MESH = 10
 
+#: Kinematic viscosity of water at 20 °C (m²/s): the default.
+WATER_VISCOSITY = 1.0e-6
+
+#: The Reynolds numbers of ``--laminar`` (the low-Re case a laminar solve on the default
+#: cells resolves), by body kind.
+LOW_REYNOLDS = {"fish": 500.0, "human": 5000.0}
+
 #: Body regions of a fish along its length (fractions of L from the nose).
 FISH_REGIONS = (("head", 0.2), ("trunk", 0.6), ("peduncle", 0.9), ("tail", 1.0))
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
     """Add the arguments of ``undulate case`` to ``parser``."""
-    parser.add_argument("kind", nargs="?", choices=("fish", "human"),
-                        help="body: the built-in trout (fish) or swimmer (human) unless --config")
+    parser.add_argument("kind", nargs="?", choices=("fish", "human", "sphere"),
+                        help="body: the built-in trout (fish) or swimmer (human) unless "
+                             "--config; sphere: a rigid sphere at rest (D = 1 m, U = 1 m/s), "
+                             "the validation case against the standard drag curve")
+    parser.add_argument("--reynolds", type=float, default=None,
+                        help="sphere only: the Reynolds number U D / nu (default 100)")
     parser.add_argument("--check", type=Path, metavar="DIR",
                         help="pre-flight check of a written case instead of writing one")
     parser.add_argument("--config", type=Path, help="TOML configuration of the body and motion")
@@ -106,10 +122,13 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--frames", type=int, default=None,
                         help="boundary-data samples per cycle K (default: one per solver step)")
     parser.add_argument("--speed", type=float, default=None,
-                        help="free-stream speed in m/s (default 0.3 fish, 1.0 swimmer)")
+                        help="free-stream speed in m/s (default 0.3 fish, 1.0 swimmer; 0: "
+                             "still water, a tethered body, Re and the coefficients on the "
+                             "fastest wall speed)")
     parser.add_argument("--viscosity", type=float, default=None,
-                        help="kinematic viscosity in m^2/s (default: Reynolds number 500 on "
-                             "the body length for a fish, 5000 for a swimmer)")
+                        help="kinematic viscosity in m^2/s (default water at 20 C, 1.0e-6; "
+                             "with --laminar: Reynolds number 500 on the body length for a "
+                             "fish, 5000 for a swimmer)")
     parser.add_argument("--cell", type=float, default=None,
                         help="cell size at the body in m (default L/80: 5 mm for the trout)")
     parser.add_argument("--levels", type=int, default=3,
@@ -120,8 +139,12 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="solver end time in s (default the last sample, (R + N)/f)")
     parser.add_argument("--diffusivity", choices=DIFFUSIVITIES,
                         default="quadratic inverseDistance", help="mesh-motion diffusivity")
-    parser.add_argument("--turbulence", choices=TURBULENCE, default="laminar",
-                        help="flow model (default laminar)")
+    parser.add_argument("--turbulence", choices=TURBULENCE, default=None,
+                        help="flow model (default kOmegaSST with wall-function prism layers)")
+    parser.add_argument("--laminar", action="store_true",
+                        help="the low-Reynolds-number laminar case instead of the animal's "
+                             "flow: laminar, no prism layers, the viscosity for Re 500 (fish) "
+                             "or 5000 (swimmer) unless --viscosity")
     parser.add_argument("--f-hz", dest="f_hz", type=float, default=None,
                         help="cycle frequency in Hz (default the configuration's, else 1 for a "
                              "fish and 2 for a swimmer)")
@@ -140,7 +163,51 @@ def run(args) -> int:
         raise ConfigError("undulate case: give --out DIR (the new case folder)")
     if args.kind is None and args.config is None:
         raise ConfigError("undulate case: give the body, fish or human, or --config F")
+    if args.kind == "sphere":
+        return write_sphere(args)
+    if args.reynolds is not None:
+        raise ConfigError("--reynolds is for the sphere; give --viscosity for a swimmer")
     return write(args)
+
+
+def write_sphere(args) -> int:
+    """Write the sphere's case (``undulate case sphere --reynolds R --out DIR``)."""
+    if args.config is not None:
+        raise ConfigError("undulate case sphere takes no --config (the sphere is built in)")
+    reynolds = check_number(100.0 if args.reynolds is None else args.reynolds,
+                            key="--reynolds", positive=True, hi=MAX_REYNOLDS)
+    if args.cell is not None:
+        check_number(args.cell, key="--cell", positive=True, hi=0.1)
+    check_count(args.levels, key="--levels", hi=MAX_LEVELS)
+    check_count(args.processors, key="--processors", hi=MAX_PROCESSORS)
+    check_count(args.cycles, key="--cycles", hi=MAX_CYCLES)
+    check_case_folder(args.out, overwrite=args.overwrite, inputs=())
+    spec = sphere_spec(reynolds, cell=args.cell, levels=args.levels,
+                       convective_times=args.cycles, processors=args.processors,
+                       turbulence=args.turbulence or "laminar", program=_program())
+    layout = case_layout(spec)
+    cells = check_case_size(spec, layout)
+    with tempfile.TemporaryDirectory() as tmp:
+        data = write_stl(Path(tmp) / "sphere.stl", spec.V, spec.F, binary=False,
+                         header="sphere").read_bytes()
+    info = {"patch": "sphere", "kind": "sphere", "length": 1.0, "cell": spec.cell,
+            "flow_axis": 0, "flow_sign": 1, "lift_axis": 2, "f_hz": spec.f_hz,
+            "ramp_time": 0.0, "turbulence": spec.turbulence, "viscosity": spec.viscosity,
+            "speed": spec.speed, "reynolds": reynolds, "reference_cd": JOHNSON_PATEL_CD.get(
+                int(reynolds)) if float(reynolds).is_integer() else None,
+            "steps_per_sample": layout.steps_per_sample, "sample_dt": layout.sample_dt,
+            "frames": layout.frames, "last_sample": layout.last_sample,
+            "end_time": layout.end_time, "estimated_cells": cells,
+            "min_body_faces": min_body_faces(spec)}
+    written = write_case(args.out, spec, data, overwrite=args.overwrite, command=shlex.join(
+        ["undulate", *sys.argv[1:]]), extra={CASE_INFO: (json.dumps(info, indent=2)
+                                                       + "\n").encode()})
+    print(f"{args.out}: {len(written)} files; a sphere of D = 1 m at rest in U = 1 m/s, Re = "
+          f"{reynolds:g} (nu = {spec.viscosity:.3g} m^2/s), {spec.turbulence}; about {cells:,} "
+          f"cells, {spec.cell:g} m at the sphere; {args.cycles} convective times D/U, dt = "
+          f"{layout.delta_t:.4g} s; Cd is the forceCoeffs Cd (Aref = pi D^2 / 4); run "
+          f"{args.out}/Allrun")
+    return 0
 
 
 # ------------------------------------------------------------------------ writing
@@ -199,6 +266,8 @@ def _motion_envelope(body, deformation, f_hz: float, frames: int, ramp_cycles: i
 
 def _check_numbers(args) -> None:
     """Every number of the command line within its bounds (:mod:`undulate.limits`), first."""
+    if args.laminar and args.turbulence not in (None, "laminar"):
+        raise ConfigError(f"--laminar with --turbulence {args.turbulence}: give one of them")
     if args.cell is not None:
         check_number(args.cell, key="--cell", positive=True)
     if args.speed is not None:
@@ -257,12 +326,19 @@ def write(args) -> int:
     deformation = build_deformation(body, settings)
     length = float(np.ptp(body.V[:, 0]))
     speed = args.speed if args.speed is not None else (0.3 if kind == "fish" else 1.0)
-    reynolds = 500.0 if kind == "fish" else 5000.0
-    nu = args.viscosity if args.viscosity is not None else speed * length / reynolds
-    cell = args.cell if args.cell is not None else (round(length / 80, 4) or length / 80)
-    re_number = _check_flow(cell, speed, nu, length, body.name)
     envelope, fastest = _motion_envelope(body, deformation, f_hz, max(frames or 40, 2),
                                          args.ramp_cycles)
+    # Still water (--speed 0): the Reynolds number of the motion, on the fastest wall speed.
+    u_ref = speed if speed > 0 else fastest
+    turbulence = "laminar" if args.laminar else (args.turbulence or "kOmegaSST")
+    if args.viscosity is not None:
+        nu = args.viscosity
+    elif args.laminar:  # the low-Re case a laminar solve on these cells resolves
+        nu = u_ref * length / LOW_REYNOLDS[kind]
+    else:
+        nu = WATER_VISCOSITY
+    cell = args.cell if args.cell is not None else (round(length / 80, 4) or length / 80)
+    re_number = _check_flow(cell, u_ref, nu, length, body.name)
     flow_axis, flow_sign = _axis(body.frame.vector_to_input(np.array([1.0, 0, 0])), "axial")
     lift_axis, _ = _axis(body.frame.vector_to_input(np.array([0, 0, 1.0])), "dorsal")
     if kind == "fish":
@@ -280,7 +356,7 @@ def write(args) -> int:
     spec = CaseSpec(patch=patch, V=V_in, F=input_faces(body), envelope=envelope,
                     flow_axis=flow_axis, flow_sign=flow_sign, lift_axis=lift_axis, length=length,
                     centre=centre, cell=cell, levels=args.levels, speed=speed, viscosity=nu,
-                    turbulence=args.turbulence, f_hz=f_hz, frames=frames, cycles=args.cycles,
+                    turbulence=turbulence, f_hz=f_hz, frames=frames, cycles=args.cycles,
                     ramp_cycles=args.ramp_cycles, processors=args.processors,
                     end_time=args.end_time, diffusivity=args.diffusivity,
                     max_wall_speed=fastest, program=_program())
@@ -298,6 +374,7 @@ def write(args) -> int:
     info = {"patch": patch, "kind": kind, "length": length, "cell": cell,
             "flow_axis": flow_axis, "flow_sign": flow_sign, "lift_axis": lift_axis,
             "f_hz": f_hz, "ramp_time": args.ramp_cycles / f_hz,
+            "turbulence": turbulence, "viscosity": nu, "speed": speed,
             "nose": body.frame.to_input(body.V[np.argmin(body.V[:, 0])][None])[0].tolist(),
             "steps_per_sample": layout.steps_per_sample, "sample_dt": layout.sample_dt,
             "frames": layout.frames,
@@ -313,8 +390,9 @@ def write(args) -> int:
     print(f"{args.out}: {len(written)} files; {body.name} ({len(V_in)} points, L = "
           f"{length:.3g} m) in a {' x '.join(f'{s:.3g}' for s in layout.hi - layout.lo)} m box of "
           f"{'x'.join(str(c) for c in layout.cells)} cells of {layout.h0:g} m, {cell:g} m at the "
-          f"body; U = {speed:g} m/s, nu = {nu:.3g} m^2/s (Re = {re_number:.0f}), "
-          f"{args.turbulence}; {args.ramp_cycles} ramp + {args.cycles} cycles at {f_hz:g} Hz, "
+          f"body; U = {speed:g} m/s, nu = {nu:.3g} m^2/s (Re = {re_number:.0f}"
+          f"{' on the fastest wall speed: still water' if speed == 0 else ''}), "
+          f"{_model(spec)}; {args.ramp_cycles} ramp + {args.cycles} cycles at {f_hz:g} Hz, "
           f"{layout.frames} samples per cycle, dt = {layout.delta_t:.4g} s (Courant number "
           f"of free stream + fastest wall {fastest:.3g} m/s: {courant:.2f}); "
           f"run {args.out}/Allrun")
@@ -323,6 +401,15 @@ def write(args) -> int:
               f"{layout.last_sample:g} s: the body would stop there; add --cycles",
               file=sys.stderr)
     return 0
+
+
+def _model(spec: CaseSpec) -> str:
+    """The flow model in words, with the layers and the y+ they aim at."""
+    if spec.turbulence == "laminar":
+        return "laminar, no prism layers"
+    w = wall_layers(reference_speed(spec), spec.length, spec.viscosity, spec.cell)
+    return (f"{spec.turbulence} with wall functions, {w.count} prism layers from "
+            f"{w.first * 1e3:.3g} mm (first-cell y+ about {w.y_plus:.0f} expected)")
 
 
 def _program() -> str:
@@ -401,6 +488,7 @@ def check(case: Path) -> int:
                 if moved.size and moved.min() == 0:
                     print(f"warning: {log}: a mesh-motion solve took 0 iterations: the interior "
                           "was not solved (tolerance above the initial residual)", file=sys.stderr)
+    status = _report_y_plus(case, patch, info) or status
     log = case / "log.checkMesh.motion"
     if log.is_file():
         rows = parse_check_mesh(log.read_text(errors="replace"))
@@ -418,6 +506,39 @@ def check(case: Path) -> int:
                   f"{where}", file=sys.stderr)
             status = EXIT_INVALID_MESH
     return status
+
+
+def _report_y_plus(case: Path, patch: str, info: dict) -> int:
+    """Print the body's y+ from the solver's ``yPlus`` function object; 1 when out of range.
+
+    With wall functions OpenFOAM's y+ is ``y C_mu^(1/4) √k / ν`` (``nutkWallFunction``):
+    before one flow-through time ``L / U`` the k next to the body is still about the
+    inlet's, so the range is only judged after it.
+    """
+    turbulence = info.get("turbulence")
+    root = case / "postProcessing" / "yPlus"
+    files = sorted(root.glob("*/yPlus.dat")) if root.is_dir() else []
+    rows = np.concatenate([read_y_plus(f.read_text(errors="replace"), patch) for f in files]) \
+        if files else np.zeros((0, 4))
+    if not len(rows):
+        print(f"no y+ yet in {root}/<time>/yPlus.dat (the solver writes it at every step)")
+        return 0
+    lo, hi = WALL_FUNCTION_Y_PLUS
+    mean = float(rows[:, 3].mean())
+    print(f"y+ on {patch} over {len(rows)} steps to t = {rows[-1, 0]:g} s: min "
+          f"{rows[:, 1].min():.3g}, mean {mean:.3g}, max {rows[:, 2].max():.3g} (face values; "
+          f"wall functions want {lo:g}–{hi:g} at the first cell)")
+    speed, length = info.get("speed"), info.get("length")
+    through = float(length) / float(speed) if speed and length else 0.0
+    if turbulence != "laminar" and rows[-1, 0] < through:
+        print(f"note: before one flow-through time (L / U = {through:.3g} s) the wall "
+              "functions' y+ follows a k that is still about the inlet's: judge it later")
+        return 0
+    if turbulence != "laminar" and not lo <= mean <= hi:
+        print(f"warning: the mean y+ {mean:.3g} is outside {lo:g}–{hi:g}, where the wall "
+              "functions hold: change --cell (the first layer follows it)", file=sys.stderr)
+        return 1
+    return 0
 
 
 def read_case_info(path: Path) -> dict:
@@ -461,6 +582,8 @@ def read_case_info(path: Path) -> dict:
                           f"(letters, digits, _ . : + -); {again}")
     for key in ("cell", "length"):
         check_number(info.get(key), key=key, where=where, positive=True)
+    if info.get("speed") is not None:
+        check_speed(info["speed"], key="speed", where=where)
     check_count(info.get("steps_per_sample"), key="steps_per_sample", where=where)
     check_count(info.get("flow_axis"), key="flow_axis", where=where, lo=0, hi=2)
     if info.get("flow_sign") not in (1, -1) or isinstance(info.get("flow_sign"), bool):

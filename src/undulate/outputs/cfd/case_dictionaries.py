@@ -15,7 +15,15 @@ import numpy as np
 from undulate.limits import (
     MAX_CASE_CELLS,
 )
-from undulate.outputs.cfd.case_spec import SOLVER_TIME_DIGITS, CaseLayout, CaseSpec, wetted_area
+from undulate.outputs.cfd.case_spec import (
+    CaseLayout,
+    CaseSpec,
+    reference_speed,
+    time_digits,
+    wall_layers,
+    wetted_area,
+    write_interval,
+)
 from undulate.outputs.cfd.foam import FIELD_NAME, time_name
 
 __all__ = [
@@ -102,13 +110,31 @@ def block_mesh_dict(spec: CaseSpec, lay: CaseLayout) -> str:
     )
 
 
+def _layer_controls(spec: CaseSpec) -> tuple[str, str]:
+    """``addLayers`` and the sizes of ``addLayersControls``: wall-function layers with RANS."""
+    if spec.turbulence == "laminar":
+        return "false", ("    relativeSizes true;\n    layers {}\n    expansionRatio 1.2;\n"
+                         "    finalLayerThickness 0.5;\n    minThickness 0.1;\n")
+    w = wall_layers(reference_speed(spec), spec.length, spec.viscosity, spec.cell)
+    return "true", (
+        f"    // Wall functions: first cell centre at y+ about {w.y_plus:.0f} (flat-plate\n"
+        f"    // u_tau {w.friction_velocity:.3g} m/s), {w.count} layers about one body cell.\n"
+        "    relativeSizes false;\n"
+        f"    layers\n    {{\n        {spec.patch}\n        {{\n"
+        f"            nSurfaceLayers {w.count};\n        }}\n    }}\n"
+        f"    firstLayerThickness {foam_float(w.first)};\n"
+        f"    expansionRatio {foam_float(w.expansion)};\n"
+        f"    minThickness {foam_float(0.1 * w.first)};\n")
+
+
 def snappy_hex_mesh_dict(spec: CaseSpec, lay: CaseLayout) -> str:
-    """``system/snappyHexMeshDict``: castellate, snap, no layers (the mesh must move)."""
+    """``system/snappyHexMeshDict``: castellate, snap, and prism layers with RANS."""
     p = spec.patch
     n = spec.levels
+    add, sizes = _layer_controls(spec)
     return (
         _header("dictionary", "snappyHexMeshDict", "system")
-        + "castellatedMesh true;\nsnap            true;\naddLayers       false;\n\n"
+        + f"castellatedMesh true;\nsnap            true;\naddLayers       {add};\n\n"
         "geometry\n{\n"
         f"    {p}.stl\n    {{\n        type triSurfaceMesh;\n        name {p};\n    }}\n"
         "    sweptVolume\n    {\n        type searchableBox;\n"
@@ -132,13 +158,16 @@ def snappy_hex_mesh_dict(spec: CaseSpec, lay: CaseLayout) -> str:
         "snapControls\n{\n    nSmoothPatch 3;\n    tolerance 2.0;\n    nSolveIter 100;\n"
         "    nRelaxIter 5;\n    nFeatureSnapIter 10;\n    implicitFeatureSnap true;\n"
         "    explicitFeatureSnap false;\n    multiRegionFeatureSnap false;\n}\n\n"
-        "addLayersControls\n{\n    relativeSizes true;\n    layers {}\n"
-        "    expansionRatio 1.2;\n    finalLayerThickness 0.5;\n    minThickness 0.1;\n"
-        "    nGrow 0;\n    featureAngle 60;\n    nRelaxIter 3;\n    nSmoothSurfaceNormals 1;\n"
+        "addLayersControls\n{\n" + sizes +
+        "    // Extrude over the fins' and the tail's edges too, and relax the mesh checks\n"
+        "    // when a layer fails them (snappyHexMesh kept 0.47 of 3 layers on the 2 cm\n"
+        "    // trout, 6 % of the thickness, with featureAngle 60, medial ratio 0.3 and no\n"
+        "    // relaxed checks; 1.34 layers, 40 % with these).\n"
+        "    nGrow 0;\n    featureAngle 180;\n    nRelaxIter 5;\n    nSmoothSurfaceNormals 1;\n"
         "    nSmoothNormals 3;\n    nSmoothThickness 10;\n    maxFaceThicknessRatio 0.5;\n"
-        "    maxThicknessToMedialRatio 0.3;\n    minMedialAxisAngle 90;\n"
+        "    maxThicknessToMedialRatio 1;\n    minMedialAxisAngle 90;\n"
         "    nBufferCellsNoExtrude 0;\n"
-        "    nLayerIter 50;\n}\n\n"
+        "    nLayerIter 50;\n    nRelaxedIter 20;\n}\n\n"
         "meshQualityControls\n{\n    #include \"meshQualityDict\"\n}\n\n"
         "mergeTolerance 1e-6;\n" + _FOOTER
     )
@@ -150,7 +179,9 @@ def mesh_quality_dict() -> str:
         _header("dictionary", "meshQualityDict", "system")
         + '#includeEtc "caseDicts/mesh/generation/meshQualityDict.cfg"\n\n'
         "// A mesh that will move starts with margin: at most 60 degrees.\n"
-        "maxNonOrtho 60;\n" + _FOOTER
+        "maxNonOrtho 60;\n\n"
+        "// What a prism layer may reach when it fails the checks above (nRelaxedIter).\n"
+        "relaxed\n{\n    maxNonOrtho 75;\n}\n" + _FOOTER
     )
 
 
@@ -223,7 +254,7 @@ def point_displacement_field(spec: CaseSpec) -> str:
 
 def turbulence_fields(spec: CaseSpec) -> dict[str, str]:
     """k, omega, nut for kOmegaSST: 1 % intensity, eddy viscosity ratio 1 at the inlet."""
-    k = 1.5 * (0.01 * spec.speed) ** 2
+    k = 1.5 * (0.01 * reference_speed(spec)) ** 2
     omega = k / spec.viscosity  # nut / nu = 1
     out = {}
     for name, dims, value, wall in (("k", "[0 2 -2 0 0 0 0]", k, "kqRWallFunction"),
@@ -264,6 +295,10 @@ def turbulence_properties(spec: CaseSpec) -> str:
 
 def dynamic_mesh_dict(spec: CaseSpec) -> str:
     """``constant/dynamicMeshDict``: the displacement Laplacian and its diffusivity."""
+    if not spec.moving:
+        return (_header("dictionary", "dynamicMeshDict", "constant")
+                + "// A rigid body at rest: the mesh does not move.\n"
+                "dynamicFvMesh   staticFvMesh;\n" + _FOOTER)
     d = spec.diffusivity
     arg = f" ({spec.patch})" if "inverseDistance" in d else ""
     return (
@@ -281,10 +316,12 @@ def dynamic_mesh_dict(spec: CaseSpec) -> str:
 def control_dict(spec: CaseSpec, lay: CaseLayout) -> str:
     """``system/controlDict``: times, writing, and the forces on the body patch."""
     write_every = spec.write_every or max(1, lay.frames // 10)
+    steps = max(1, round(lay.end_time / lay.delta_t))
+    every = write_interval(steps, lay.steps_per_sample * write_every)
     lift = _unit(spec.lift_axis)
     drag = _unit(spec.flow_axis, spec.flow_sign)
     pitch = _unit(3 - spec.flow_axis - spec.lift_axis)
-    area = wetted_area(spec.V, spec.F)
+    area = spec.reference_area or wetted_area(spec.V, spec.F)
     return (
         _header("dictionary", "controlDict", "system")
         + "application     pimpleFoam;\n\nstartFrom       startTime;\nstartTime       0;\n"
@@ -292,10 +329,13 @@ def control_dict(spec: CaseSpec, lay: CaseLayout) -> str:
         f"// {lay.steps_per_sample} steps per boundary-data sample "
         f"({foam_float(lay.sample_dt)} s)\n"
         f"deltaT          {foam_float(lay.delta_t)};\n\n"
-        f"writeControl    timeStep;\nwriteInterval   {lay.steps_per_sample * write_every};\n"
+        f"// every {every} of the {steps} steps: a divisor, so that the end time is written\n"
+        f"writeControl    timeStep;\nwriteInterval   {every};\n"
         "purgeWrite      0;\nwriteFormat     ascii;\nwritePrecision  12;\n"
         "writeCompression on;\ntimeFormat      general;\n"
-        f"timePrecision   {SOLVER_TIME_DIGITS};\nrunTimeModifiable false;\nadjustTimeStep  no;\n\n"
+        "// enough digits to name every time n deltaT exactly (a short decimal step)\n"
+        f"timePrecision   {time_digits(lay.delta_t, lay.end_time)};\n"
+        "runTimeModifiable false;\nadjustTimeStep  no;\n\n"
         "// `./Allrun mesh-motion` writes about 40 times a cycle to the last sample:\n"
         "// its copy of this folder holds that override.\n"
         '#includeIfPresent "controlDict.meshMotion"\n\n'
@@ -316,11 +356,17 @@ def control_dict(spec: CaseSpec, lay: CaseLayout) -> str:
         f"        CofR            {_vec(spec.centre)};\n"
         f"        liftDir         {lift};\n        dragDir         {drag};\n"
         f"        pitchAxis       {pitch};\n"
-        f"        magUInf         {foam_float(spec.speed)};\n"
+        + ("        // still water: the coefficients at the fastest wall speed\n"
+           if spec.speed == 0 else "") +
+        f"        magUInf         {foam_float(reference_speed(spec))};\n"
         f"        lRef            {foam_float(spec.length)};\n"
-        "        // wetted area of the prone body, m^2\n"
+        + ("        // wetted area of the prone body, m^2\n" if spec.reference_area is None
+           else "        // the reference area given (a sphere: its frontal area), m^2\n") +
         f"        Aref            {foam_float(area)};\n"
         "    }\n\n"
+        "    yPlus\n    {\n        type            yPlus;\n"
+        '        libs            ("libfieldFunctionObjects.so");\n'
+        "        writeControl    timeStep;\n        writeInterval   1;\n    }\n\n"
         "    courant\n    {\n        type            CourantNo;\n"
         '        libs            ("libfieldFunctionObjects.so");\n'
         "        writeControl    writeTime;\n    }\n"
@@ -335,7 +381,9 @@ def fv_schemes(spec: CaseSpec) -> str:
             if spec.turbulence != "laminar" else "")
     return (
         _header("dictionary", "fvSchemes", "system")
-        + "ddtSchemes\n{\n    default         Euler;\n}\n\n"
+        + "// Second order in time (three time levels); the step keeps the Courant number of\n"
+        "// the free stream plus the fastest wall at the body cell below MAX_COURANT.\n"
+        "ddtSchemes\n{\n    default         backward;\n}\n\n"
         "gradSchemes\n{\n    default         Gauss linear;\n"
         "    grad(U)         cellLimited Gauss linear 1;\n}\n\n"
         "divSchemes\n{\n    default         none;\n"
@@ -360,6 +408,7 @@ def fv_solution(spec: CaseSpec) -> str:
         "    pFinal\n    {\n        $p;\n        relTol          0;\n    }\n\n"
         '    "pcorr.*"\n    {\n        $p;\n        tolerance       1e-5;\n'
         "        relTol          0;\n    }\n\n"
+
         '    "U(Final)?"\n    {\n        solver          smoothSolver;\n'
         "        smoother        symGaussSeidel;\n        tolerance       1e-8;\n"
         "        relTol          0;\n    }\n\n" + turb +
@@ -373,6 +422,7 @@ def fv_solution(spec: CaseSpec) -> str:
         '    "cellDisplacement.*"\n    {\n        solver          PCG;\n'
         "        preconditioner  DIC;\n        tolerance       1e-30;\n"
         "        relTol          0;\n        maxIter         1000;\n    }\n}\n\n"
+
         "PIMPLE\n{\n    momentumPredictor   yes;\n    correctPhi          yes;\n"
         "    moveMeshOuterCorrectors no;\n    nOuterCorrectors    1;\n"
         "    nCorrectors         2;\n    nNonOrthogonalCorrectors 1;\n"

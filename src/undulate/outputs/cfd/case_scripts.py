@@ -24,12 +24,17 @@ def allrun_script(spec: CaseSpec, lay: CaseLayout) -> str:
 def _allrun_head(spec: CaseSpec) -> str:
     """What the script does and how, its folder, OpenFOAM's and the undulate to call."""
     n = spec.processors
-    return f"""#!/bin/sh
-# Flow around a swimming body with pimpleFoam, written by undulate.
+    run = 'decompose, solve, reconstruct' if n > 1 else 'solve'
+    modes = (f"""# Flow around a swimming body with pimpleFoam, written by undulate.
 #
-#   ./Allrun              mesh, boundary data, {'decompose, ' if n > 1 else ''}solve
+#   ./Allrun              mesh, boundary data, {run}
 #   ./Allrun mesh-motion  mesh, boundary data, moveMesh only, checkMesh about
-#                         40 times a cycle -> mesh_quality.csv
+#                         40 times a cycle -> mesh_quality.csv""" if spec.moving else
+             f"""# Flow around a body at rest with pimpleFoam, written by undulate.
+#
+#   ./Allrun              mesh, {run}""")
+    return f"""#!/bin/sh
+{modes}
 #
 # Each step writes log.<step> and, when it succeeded, log.<step>.done.  A re-run
 # skips what succeeded before and redoes every step from the first that did not
@@ -54,9 +59,10 @@ def _allrun_steps(spec: CaseSpec) -> str:
     """The steps of both modes, and ``runStep``, which runs one unless it succeeded before."""
     n = spec.processors
     return f"""# The steps in order: those both modes share, then each mode's own.
-SHARED="blockMesh snappyHexMesh checkMesh.initial checkBody initialFields undulate"
+SHARED="blockMesh snappyHexMesh checkMesh.initial checkBody initialFields{
+    ' undulate' if spec.moving else ''}"
 MOTION="moveMesh checkMesh.motion"
-SOLVE="{'decomposePar ' if n > 1 else ''}pimpleFoam"
+SOLVE="{'decomposePar pimpleFoam reconstructPar' if n > 1 else 'pimpleFoam'}"
 
 # Forget the success of a step and of every step that depends on it, in either mode.
 forgetFrom()
@@ -127,8 +133,9 @@ initialFields()
 
 mode=${{1:-solve}}
 case "$mode" in
-    solve|mesh-motion) ;;
-    *) echo "usage: ./Allrun [mesh-motion]" >&2; exit 2 ;;
+    {'solve|mesh-motion' if spec.moving else 'solve'}) ;;
+    *) echo "usage: ./Allrun{' [mesh-motion]' if spec.moving else ' (a body at rest)'}" >&2
+       exit 2 ;;
 esac
 
 """
@@ -138,8 +145,7 @@ def _allrun_run(spec: CaseSpec, lay: CaseLayout) -> str:
     """The steps run in order: mesh, boundary data, then the mesh motion or the solver."""
     foam = " ".join(shlex.quote(a) for a in ("--patch", spec.patch, *spec.foam_args,
                                              "--overwrite"))
-    n = spec.processors
-    return f"""# 1. Mesh: background block, snapped onto the prone body; redone as a whole unless
+    mesh = """# 1. Mesh: background block, snapped onto the prone body; redone as a whole unless
 #    all of it succeeded.
 [ -f log.checkBody.done ] || rm -f log.blockMesh.done
 runStep blockMesh blockMesh
@@ -148,7 +154,11 @@ runStep checkMesh.initial checkMesh
 runStep checkBody checkBody
 runStep initialFields initialFields
 
-# 2. The motion at the mesh's own body points: ramp from the prone surface,
+"""
+    if not spec.moving:
+        return mesh + "# 2. A body at rest: no boundary data, no mesh motion.\n\n" + \
+            _solver_lines(spec)
+    return mesh + f"""# 2. The motion at the mesh's own body points: ramp from the prone surface,
 #    then the periodic cycles (constant/boundaryData/{spec.patch}).
 runStep undulate $UNDULATE foam --case . {foam}
 
@@ -179,7 +189,7 @@ if [ "$mode" = mesh-motion ]; then
     exit $status
 fi
 
-{_solver_lines(n)}"""
+{_solver_lines(spec)}"""
 
 
 def _motion_write(lay: CaseLayout) -> int:
@@ -187,11 +197,12 @@ def _motion_write(lay: CaseLayout) -> int:
     return lay.steps_per_sample * max(1, lay.frames // CHECKS_PER_CYCLE)
 
 
-def _solver_lines(n: int) -> str:
+def _solver_lines(spec: CaseSpec) -> str:
+    n = spec.processors
     if n == 1:
         return "# 3. Solve.\nrunStep pimpleFoam pimpleFoam\n"
-    return f"""# 3. Solve on {n} processes.  OpenFOAM v1912 reads the boundary data of the
-#    processors from "../constant/boundaryData", relative to the working
+    return f"""# 3. Solve on {n} processes.  OpenFOAM v1912 reads the boundary data of
+#    the processors from "../constant/boundaryData", relative to the working
 #    directory, not to the case: the run starts inside processor0 so that
 #    "../constant" is this case's constant/ for every process.
 runStep decomposePar decomposePar -force
@@ -203,6 +214,8 @@ parallelSolve()
     (cd processor0 && $MPIRUN pimpleFoam -parallel -case ..)
 }}
 runStep pimpleFoam parallelSolve
+# 4. The written times (fields and moved points) back into the case folder.
+runStep reconstructPar reconstructPar
 """
 
 

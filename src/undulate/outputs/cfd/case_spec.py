@@ -30,14 +30,22 @@ __all__ = [
     "DIFFUSIVITIES",
     "MAX_COURANT",
     "MIN_FRAMES",
+    "ROUND_STEP_DIGITS",
     "SOLVER_TIME_DIGITS",
+    "TARGET_Y_PLUS",
     "TURBULENCE",
+    "WallLayers",
     "case_layout",
+    "reference_speed",
+    "write_interval",
     "check_case_size",
     "estimate_cells",
     "expected_memory",
     "min_body_faces",
+    "round_frames",
     "solid_angle_winding",
+    "time_digits",
+    "wall_layers",
     "wetted_area",
 ]
 
@@ -87,6 +95,8 @@ class CaseSpec:
     density : float
         Density for the forces (kg/m³); the solver is kinematic.
     turbulence : {"laminar", "kOmegaSST"}
+        The flow model; with ``kOmegaSST`` snappyHexMesh adds prism layers on the body
+        sized for wall functions (:func:`wall_layers`).
     f_hz : float
         Cycle frequency (Hz).
     frames : int or None
@@ -118,6 +128,14 @@ class CaseSpec:
     program : str
         The ``undulate`` program ``Allrun`` calls (the one that wrote the case;
         ``$UNDULATE`` overrides it, ``undulate`` on the ``PATH`` when it is gone).
+    moving : bool
+        False for a rigid body at rest (the sphere of the validation): a static mesh,
+        no boundary data, no mesh-motion mode.
+    reference_area : float or None
+        ``Aref`` of ``forceCoeffs`` (m²); None: the wetted area of the prone body.
+    far_field : (float, float, float) or None
+        Upstream, downstream and side extents of the box in body lengths; None:
+        :data:`UPSTREAM`, :data:`DOWNSTREAM`, :data:`SIDE`.
     """
 
     patch: str
@@ -132,9 +150,9 @@ class CaseSpec:
     cell: float = 0.005
     levels: int = 3
     speed: float = 0.3
-    viscosity: float = 2.4e-4
+    viscosity: float = 1.0e-6
     density: float = 1000.0
-    turbulence: str = "laminar"
+    turbulence: str = "kOmegaSST"
     f_hz: float = 1.0
     frames: int | None = None
     cycles: int = 2
@@ -147,6 +165,9 @@ class CaseSpec:
     write_every: int | None = None
     foam_args: tuple[str, ...] = field(default_factory=tuple)
     program: str = "undulate"
+    moving: bool = True
+    reference_area: float | None = None
+    far_field: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -211,6 +232,167 @@ REFINE_WAKE = 0.5
 #: steps ``1/(m K f)`` that are not exact binary fractions, so after a few
 #: hundred steps it is off by ~1e-13 s; 8 digits name it 0.6, not 0.599999999976.
 SOLVER_TIME_DIGITS = 8
+#: Most significant digits of a time step called round (``0.005``, ``0.0025``, ``0.003125``).
+ROUND_STEP_DIGITS = 4
+
+
+#: First-cell-centre y+ the prism layers aim at: wall functions want 30 to 300.
+TARGET_Y_PLUS = 60.0
+#: Growth of the prism layers away from the wall (snappyHexMesh ``expansionRatio``).
+LAYER_EXPANSION = 1.2
+#: Most prism layers a case asks snappyHexMesh for.
+MAX_LAYERS = 8
+
+
+@dataclass(frozen=True)
+class WallLayers:
+    """Prism layers on the body sized for wall functions.
+
+    Attributes
+    ----------
+    first : float
+        Thickness of the first layer at the wall (m).
+    count : int
+        Number of layers.
+    expansion : float
+        Growth from one layer to the next.
+    friction_velocity : float
+        ``u_τ = U √(C_f / 2)`` of the flat-plate estimate (m/s).
+    y_plus : float
+        Expected y+ at the first cell's centre, ``first / 2 · u_τ / ν``.
+    """
+
+    first: float
+    count: int
+    expansion: float
+    friction_velocity: float
+    y_plus: float
+
+
+def wall_layers(speed: float, length: float, viscosity: float, cell: float) -> WallLayers:
+    """Size prism layers for wall functions from the flat-plate skin friction.
+
+    Parameters
+    ----------
+    speed : float
+        Reference speed U (m/s), > 0.
+    length : float
+        Body length L (m).
+    viscosity : float
+        Kinematic viscosity ν (m²/s).
+    cell : float
+        Cell size at the body (m): the layers together are about one cell thick.
+
+    Returns
+    -------
+    WallLayers
+
+    Notes
+    -----
+    ``C_f = 0.026 Re_L^(-1/7)`` (Prandtl's one-seventh-power flat plate, turbulent),
+    ``u_τ = U √(C_f / 2)``; the first layer ``2 y⁺ ν / u_τ`` for y⁺ =
+    :data:`TARGET_Y_PLUS` at its centre, at most the body cell; then as many layers
+    growing by :data:`LAYER_EXPANSION` as make up one body cell (at least 2, at most
+    :data:`MAX_LAYERS`).  The trout (0.40 m, 0.3 m/s, water, 5 mm cells): u_τ =
+    0.0148 m/s, a 8.1 mm first layer capped at 5 mm, y⁺ about 37.
+    """
+    reynolds = speed * length / viscosity
+    cf = 0.026 * reynolds ** (-1.0 / 7.0)
+    u_tau = speed * math.sqrt(cf / 2.0)
+    first = min(2.0 * TARGET_Y_PLUS * viscosity / u_tau, cell)
+    r = LAYER_EXPANSION
+    count = math.ceil(math.log(1.0 + cell * (r - 1.0) / first) / math.log(r) - 1e-9)
+    count = max(2, min(MAX_LAYERS, count))
+    return WallLayers(first=first, count=count, expansion=r, friction_velocity=u_tau,
+                      y_plus=0.5 * first * u_tau / viscosity)
+
+
+def reference_speed(spec: CaseSpec) -> float:
+    """The speed of the force coefficients and the inlet turbulence (m/s).
+
+    The free stream, or in still water (``speed = 0``: a tethered or hovering body) the
+    fastest wall speed of the motion.
+    """
+    return float(spec.speed) if spec.speed > 0 else float(spec.max_wall_speed)
+
+
+def write_interval(steps: int, target: int) -> int:
+    """Solver steps between writes: a divisor of ``steps`` near ``target``, so the end is written.
+
+    Parameters
+    ----------
+    steps : int
+        Solver steps of the run (end time / Δt, rounded).
+    target : int
+        The interval asked for.
+
+    Returns
+    -------
+    int
+        The divisor of ``steps`` in ``[target / 2, 2 target]`` nearest ``target`` (OpenFOAM
+        v1912 writes at ``writeControl timeStep`` only every ``writeInterval`` steps, and
+        not at the end otherwise); ``target`` when there is none.
+    """
+    target = max(1, int(target))
+    near = [d for d in range(max(1, target // 2), 2 * target + 1) if steps % d == 0]
+    return min(near, key=lambda d: (abs(d - target), d)) if near else target
+
+
+def round_frames(least: int, f_hz: float) -> int:
+    """The fewest samples per cycle ``K ≥ least`` whose step ``1 / (K f)`` is a short decimal.
+
+    Parameters
+    ----------
+    least : int
+        The fewest samples per cycle the Courant limit allows.
+    f_hz : float
+        Cycle frequency (Hz).
+
+    Returns
+    -------
+    int
+        The smallest ``K`` in ``[least, 2 least]`` with ``1 / (K f)`` of at most
+        :data:`ROUND_STEP_DIGITS` significant digits (the trout at 1 Hz: 179 → 200,
+        Δt = 0.005 s); ``least`` when there is none (a frequency such as 1.37 Hz).
+
+    Notes
+    -----
+    OpenFOAM v1912 names a time folder with ``timePrecision`` significant digits and
+    adds a digit whenever the name read back differs from the time by more than
+    ``10^-precision`` s: with a step such as 1/179 s every name is rounded, and the
+    precision crept from 8 to 13 digits over the trout's 537 steps.  With a short
+    decimal step every time ``n Δt`` has a short exact name, and the sum of the steps
+    stays within round-off of it, so the precision stays where it was set.
+    """
+    for k in range(int(least), 2 * int(least) + 1):
+        dt = 1.0 / (k * f_hz)
+        if math.isclose(float(f"{dt:.{ROUND_STEP_DIGITS}g}"), dt, rel_tol=1e-12):
+            return k
+    return int(least)
+
+
+def time_digits(delta_t: float, end_time: float) -> int:
+    """Significant digits that name every time ``n Δt`` up to the end exactly.
+
+    Parameters
+    ----------
+    delta_t, end_time : float
+        Solver time step and end time (s).
+
+    Returns
+    -------
+    int
+        At least :data:`SOLVER_TIME_DIGITS`; the decimals of ``Δt`` (as a short decimal)
+        plus the integer digits of the end time.
+    """
+    text = f"{delta_t:.{ROUND_STEP_DIGITS}g}"
+    decimals = max(0, -int(math.floor(math.log10(delta_t)))) + ROUND_STEP_DIGITS
+    if "e" not in text and "." in text:
+        decimals = len(text.split(".")[1])
+    whole = max(1, int(math.floor(math.log10(max(end_time, 1.0)))) + 1)
+    return max(SOLVER_TIME_DIGITS, min(decimals + whole, 17))
+
+
 #: Fewest samples per cycle a case takes when it chooses them itself.
 MIN_FRAMES = 20
 #: Samples per cycle at which ``./Allrun mesh-motion`` writes and checks the mesh.
@@ -255,6 +437,9 @@ def check_spec(spec: CaseSpec) -> None:
     for name in ("length", "cell", "viscosity", "density", "f_hz"):
         _positive(getattr(spec, name), name)
     check_speed(spec.speed, key="speed")
+    if spec.speed == 0 and not spec.max_wall_speed > 0:
+        raise ConfigError("speed = 0 (still water) on a body that does not move: nothing "
+                          "moves the fluid; give a free-stream speed")
     if spec.max_wall_speed < 0 or not math.isfinite(spec.max_wall_speed):
         raise ConfigError(f"max_wall_speed = {spec.max_wall_speed!r}: expected >= 0")
     _count(spec.levels, "levels", 1)
@@ -357,12 +542,13 @@ def case_layout(spec: CaseSpec) -> CaseLayout:
     env = np.asarray(spec.envelope, dtype=np.float64)
     a = spec.flow_axis
     h0 = spec.cell * 2 ** spec.levels
-    grow_lo = np.full(3, SIDE * L)
-    grow_hi = np.full(3, SIDE * L)
+    upstream, downstream, side = spec.far_field or (UPSTREAM, DOWNSTREAM, SIDE)
+    grow_lo = np.full(3, side * L)
+    grow_hi = np.full(3, side * L)
     # The nose is at the low end along the flow axis when flow_sign = +1.
     up, down = (0, 1) if spec.flow_sign > 0 else (1, 0)
-    (grow_lo if up == 0 else grow_hi)[a] = UPSTREAM * L
-    (grow_hi if down == 1 else grow_lo)[a] = DOWNSTREAM * L
+    (grow_lo if up == 0 else grow_hi)[a] = upstream * L
+    (grow_hi if down == 1 else grow_lo)[a] = downstream * L
     centre = 0.5 * (env[0] + env[1])
     lo_raw = env[0] - grow_lo
     hi_raw = env[1] + grow_hi
@@ -396,8 +582,10 @@ def case_layout(spec: CaseSpec) -> CaseLayout:
 
     u = spec.speed + spec.max_wall_speed
     if spec.frames is None:
-        # One sample per step: K f Δt = 1 with Δt the largest step allowed.
-        frames = max(MIN_FRAMES, math.ceil(u / (MAX_COURANT * spec.cell * spec.f_hz) - 1e-9))
+        # One sample per step: K f Δt = 1 with Δt the largest step allowed, then the
+        # next K whose step is a short decimal (exact time names).
+        least = max(MIN_FRAMES, math.ceil(u / (MAX_COURANT * spec.cell * spec.f_hz) - 1e-9))
+        frames = round_frames(least, spec.f_hz)
     else:
         frames = int(spec.frames)
     sample_dt = 1.0 / (frames * spec.f_hz)

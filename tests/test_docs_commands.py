@@ -388,7 +388,7 @@ def test_the_lamprey_figures_are_those_of_the_generated_tables():
         r"frames, cycles \| (\S+), (\S+) \|": (fit["frames"], fit["cycles"]),
         r"length `L` \| (\S+) m": (fit["length_m"],),
         r"tail-beat frequency \| (\S+) Hz": (fit["frequency_hz"],),
-        r"`a`, `b`, `c` \| (\S+) 1/m, (\S+), (\S+) 1/m \(wavelength (\S+) mm":
+        r"`a`, `b`, `c` \| (\S+) 1/m, (\S+), (\S+)(?: ± \S+)? 1/m \(wavelength (\S+) mm":
             (fit["a_per_m"], fit["b"], fit["c_per_m"], fit["wavelength_m"] * 1e3),
         r"classic: variance explained, RMS \| (\S+) %, (\S+) mm":
             (fit["classic_explained"] * 100, fit["classic_rms_m"] * 1e3),

@@ -104,6 +104,7 @@ SAMPLE = {
     **{f"kick.{v}": {"amplitude": 1.0} for v in VERTEBRAE},
     "method.name": None, "method.solver": "taylor", "method.tolerance": 1e-10, "method.k": 2.0,
     "method.k2": 1.0, "method.volume_mode": "static", "method.N": 1.0,
+    "method.fins": "bent",
     "output.folder": "out", "output.frames": 4, "output.formats": ["stl"], "output.stl": "ascii",
     "output.self_intersections": "none", "output.on_fold": "warn", "output.plots": False,
     "output.overwrite": True,
@@ -254,3 +255,10 @@ def test_keys_the_human_method_does_not_read_are_warned():
         "skin-stretched, volume-corrected, hybrid); it is ignored",
         "warning: s.toml: 'kick.T7' is the spine of the method 'hybrid' and 'rigid' does not "
         "read it; it is ignored")
+
+
+def test_fins_under_a_method_that_bends_every_vertex_is_warned():
+    s = validate({"body": {"kind": "fish"}, "method": {"name": "simple", "fins": "bent"}})
+    assert len(s.warnings) == 1 and "'method.fins' is not read by the method 'simple'" in \
+        s.warnings[0]
+    assert validate({"body": {"kind": "fish"}, "method": {"fins": "bent"}}).warnings == ()

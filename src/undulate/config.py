@@ -33,6 +33,7 @@ from undulate.vocabulary import (
     BEND_PLANES,
     BODY_KINDS,
     DEFAULT_METHOD,
+    FIN_MODES,
     FISH_METHODS,
     FORMATS,
     HUMAN_METHODS,
@@ -71,7 +72,7 @@ SCHEMA: dict[str, dict[str, Any]] = {
     },
     "method": {
         "name": str, "solver": str, "tolerance": _NUM, "k": (*_NUM, dict), "k2": (*_NUM, dict),
-        "volume_mode": str, "N": _NUM,
+        "volume_mode": str, "N": _NUM, "fins": str,
     },
     "output": {
         "folder": str, "frames": int, "formats": list, "stl": str, "self_intersections": str,
@@ -86,6 +87,7 @@ _CHOICES = {
     ("motion", "units"): MOTION_UNITS,
     ("method", "name"): FISH_METHODS + HUMAN_METHODS,
     ("method", "solver"): SOLVERS,
+    ("method", "fins"): FIN_MODES,
     ("method", "volume_mode"): ("exact", "wave", "static"),
     ("output", "stl"): STL_ENCODINGS,
     ("output", "self_intersections"): SELF_INTERSECTIONS,
@@ -258,10 +260,10 @@ def validate(data: dict, *, where: str = "configuration", base: Path | None = No
 #: Keys only a human body reads (a section alone: the whole table).
 HUMAN_ONLY = ("body.landmarks", "body.parts", "kick")
 #: Keys only a fish reads: its landmarks, size, bend and straightening, its motion (a whole
-#: section) and the arc-length solver of the fish methods.
+#: section), the arc-length solver of the fish methods and how they carry fins.
 FISH_ONLY = ("body.fix_point", "body.nose", "body.tail", "body.length", "body.triangles",
              "body.bend", "body.straighten", "body.skeleton", "motion", "method.solver",
-             "method.tolerance")
+             "method.tolerance", "method.fins")
 #: The human methods that read each of the ``[method]`` keys of the human methods.
 HUMAN_METHOD_KEYS = {"k": HUMAN_METHODS[1:], "k2": HUMAN_METHODS[2:],
                      "volume_mode": HUMAN_METHODS[2:], "N": HUMAN_METHODS[2:]}
@@ -354,13 +356,28 @@ def method_unread(sections: dict) -> list[tuple[str, str]]:
     return out
 
 
+def fish_method_unread(sections: dict) -> list[tuple[str, str]]:
+    """``method.fins`` under a fish method that moves every vertex alike (a warning, as above).
+
+    Only the length-corrected method carries fins by their root's frame (METHODS §2.7).
+    """
+    method = sections.get("method", {})
+    name = method.get("name", DEFAULT_METHOD["fish"])
+    if "fins" in method and name != DEFAULT_METHOD["fish"]:
+        return [("method.fins", f"is not read by the method {name!r} (only by "
+                 f"{DEFAULT_METHOD['fish']!r}, which carries fins by their root's frame); it "
+                 "is ignored")]
+    return []
+
+
 def _check_kind_keys(sections: dict, where: str) -> tuple[str, ...]:
     """Refuse a key the run would not read (:func:`unused_keys`), naming it and the fix.
 
     Returns the warnings of the keys that only the configured human method does not
     read (:func:`method_unread`), one line each.
     """
-    soft = method_unread(sections) if sections.get("body", {}).get("kind") == "human" else []
+    fish = sections.get("body", {}).get("kind", "fish") == "fish"
+    soft = fish_method_unread(sections) if fish else method_unread(sections)
     unused = [u for u in unused_keys(sections) if u not in soft]
     if unused:
         key, why = unused[0]

@@ -50,6 +50,9 @@ HUMAN_METHODS = RIGID, SKIN_STRETCHED, VOLUME_CORRECTED, HYBRID = (
 DEFAULT_METHOD = {"fish": "length-corrected", "human": "volume-corrected"}
 #: Solvers of the arc-length equation (M3).
 SOLVERS = ("quadrature", "taylor")
+#: How a fish method moves thin parts that stick out across the bend plane (``method.fins``,
+#: METHODS §2.7): carried by the backbone's frame at their root, or bent as the body.
+FIN_MODES = CARRIED, BENT = ("carried", "bent")
 #: Modes of the volume correction factor ``N`` (METHODS §3.3).
 VOLUME_MODES = ("exact", "static", "wave")
 
@@ -88,6 +91,9 @@ PREPARE_KEEP = ("body", "all")
 # ------------------------------------------------------------------ the human chain (METHODS §3)
 #: Body parts of a swimmer, by label (per-vertex and per-face label files use these numbers).
 PART_NAMES = ("torso", "arms", "thighs", "shanks", "feet")
+#: The parts of a fish a fold report names (METHODS §2.6), in the order of precedence when a
+#: place touches several (a place that touches a fin is the fin's).
+FISH_PARTS = ("body", "head", "tail", "fluke", "fin")
 TORSO, ARMS, THIGHS, SHANKS, FEET = range(len(PART_NAMES))
 #: Pivots of the chain along +x, proximal (fingertips) to distal (toe tip); rows of the
 #: (6, 3) pivot arrays.

@@ -14,8 +14,10 @@ from undulate.measure.fold_report import (
     fold_guidance,
     fold_places,
     merge_places,
+    part_codes,
     side_name,
 )
+from undulate.vocabulary import FISH_PARTS
 
 
 def test_places_group_by_side_and_gap():
@@ -106,3 +108,22 @@ def test_bad_plane(w):
 def test_mismatched_arrays():
     with pytest.raises(ConfigError, match="one value per vertex"):
         fold_places([0.1, 0.2], [1], [1.0, 1.1])
+
+
+def test_a_place_is_named_by_its_part_and_a_fold_of_triangles_only_says_so():
+    x = np.array([0.1, 0.3, 0.31, 0.95])
+    parts = part_codes(x, [False, True, False, False], x_fix=0.2, bend_axis=1)
+    assert [FISH_PARTS[i] for i in parts] == ["head", "fin", "body", "tail"]
+    assert FISH_PARTS[part_codes([0.95], [False], x_fix=0.2, bend_axis=2)[0]] == "fluke"
+    places = fold_places(x[1:3], [1, 1], [0.9, 0.8], w0=[0.1, 0.09], t=0.5, part=parts[1:3])
+    assert len(places) == 1 and places[0].part == "fin" and places[0].mesh_only
+    lines = fold_guidance(places, w=1, fins="bent")
+    assert "on the right (+y) side, on the fin (2 vertices at t = 0.5)" in lines[0]
+    assert "only triangles fold, kappa*w0 is at most 0.9 < 1" in lines[0]
+    assert lines[1].startswith('to avoid it: carry the fin with the backbone\'s frame at its '
+                               'root (method.fins = "carried"')
+    assert "resample the mesh finer" in lines[1] and "of the present one" not in lines[1]
+    # carried already: no carriage proposed; merged over frames the part is kept
+    assert "method.fins" not in fold_guidance(places, w=1, fins="carried")[1]
+    merged = merge_places(places + fold_places([0.32], [1], [1.2], part=[0]))
+    assert merged[0].part == "fin" and not merged[0].mesh_only

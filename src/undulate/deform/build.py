@@ -20,7 +20,7 @@ from undulate.errors import ConfigError
 from undulate.motion.build import fish_wave
 from undulate.motion.kick import kick_from_table
 from undulate.motion.wave import check_on_body
-from undulate.vocabulary import DEFAULT_METHOD, HUMAN_METHODS
+from undulate.vocabulary import CARRIED, DEFAULT_METHOD, HUMAN_METHODS
 
 
 def build_deformation(body: Body, settings: Settings):
@@ -40,6 +40,7 @@ def build_deformation(body: Body, settings: Settings):
             body, wave, method=method,
             solver=settings.get("method", "solver", "quadrature"),
             tol=float(settings.get("method", "tolerance", 1e-12)),
+            fins=settings.get("method", "fins", CARRIED),
         )
     return human_deformation(body, settings)
 

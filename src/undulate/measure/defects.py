@@ -5,17 +5,20 @@ from __future__ import annotations
 import numpy as np
 
 from undulate.body.body import Body
+from undulate.body.build import body_length
 from undulate.deform.pose import Deformation
+from undulate.measure.fold_report import part_codes, side_name
 from undulate.measure.metrics import FrameMetrics
-from undulate.vocabulary import JOINT_NAMES, PART_NAMES
+from undulate.vocabulary import FISH_PARTS, JOINT_NAMES, PART_NAMES
 
 
-def defect_location(body: Body, faces: np.ndarray) -> str:
+def defect_location(body: Body, faces: np.ndarray, fins=None) -> str:
     """Say where on the body the faces ``faces`` lie, for reports.
 
     A fish gets the range of the faces' axial position as a fraction of the body
-    length from the nose; a human gets the face count near each joint (the pivot
-    nearest along the body axis) and per body part.
+    length from the nose and, given its fins (:class:`~undulate.deform.fish.fins.Fins`),
+    the side and the part (fin, head, body, tail, fluke); a human gets the face count
+    near each joint (the pivot nearest along the body axis) and per body part.
     """
     faces = np.asarray(faces, dtype=np.int64)
     if faces.size == 0:
@@ -32,7 +35,23 @@ def defect_location(body: Body, faces: np.ndarray) -> str:
         return "near " + text
     lo, hi = body.V[:, 0].min(), body.V[:, 0].max()
     a, b = (x.min() - lo) / (hi - lo), (x.max() - lo) / (hi - lo)
-    return f"x/L {a:.2f}-{b:.2f} from the nose"
+    text = f"x/L {a:.2f}-{b:.2f} from the nose"
+    if body.kind == "fish" and fins is not None:
+        text += ", " + _fish_side_part(body, faces, fins)
+    return text
+
+
+def _fish_side_part(body: Body, faces: np.ndarray, fins) -> str:
+    """``"<side> side, on the <part>"`` of fish faces (METHODS §2.6)."""
+    w = body.bend_axis
+    c = body.V[body.F[faces]].mean(axis=1)
+    signs = set(np.sign(c[:, w]).astype(int).tolist()) - {0}
+    side = (side_name(w, signs.pop()) + " side") if len(signs) == 1 else "both sides"
+    L, xf = body_length(body)
+    vi = body.F[faces].ravel()
+    xl = (body.V[vi, 0] - float(body.landmarks["nose"][0])) / L
+    part = part_codes(xl, fins.mask(len(body.V))[vi], x_fix=xf / L, bend_axis=w).max()
+    return f"{side}, on the {FISH_PARTS[int(part)]}"
 
 
 def frame_defects(body: Body, deformation: Deformation, m: FrameMetrics) -> dict | None:
@@ -58,10 +77,12 @@ def frame_defects(body: Body, deformation: Deformation, m: FrameMetrics) -> dict
             )
     if m.folds > 0:
         entry["folds"] = m.folds
-        entry["folds_where"] = defect_location(body, m.fold_faces)
+        entry["folds_where"] = defect_location(body, m.fold_faces,
+                                               getattr(deformation, "fins", None))
     if m.self_intersections_added > 0:
         entry["self_intersections_added"] = m.self_intersections_added
-        entry["self_intersections_where"] = defect_location(body, m.added_faces)
+        entry["self_intersections_where"] = defect_location(
+            body, m.added_faces, getattr(deformation, "fins", None))
     if not entry:
         return None
     return {"frame": m.frame, "t": m.t, **entry}

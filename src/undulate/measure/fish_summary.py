@@ -15,7 +15,13 @@ from undulate.body.body import Body
 from undulate.body.build import body_length
 from undulate.config import Settings
 from undulate.deform.fish.fish import FishDeformation
-from undulate.measure.fold_report import fold_guidance, fold_places, merge_places, side_name
+from undulate.measure.fold_report import (
+    fold_guidance,
+    fold_places,
+    merge_places,
+    part_codes,
+    side_name,
+)
 from undulate.measure.metrics import FrameMetrics
 from undulate.motion.presets import (
     get_preset,
@@ -23,6 +29,7 @@ from undulate.motion.presets import (
     tail_beat_frequency,
     wave_figures,
 )
+from undulate.vocabulary import BENT, CARRIED
 
 
 def wave_summary(body: Body, deformation: FishDeformation, settings: Settings) -> dict:
@@ -98,28 +105,39 @@ def fold_summary(body: Body, deformation: FishDeformation, metrics: Sequence[Fra
     Returns
     -------
     places : list of dict
-        ``x_lo``, ``x_hi`` (``x/L``), ``side`` (name), ``kappa_w0``, ``vertices``,
-        ``times``; for ``summary.json``.
+        ``x_lo``, ``x_hi`` (``x/L``), ``side`` (name), ``part`` (fin, head, body, tail,
+        fluke), ``mesh_only`` (only triangles fold, ``κ w0 < 1``), ``kappa_w0``,
+        ``vertices``, ``times``; for ``summary.json``.
     lines : list of str
         The terminal lines of :func:`undulate.measure.fold_report.fold_guidance`.
     """
-    L, _ = body_length(body)
+    L, xf = body_length(body)
     w = body.bend_axis
     V0 = deformation.V0
     xl = (V0[:, 0] - float(body.landmarks["nose"][0])) / L
     w0 = V0[:, w]
+    fins = deformation.fins
+    on_fin = fins.mask(len(V0)) if fins is not None else np.zeros(len(V0), dtype=bool)
+    part = part_codes(xl, on_fin, x_fix=xf / L, bend_axis=w)
     found = []
     for m in metrics:
         kw = deformation.fold_kw(m.t)
         bad = kw >= 1.0
         if m.folds == 0 and not bad.any():
             continue
-        found.extend(fold_places(xl[bad], np.sign(w0[bad]), kw[bad], w0=w0[bad], t=m.t))
+        if not bad.any():  # only triangles fold: the place is theirs (METHODS §2.6)
+            bad = np.zeros(len(V0), dtype=bool)
+            bad[body.F[np.asarray(m.fold_faces, dtype=np.int64)].ravel()] = True
+        found.extend(fold_places(xl[bad], np.sign(w0[bad]), np.abs(kw[bad]), w0=w0[bad],
+                                 t=m.t, part=part[bad]))
     places = merge_places(found)
     other = 3 - w
     reach = [float(np.abs(V0[(xl >= p.x_lo) & (xl <= p.x_hi), other]).max()) for p in places]
     came_bent = False if any(n.startswith("midline curvature") for n in body.notes) else None
-    lines = fold_guidance(places, w=w, other_reach=reach, came_bent=came_bent)
-    table = [{"x_lo": p.x_lo, "x_hi": p.x_hi, "side": side_name(w, p.side),
-              "kappa_w0": p.kw, "vertices": p.count, "times": list(p.times)} for p in places]
+    mode = (CARRIED if deformation.fins_carried else BENT) if fins is not None and fins.count \
+        else None
+    lines = fold_guidance(places, w=w, other_reach=reach, came_bent=came_bent, fins=mode)
+    table = [{"x_lo": p.x_lo, "x_hi": p.x_hi, "side": side_name(w, p.side), "part": p.part,
+              "mesh_only": p.mesh_only, "kappa_w0": p.kw, "vertices": p.count,
+              "times": list(p.times)} for p in places]
     return table, lines

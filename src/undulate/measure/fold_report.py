@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from undulate.errors import ConfigError
+from undulate.vocabulary import BENT, CARRIED, FISH_PARTS
 
 #: Side names by bend coordinate index ``w`` and sign of the offset (METHODS §0: ``y``
 #: runs left → right, ``z`` belly → back).
@@ -36,6 +37,31 @@ PLANES = {1: "lateral", 2: "dorsoventral"}
 GAP = 0.02
 #: Places written out on the terminal (the worst ones, in order along the body).
 MAX_PLACES = 8
+#: Behind this fraction of the length from the nose a place is the tail's (a whale's fluke).
+TAIL_FROM = 0.85
+
+
+def part_codes(x_over_L, on_fin, *, x_fix: float, bend_axis: int) -> np.ndarray:
+    """Per vertex, the index in :data:`~undulate.vocabulary.FISH_PARTS` of its part.
+
+    Parameters
+    ----------
+    x_over_L : array_like, shape (n,)
+        Prone ``x/L`` from the nose.
+    on_fin : array_like of bool, shape (n,)
+        Vertices of a fin (:func:`undulate.deform.fish.fins.find_fins`).
+    x_fix : float
+        Fix point, ``x/L`` from the nose: ahead of it is the head.
+    bend_axis : int
+        Bend coordinate index; behind :data:`TAIL_FROM` the part is the tail, or the
+        fluke for a dorsoventral bend (2).
+    """
+    x = np.asarray(x_over_L, dtype=np.float64).reshape(-1)
+    out = np.zeros(x.shape, dtype=np.int64)
+    out[x < x_fix] = FISH_PARTS.index("head")
+    out[x > TAIL_FROM] = FISH_PARTS.index("fluke" if bend_axis == 2 else "tail")
+    out[np.asarray(on_fin, dtype=bool).reshape(-1)] = FISH_PARTS.index("fin")
+    return out
 
 
 def side_name(w: int, sign: int) -> str:
@@ -66,6 +92,11 @@ class FoldPlace:
         Bending radius ``1/κ`` where ``κ w0`` is largest (m), NaN if ``w0`` not given.
     times : tuple of float
         Cycle times at which it folds.
+    part : str
+        The part (:data:`~undulate.vocabulary.FISH_PARTS`), empty if not known.
+    mesh_only : bool
+        True if only triangles fold there (``κ w0 < 1`` at its vertices): the mesh is
+        coarse against the bend.
     """
 
     x_lo: float
@@ -76,10 +107,12 @@ class FoldPlace:
     w0: float = math.nan
     radius: float = math.nan
     times: tuple = ()
+    part: str = ""
+    mesh_only: bool = False
 
 
-def fold_places(x_over_L, side, kw, *, w0=None, t: float | None = None, gap: float = GAP
-                ) -> tuple[FoldPlace, ...]:
+def fold_places(x_over_L, side, kw, *, w0=None, t: float | None = None, gap: float = GAP,
+                part=None) -> tuple[FoldPlace, ...]:
     """Group folding vertices (or faces) into places along the body, per side.
 
     Parameters
@@ -96,16 +129,19 @@ def fold_places(x_over_L, side, kw, *, w0=None, t: float | None = None, gap: flo
         Cycle time of the frame.
     gap : float
         Vertices closer than ``gap`` (fraction of L) along the body join one place.
+    part : array_like of int, shape (p,), optional
+        Its part (:func:`part_codes`); a place is named by the highest code it touches.
 
     Returns
     -------
     tuple of FoldPlace
-        Sorted along the body.
+        Sorted along the body; ``mesh_only`` where every ``κ w0`` is below 1.
     """
     x = np.asarray(x_over_L, dtype=np.float64).reshape(-1)
     sd = np.asarray(side).reshape(-1)
     k = np.asarray(kw, dtype=np.float64).reshape(-1)
     w = None if w0 is None else np.abs(np.asarray(w0, dtype=np.float64).reshape(-1))
+    pc = None if part is None else np.asarray(part).reshape(-1)
     if not (x.shape == sd.shape == k.shape) or (w is not None and w.shape != x.shape):
         raise ConfigError(
             f"fold places: x/L, side, kappa*w0 (and w0) must have one value per vertex, got "
@@ -124,8 +160,16 @@ def fold_places(x_over_L, side, kw, *, w0=None, t: float | None = None, gap: flo
             radius = math.nan if w is None or not k[j] > 0 else float(w[j] / k[j])
             out.append(FoldPlace(x_lo=float(x[run].min()), x_hi=float(x[run].max()), side=s,
                                  kw=float(k[j]), count=int(run.size), w0=wmax, radius=radius,
-                                 times=() if t is None else (float(t),)))
+                                 times=() if t is None else (float(t),),
+                                 part="" if pc is None else FISH_PARTS[int(pc[run].max())],
+                                 mesh_only=bool(k[j] < 1.0)))
     return tuple(sorted(out, key=lambda p: (p.x_lo, p.side)))
+
+
+def _wider_part(a: str, b: str) -> str:
+    """The part a merged place is named by: the one of higher precedence (FISH_PARTS)."""
+    rank = {name: i for i, name in enumerate(FISH_PARTS)}
+    return max(a, b, key=lambda p: rank.get(p, -1))
 
 
 def merge_places(places, *, gap: float = GAP) -> tuple[FoldPlace, ...]:
@@ -155,7 +199,9 @@ def merge_places(places, *, gap: float = GAP) -> tuple[FoldPlace, ...]:
                                 count=max(cur.count, p.count), w0=max(cur.w0, p.w0)
                                 if not (math.isnan(cur.w0) or math.isnan(p.w0)) else worst.w0,
                                 radius=worst.radius,
-                                times=tuple(sorted(set(cur.times) | set(p.times))))
+                                times=tuple(sorted(set(cur.times) | set(p.times))),
+                                part=_wider_part(cur.part, p.part),
+                                mesh_only=cur.mesh_only and p.mesh_only)
             else:
                 if cur is not None:
                     out.append(cur)
@@ -173,8 +219,8 @@ def _times_text(times) -> str:
     return f" in {len(times)} frames, t = {min(times):.3g}-{max(times):.3g}"
 
 
-def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = None
-                  ) -> list[str]:
+def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = None,
+                  fins: str | None = None) -> list[str]:
     """The terminal lines for folds: where, why, and what would avoid them.
 
     Parameters
@@ -191,6 +237,9 @@ def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = 
     came_bent : bool, optional
         True if the prone model is not straight (its midline is curved): the
         straightening is then suggested first; None suggests it conditionally.
+    fins : {"carried", "bent"}, optional
+        How the method moved the fins (``method.fins``): a fold on a fin that was bent
+        is sent to ``method.fins = "carried"`` first (METHODS §2.7).
 
     Returns
     -------
@@ -215,18 +264,31 @@ def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = 
     for p in (places[i] for i in shown):
         where = (f"x/L = {p.x_lo:.2f}" if p.x_hi - p.x_lo < 0.005
                  else f"x/L = {p.x_lo:.2f}-{p.x_hi:.2f}")
-        why = (f"kappa*w0 reached {p.kw:.3g} >= 1: the part sticks out further from the "
-               "backbone than the bending radius")
-        if not math.isnan(p.radius):
-            why += f" ({p.w0:.3g} m against {p.radius:.3g} m)"
-        lines.append(f"folds at {where} on the {side_name(w, p.side)} side "
+        if p.mesh_only:
+            why = (f"only triangles fold, kappa*w0 is at most {p.kw:.3g} < 1 there: the "
+                   "triangles are coarse against the bend")
+        else:
+            why = (f"kappa*w0 reached {p.kw:.3g} >= 1: the part sticks out further from the "
+                   "backbone than the bending radius")
+            if not math.isnan(p.radius):
+                why += f" ({p.w0:.3g} m against {p.radius:.3g} m)"
+        on = f", on the {p.part}" if p.part else ""
+        lines.append(f"folds at {where} on the {side_name(w, p.side)} side{on} "
                      f"({p.count} vertices{_times_text(p.times)}): {why}")
     if len(places) > len(shown):
         lines.append(f"... and {len(places) - len(shown)} more places (summary.json "
                      "fold_places)")
     i_worst = max(range(len(places)), key=lambda i: places[i].kw)
     worst = places[i_worst]
-    fixes = [f"reduce the amplitude to about {1.0 / worst.kw:.2g} of the present one"]
+    fixes = []
+    if worst.part == "fin" and fins == BENT:
+        fixes.append(f"carry the fin with the backbone's frame at its root (method.fins = "
+                     f"\"{CARRIED}\", the default)")
+    if worst.mesh_only:
+        fixes.append("resample the mesh finer (undulate prepare --faces with more faces), "
+                     "or reduce the amplitude")
+    else:
+        fixes.append(f"reduce the amplitude to about {1.0 / worst.kw:.2g} of the present one")
     other = PLANES[3 - w]
     if other_reach is not None:
         r = float(other_reach[i_worst])

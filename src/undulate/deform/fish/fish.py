@@ -26,12 +26,13 @@ import numpy as np
 
 from undulate.body.body import Body
 from undulate.deform.backbone import ArcLengthMap, bend_points, excess_density
+from undulate.deform.fish.fins import Fins, carry, effective_offset, fin_stations, find_fins
 from undulate.deform.fish.table import FishTable, fish_table, map_line, map_points
 from undulate.deform.fish.taylor import TaylorArcLength
 from undulate.deform.pose import Deformation, FoldCheck, Pose
 from undulate.errors import ConfigError, LandmarkError
 from undulate.motion.wave import Wave, trout_wave
-from undulate.vocabulary import FISH_METHODS, SOLVERS
+from undulate.vocabulary import CARRIED, FIN_MODES, FISH_METHODS, LENGTH_CORRECTED, SOLVERS
 
 #: Points on the skeleton line.  A polyline of chords misses ``(κ h)²/24`` of the
 #: arc length per chord; with the trout's ``κ`` up to ~20 1/m, 2001 points give
@@ -73,6 +74,11 @@ class FishDeformation(Deformation):
         Range of prone ``X`` covered (vertices and skeleton), m.
     bend_axis : int
         Column of the bending coordinate ``w`` (1: ``y``).
+    fins : Fins or None
+        The fins found on the body (:func:`~undulate.deform.fish.fins.find_fins`), or None.
+    fins_carried : bool
+        True if they are carried by their root's frame (M22) (``fins = "carried"``,
+        the length-corrected method); False: bent with the body as every vertex.
     """
 
     name: str
@@ -85,6 +91,8 @@ class FishDeformation(Deformation):
     X_lo: float
     X_hi: float
     bend_axis: int = 1
+    fins: Fins | None = None
+    fins_carried: bool = False
     _X0: np.ndarray = field(default=None, repr=False, compare=False)
     _tables: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -179,6 +187,7 @@ class FishDeformation(Deformation):
         if self.name != "length-corrected" or self.solver == "quadrature":
             table = self.frame_table(t)
             V, angle = map_points(self.V0, self.x_f, self.bend_axis, table)
+            self._carry_fins(V, angle, lambda Q: map_points(Q, self.x_f, self.bend_axis, table))
             sk = map_line(self.prone_skeleton, self.x_f, self.bend_axis, table)
             return Pose(t=float(t), V=V, skeleton=sk, bend_angle=angle)
         return self.pose_reference(t)
@@ -188,8 +197,30 @@ class FishDeformation(Deformation):
         t = float(t)
         bmap = self._prepare(np.array([self.X_lo, self.X_hi]), t)
         V, angle = self._map(self.V0, self._X0, t, bmap)
+        self._carry_fins(V, angle, lambda Q: self._map(Q, Q[:, 0] - self.x_f, t, bmap))
         sk, _ = self._map(self.prone_skeleton, self.prone_skeleton[:, 0] - self.x_f, t, bmap)
         return Pose(t=t, V=V, skeleton=sk, bend_angle=angle)
+
+    def _carry_fins(self, V: np.ndarray, angle: np.ndarray, station_map) -> None:
+        """Move the fin vertices of ``V`` (and their ``angle``) in place by (M22).
+
+        ``station_map(Q)`` maps prone points ``Q`` on the backbone (``w0 = 0``) as the
+        frame's other vertices are mapped and returns the points and bend angles.
+        """
+        if not self.fins_carried or self.fins is None or self.fins.count == 0:
+            return
+        i = self.fins.vertices
+        X0, w0 = self._X0[i], self.V0[i, self.bend_axis]
+        Xm, s = fin_stations(X0, w0, self.fins)
+        j = np.flatnonzero(s > 0.0)  # s = 0: the normal map, left as it is
+        if not j.size:
+            return
+        Q = self.V0[i[j]].copy()
+        Q[:, 0] = self.x_f + Xm[j]
+        Q[:, self.bend_axis] = 0.0
+        B, th = station_map(Q)
+        V[i[j]] = carry(B, th, X0[j] - Xm[j], w0[j], bend_axis=self.bend_axis)
+        angle[i[j]] = th
 
     # -------------------------------------------------------------- velocity
     def velocity(self, t: float) -> np.ndarray:
@@ -268,6 +299,11 @@ class FishDeformation(Deformation):
             g, _ = excess_density(self.wave.derivative(1)(Xt, t))
             kappa = self.wave.derivative(2)(Xt, t) / g**3
             kw = np.interp(self._X0, Xs, kappa) * w0
+            if self.fins_carried and self.fins is not None and self.fins.count:
+                i = self.fins.vertices
+                Xm, _ = fin_stations(self._X0[i], w0[i], self.fins)
+                kw[i] = np.interp(Xm, Xs, kappa) * effective_offset(self._X0[i], w0[i],
+                                                                      self.fins)
         return kw
 
 
@@ -291,6 +327,7 @@ def fish_deformation(
     solver: str = "quadrature",
     tol: float = 1e-12,
     skeleton_points: int = SKELETON_POINTS,
+    fins: str = CARRIED,
 ) -> FishDeformation:
     """Prepare a fish method on a body.
 
@@ -309,6 +346,10 @@ def fish_deformation(
         Relative tolerance of (M3).
     skeleton_points : int
         Points on the skeleton line (at least 2001).
+    fins : {"carried", "bent"}
+        Thin parts sticking out across the bend plane (found by
+        :func:`~undulate.deform.fish.fins.find_fins`): carried by the backbone's
+        frame at their root (M22, length-corrected method only) or bent with the body.
 
     Returns
     -------
@@ -327,6 +368,8 @@ def fish_deformation(
         raise ConfigError(f"tol = {tol!r}: expected a number in (0, 0.01)")
     if int(skeleton_points) < 2001:
         raise ConfigError(f"skeleton_points = {skeleton_points}: at least 2001 (METHODS §1)")
+    if fins not in FIN_MODES:
+        raise ConfigError(f"fins = {fins!r}: choose one of {', '.join(FIN_MODES)}")
     if body.kind != "fish":
         raise ConfigError(f"body.kind = {body.kind!r}: fish methods need a fish body")
     missing = [k for k in ("nose", "tail", "fix_point") if k not in body.landmarks]
@@ -347,6 +390,9 @@ def fish_deformation(
     X0 = V0[:, 0] - x_f
     X_lo = float(min(X0.min(), nose[0] - x_f))
     X_hi = float(max(X0.max(), tail[0] - x_f))
+    found = find_fins(V0, body.F, bend_axis=body.bend_axis, x_nose=float(nose[0]),
+                      x_tail=float(tail[0]), x_f=x_f)
     return FishDeformation(name=method, wave=wave, solver=solver, tol=float(tol), x_f=x_f, V0=V0,
                            prone_skeleton=sk, X_lo=X_lo, X_hi=X_hi, bend_axis=body.bend_axis,
+                           fins=found, fins_carried=fins == CARRIED and method == LENGTH_CORRECTED,
                            _X0=X0)

@@ -173,7 +173,8 @@ def _stub_builders(monkeypatch):
     monkeypatch.setattr(bb, "swimmer_body", swimmer)
     monkeypatch.setattr(mb, "read_wave_table", lambda *a, **kw: trout_wave())
     monkeypatch.setattr(db, "fish_deformation",
-                        lambda body, wave, **kw: SimpleNamespace(wave=wave, kw=kw))
+                        lambda body, wave, **kw: SimpleNamespace(
+                            wave=wave, kw=kw, x_f=0.0, map_points=lambda P, t: P))
     for name in ("rigid_deformation", "skin_stretched_deformation",
                  "volume_corrected_deformation", "hybrid_deformation"):
         monkeypatch.setattr(db, name, lambda *a, **kw: SimpleNamespace(kw=kw))

@@ -19,7 +19,7 @@ import numpy as np
 
 from undulate.atomic import atomic_path, atomic_write_bytes
 from undulate.body.body import Body
-from undulate.body.build import build_body
+from undulate.body.build import build_body, cetacean_motion
 from undulate.config import Settings
 from undulate.cycle import (
     CycleResult,
@@ -78,6 +78,7 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
         require_usd()  # an optional dependency: missing, refused before any work
     check_output_folder(options.out, overwrite=options.overwrite, inputs=run_inputs(settings))
     body = body if body is not None else build_body(settings, repair=options.repair)
+    settings = cetacean_motion(settings, body)
     deformation = deformation if deformation is not None else build_deformation(body, settings)
     base = deformation
     if options.momentum_free:

@@ -24,6 +24,10 @@ DEFAULT_AXES = {"axial": "+x", "dorsal": "+z"}
 VIEW_NAMES = DORSAL_VIEW, LATERAL_VIEW, ANTERIOR_VIEW = ("dorsal", "lateral", "anterior")
 #: Body kinds.
 BODY_KINDS = ("fish", "human")
+#: Shapes the orientation is found for (``check``/``prepare --body``): a fish, a cetacean
+#: (a fish-kind body with horizontal flukes, bent dorsoventrally; a ``fish`` may be found to
+#: be one by its tail) or a human swimmer.
+SHAPE_KINDS = FISH_SHAPE, CETACEAN_SHAPE, HUMAN_SHAPE = ("fish", "cetacean", "human")
 #: Index of the bending-plane coordinate ``w`` per body kind: fish bend sideways
 #: (``x–y``), human swimmers in the sagittal plane (``x–z``).
 BEND_AXIS = {"fish": LATERAL, "human": DORSAL}

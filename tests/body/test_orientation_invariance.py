@@ -73,7 +73,9 @@ def _guesses(V, F):
 def _check(V, F, sign_known):
     """The figures of one body: decided-and-wrong decisions, and the spread of the frame."""
     wrong, first_a, first_d, spread, undecided = [], None, None, [0.0, 0.0], 0
+    shapes = set()
     for _, g, a, d in _guesses(V, F):
+        shapes.add((g.shape.choice, g.shape.decided))
         dec = {x.name: x.decided for x in g.decisions}
         undecided += not all(dec.values())
         if dec["body axis"] and abs(a @ AXIAL) < np.cos(np.radians(30)):
@@ -89,7 +91,7 @@ def _check(V, F, sign_known):
         if dec["plane"]:
             first_d = d if first_d is None else first_d
             spread[1] = max(spread[1], min(_angle(d, first_d), _angle(d, -first_d)))
-    return wrong, spread, undecided
+    return wrong, spread, undecided, shapes
 
 
 @pytest.mark.parametrize("name", ["trout", "cetacean", "blub"])
@@ -98,15 +100,21 @@ def test_frame_is_the_same_in_every_unit_and_rotation(name):
     if name not in found:
         pytest.skip("examples/blub not present")
     V, F, sign_known = found[name]
-    wrong, spread, _ = _check(V, F, sign_known)
+    wrong, spread, undecided, shapes = _check(V, F, sign_known)
     assert wrong == [], wrong[:3]
     assert spread[0] < 10.0 and spread[1] < 10.0, spread
+    # the cetacean told by its flukes, the fish by their tail fins, everywhere (rule 5);
+    # the cetacean's plane is then decided by its flukes: only its back is undecided
+    assert shapes == {("cetacean" if name == "cetacean" else "fish", True)}, shapes
+    if name == "cetacean":
+        assert undecided == len(ROTATIONS[:24]) + 4 * len(ROTATIONS[24:])
 
 
 def test_hammerhead_in_every_unit_and_rotation(external):
     V, F = load_mesh(external / "vtk_shark.ply")
     V = BodyFrame.from_axes("+x", "+y").to_body(V)
-    wrong, spread, undecided = _check(V, F, True)
+    wrong, spread, undecided, shapes = _check(V, F, True)
+    assert shapes == {("fish", True)}, shapes
     assert wrong == [], wrong[:3]
     assert spread[0] < 10.0 and spread[1] < 10.0, spread
     assert undecided == 0  # a clear shark: every decision decided, everywhere
@@ -119,3 +127,13 @@ def test_symmetric_bodies_leave_the_back_undecided():
             g = guess_orientation(V, F, samples=SAMPLES)
             assert not g.decision("back").decided, (name, g.verdicts())
             assert g.undecided("dorsal") and not g.undecided("axial"), (name, g.verdicts())
+
+
+
+def test_a_named_cetacean_takes_the_plane_across_its_flukes():
+    # Named, the cetacean is read by its flukes as when it is told by them (rule 5).
+    V, F = cetacean_mesh(n_axial=120, n_around=32)
+    R = ROTATIONS[30]
+    g = guess_orientation(1000.0 * V @ R.T, F, kind="cetacean", samples=SAMPLES)
+    assert g.cetacean and g.shape.forced and g.decision("plane").decided, g.verdicts()
+    assert abs((R.T @ g.dorsal_vector) @ DORSAL) > np.cos(np.radians(10)), g.verdicts()

@@ -30,7 +30,10 @@ from undulate.body.trout import trout_body
 from undulate.config import Settings
 from undulate.errors import ConfigError
 from undulate.mesh.repair.load import load_body_mesh
-from undulate.vocabulary import INPUT_AXES, PRESET_BEND_PLANE
+from undulate.vocabulary import CETACEAN_SHAPE, INPUT_AXES, PRESET_BEND_PLANE
+
+#: The keys of ``[motion]`` that choose a wave; with none given a cetacean gets its own.
+WAVE_KEYS = ("preset", "expression", "table", "parameters")
 
 
 def build_body(settings: Settings, *, repair: bool = False) -> Body:
@@ -97,11 +100,14 @@ def read_body(settings: Settings, *, repair: bool = False) -> Body:
     else:
         V, F = load_body_mesh(path, repair=repair, notes=notes, intersections=False)
         notes.extend(getattr(settings, "warnings", ()))
+        found: dict = {}
         if record is None:
-            axial, dorsal = fish_axes(V, F, settings, notes)
+            axial, dorsal = fish_axes(V, F, settings, notes, found=found)
             unit = settings.get("mesh", "unit")
         else:
             axial, dorsal, unit = _mesh_frame(settings, record, path, notes)
+            found["cetacean"] = record.body == CETACEAN_SHAPE
+        bend = _cetacean_bend(settings, bend, found.get("cetacean", False), notes)
         body = fish_body(
             V, F, axial=axial, dorsal=dorsal, unit="m" if unit is None else unit,
             nose=settings.get("body", "nose"), tail=settings.get("body", "tail"),
@@ -202,7 +208,29 @@ def scaled_body(body: Body, k: float) -> Body:
     return dataclasses.replace(body, V=body.V * k, frame=frame, landmarks=landmarks)
 
 
-def fish_axes(V, F, settings: Settings, notes: list) -> tuple[str, str]:
+def _cetacean_bend(settings: Settings, bend, cetacean: bool, notes: list):
+    """A cetacean given no bend plane and no wave bends dorsoventrally (its own preset)."""
+    if not cetacean or bend is not None or any(k in settings.motion for k in WAVE_KEYS):
+        return bend
+    notes.append("a cetacean (horizontal flukes): bent dorsoventrally with the cetacean "
+                 "preset; give motion.preset or body.bend for another wave")
+    return "dorsoventral"
+
+
+def cetacean_motion(settings: Settings, body: Body) -> Settings:
+    """The settings with ``motion.preset = "cetacean"`` for a cetacean given no wave.
+
+    :func:`read_body` bent such a body dorsoventrally (the body's shape or its record
+    said it was a cetacean); its wave is then the ``cetacean`` preset's.
+    """
+    if (body.kind != "fish" or body.bend != "dorsoventral" or bend_plane(settings) is not None
+            or any(k in settings.motion for k in WAVE_KEYS)):
+        return settings
+    return dataclasses.replace(settings, motion={**settings.motion, "preset": CETACEAN_SHAPE})
+
+
+def fish_axes(V, F, settings: Settings, notes: list, *, found: dict | None = None
+              ) -> tuple[str, str]:
     """``mesh.axial`` and ``mesh.dorsal`` of a fish mesh: given, or found from its shape.
 
     A given axis is kept; a missing one is taken from
@@ -213,16 +241,20 @@ def fish_axes(V, F, settings: Settings, notes: list) -> tuple[str, str]:
     ``TILT_BOUND`` degrees off the input axes is refused too: ``undulate prepare``
     rotates it onto them.  Given axes that contradict the geometry add a warning note
     (:func:`check_orientation`).  Notes are printed after the run's table and kept in
-    ``summary.json``.
+    ``summary.json``.  ``found["cetacean"]`` says whether the shape found a cetacean
+    (rule 5; a body bent dorsoventrally by its settings is read as one).
     """
+    found = {} if found is None else found
+    kind = CETACEAN_SHAPE if bend_plane(settings) == "dorsoventral" else "fish"
     axial, dorsal = settings.get("mesh", "axial"), settings.get("mesh", "dorsal")
     if axial is not None and dorsal is not None:
-        notes.extend(f"warning: {w}" for w in check_orientation(V, F, axial, dorsal, kind="fish"))
+        notes.extend(f"warning: {w}" for w in check_orientation(V, F, axial, dorsal, kind=kind))
         return axial, dorsal
     given = dict(zip(INPUT_AXES, (axial, dorsal), strict=True))
     source = settings.get("mesh", "path")
     parse_unit(settings.get("mesh", "unit", "m"))  # a bad unit is named before the shape
-    g = guess_orientation(V, F, kind="fish")
+    g = guess_orientation(V, F, kind=kind)
+    found["cetacean"] = g.cetacean
     pick = axes_from_shape(g, given, source=source,
                            give=lambda k, c: f"give it in the config: mesh.{k} = {c[0]!r}"
                            + "".join(f" or {x!r}" for x in c[1:]))

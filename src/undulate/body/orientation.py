@@ -41,13 +41,25 @@ depend on the unit, the position or the rotation of the file:
    trunk).  Decided when the offset is at least 3 % of the length.
 4. **Back and belly**, along the unsnapped dorsal direction ``n``:
 
-   - fish: within the plane of symmetry the back reaches further from the midline than
+   - fish and cetacean: within the plane of symmetry the back reaches further from the midline than
      the belly (the dorsal fin is the tallest fin), heights measured from the fitted
      midline's quadratic trend along ``n`` (an arched body's drooping tail is not taken
      for a fin); decided when 1.3 times further;
    - human: the toes point forward, to the belly: the mean of the last 4 % of the
      length at the foot end lies on the belly side of the shanks (8–20 % from that
      end); decided when the offset is at least 2 % of the length.
+
+5. **Fish or cetacean** (``kind="fish"``; ``"cetacean"`` names it): the tail blade (the
+   last 12 % of the length, across the fitted midline) spreads most along its span ``f``.
+   A fish's caudal fin spans the plane of symmetry (dorsal to ventral), a cetacean's
+   flukes lie across it.  ``f`` is compared with the dorsal direction when the mirror
+   decided the plane, else with the deep direction of the tail stock (the narrowest slice
+   60–90 % of the length from the head, deep and narrow in both): within 30° of it a fish,
+   within 30° of perpendicular a cetacean; decided when the blade spreads at least 1.5
+   times more along its span than across and the stock is at least 1.3 times as deep as
+   wide (the depth ratio of rule 2).  A cetacean nearly as symmetric across both
+   planes (a body of elliptic sections) then takes as dorsal the direction across its
+   flukes, decided when the mirrors tie or agree; a fish takes the deeper one (rule 2).
 
 The axis strings are the input axes nearest the unsnapped directions; ``axial_off``
 and ``dorsal_off`` say how far they lie from them.  The thresholds are calibrated on
@@ -62,13 +74,14 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.spatial import cKDTree
 
+from undulate.body.tail_shape import tail_shape
 from undulate.errors import ConfigError
 from undulate.mesh.measures import face_cross
 from undulate.mesh.sampling import sample_surface
-from undulate.vocabulary import BODY_KINDS, INPUT_AXES
+from undulate.vocabulary import CETACEAN_SHAPE, FISH_SHAPE, HUMAN_SHAPE, INPUT_AXES, SHAPE_KINDS
 
 AXES = "xyz"
-KINDS = BODY_KINDS
+KINDS = SHAPE_KINDS
 SAMPLES = 20_000
 
 # Confidence margins of the rules in the module notes.
@@ -79,6 +92,10 @@ DEPTH_RATIO = 1.3  # rule 2, symmetric both ways: depth / width that decides the
 MIRROR_TIE = 1.25  # rule 2: mirrors this close are a tie, which the depth may break
 BACK_RATIO = 1.3  # rule 4, fish: reach of the back / reach of the belly
 TOE_OFFSET = 0.02  # rule 4, human: toe offset / length
+TAIL_ASPECT = 1.5  # rule 5: spread along / across the tail blade (and the tail stock)
+TAIL_ANGLE = 30.0  # rule 5: flukes within this (degrees) of perpendicular, a fin of parallel
+TAIL_BLADE = 0.88  # rule 5: the tail blade, from this fraction of the length to the tail
+TAIL_STOCK = (0.6, 0.9)  # rule 5: where the tail stock is sought (fractions from the head)
 WIDE_RATIO = 0.1  # check: a body less than a tenth as long as it is wide
 # The curved midline of rule 2: slice centroids in MIDLINE_BINS slabs across the body
 # axis, each coordinate across the axis fitted by a polynomial of MIDLINE_DEGREE in the
@@ -188,6 +205,13 @@ class Orientation:
     decisions: tuple[Decision, ...] = ()
     axial_off: float = 0.0
     dorsal_off: float = 0.0
+    shape: Decision | None = None
+
+    @property
+    def cetacean(self) -> bool:
+        """Whether the body is a cetacean: named so, or told by its flukes (rule 5)."""
+        return bool(self.shape is not None and self.shape.choice == CETACEAN_SHAPE
+                    and self.shape.decided)
 
     def decision(self, name: str) -> Decision:
         """The decision called ``name`` (:attr:`Decision.name`)."""
@@ -204,8 +228,11 @@ class Orientation:
                 + "; ".join(self.reasons) + ")")
 
     def verdicts(self) -> tuple[str, ...]:
-        """One line per decision: decided or not, with its margin."""
-        return tuple(d.verdict() for d in self.decisions)
+        """One line per decision (and rule 5's shape): decided or not, with its margin."""
+        return tuple(d.verdict() for d in self._all())
+
+    def _all(self) -> tuple[Decision, ...]:
+        return self.decisions + (() if self.shape is None else (self.shape,))
 
 
 def axis_vector(axis: str, *, where: str = "axis") -> np.ndarray:
@@ -403,18 +430,47 @@ def _plane_of_symmetry(P, c, e1, L, tree) -> tuple[_Midline, _Midline, np.ndarra
     return flat, mid, n, asym_d, asym_l, False, both
 
 
-def _dorsal_and_lateral(P, mid, n, asym_d, asym_l, ax) -> tuple:
+def _shape_decision(f, af, p, ap, n, by_mirror: bool, kind: str) -> Decision:
+    """Rule 5: a fish (the tail blade spans the plane of symmetry) or a cetacean (across it)."""
+    ref, aref, what = ((n, np.inf, "the dorsal direction of the plane of symmetry") if by_mirror
+                       else (p, ap, f"the deep direction of the tail stock ({ap:.2f}× deep)"))
+    angle = float(np.degrees(np.arccos(min(1.0, abs(float(f @ ref))))))
+    whale = angle > 45.0
+    choice = CETACEAN_SHAPE if whale else FISH_SHAPE
+    clear = min(angle, 90.0 - angle) <= TAIL_ANGLE
+    reason = (f"a {choice}: the tail blade spreads {af:.2f}× more along its span than across, "
+              f"which lies {angle:.0f}° from {what}"
+              + (" (flukes)" if whale else " (a tail fin)"))
+    if kind == CETACEAN_SHAPE:
+        return Decision("shape", CETACEAN_SHAPE, FISH_SHAPE, af, TAIL_ASPECT,
+                        "a cetacean, as named; " + reason, forced=True)
+    decided = clear and af >= TAIL_ASPECT and aref >= DEPTH_RATIO
+    return Decision("shape", choice, FISH_SHAPE if whale else CETACEAN_SHAPE, af,
+                    TAIL_ASPECT, reason, forced=bool(decided))
+
+
+def _dorsal_and_lateral(P, mid, n, asym_d, asym_l, ax, flukes=None) -> tuple:
     """Rule 2, second part: the dorsal direction and the input axes nearest it.
 
-    Returns ``n`` (the deeper direction when the body is nearly as symmetric both ways),
-    the dorsal and lateral axis indices, the ratio of the two asymmetries, how much
-    deeper than wide the body is, and whether the plane is decided (by the mirror's
-    margin, or for a body symmetric both ways by its depth).
+    ``flukes``: for a cetacean (rule 5), the span of its flukes and whether it counts
+    (a decided cetacean, or one named whose flukes spread clearly); None for a fish.
+    Returns ``n`` (when the body is nearly as symmetric both ways: the deeper direction,
+    or a cetacean's across its flukes), the dorsal and lateral axis indices, the ratio of
+    the two asymmetries, how much deeper than wide the body is (or the flukes' aspect),
+    and whether the plane is decided (by the mirror's margin, or for a body symmetric
+    both ways by its depth or its flukes).
     """
     ratio = asym_l / max(asym_d, 1e-300)
     depth_ratio = 1.0
     decided = ratio >= SYMMETRY_RATIO
-    if not decided:
+    if not decided and flukes is not None:
+        f, af, counts = flukes
+        across = np.cross(mid.a, f)
+        across /= np.linalg.norm(across)
+        agree = abs(float(across @ n)) >= np.cos(np.radians(TAIL_ANGLE))
+        n, depth_ratio = across, af
+        decided = counts and (ratio < MIRROR_TIE or agree)
+    elif not decided:
         # Symmetric (nearly) both ways, as an elliptic trout: a fish is deeper than wide.
         other = np.cross(mid.a, n)
         deep, wide = np.std(mid.across(P, other)), np.std(mid.across(P, n))
@@ -430,7 +486,8 @@ def _dorsal_and_lateral(P, mid, n, asym_d, asym_l, ax) -> tuple:
     return n, dor, lat, ratio, depth_ratio, bool(decided)
 
 
-def _symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both, decided) -> str:
+def _symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both, decided,
+                     whale=False) -> str:
     """The sentence of rule 2: the lateral axis, the plane it was found across, its margin."""
     off = float(np.degrees(np.arccos(min(1.0, abs(n[dor])))))
     how = ("mirror symmetric across the plane through the curved midline " if bent
@@ -443,6 +500,9 @@ def _symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both, decided) 
            if bent else "")
         + (f"; the dorsal direction lies {off:.0f}° off {AXES[dor]}" if off > 10 else "")
         + ("" if ratio >= SYMMETRY_RATIO else
+           "; nearly as symmetric across both planes, so the direction across the flukes "
+           f"was taken as dorsal (they spread {depth_ratio:.2f}× more sideways)"
+           + ("" if decided else ": undecided") if whale else
            f"; nearly as symmetric across both planes, so the deeper direction was taken as "
            f"dorsal ({depth_ratio:.2f}× deeper than wide; a fish is compressed sideways)"
            + ("" if decided else ": undecided")))
@@ -500,8 +560,9 @@ def guess_orientation(
         Vertices in the file's coordinates.
     F : ndarray of int, shape (m, 3)
         Faces of the body (one closed surface is best; an open one still works).
-    kind : {"fish", "human"}
-        Which back-versus-belly rule to use.
+    kind : {"fish", "cetacean", "human"}
+        Which rules to use: a fish (told from a cetacean by its tail, rule 5), a
+        cetacean (named), a human.
     samples : int
         Surface samples used by the rules.
     seed : int
@@ -528,17 +589,6 @@ def guess_orientation(
     L = float(np.ptp(ta))
     d_axis = Decision("body axis", AXES[ax], AXES[second], spread, SPREAD_RATIO, reason)
 
-    # Rule 2: the dorsal direction lies in the (possibly curved) plane of symmetry.
-    tree = cKDTree(P)
-    mid, fit, n, asym_d, asym_l, bent, both = _plane_of_symmetry(P, c, e1, L, tree)
-    n, dor, lat, ratio, depth_ratio, plane_ok = _dorsal_and_lateral(P, mid, n, asym_d, asym_l,
-                                                                    ax)
-    d_plane = Decision("plane", AXES[dor], AXES[lat], ratio if ratio >= SYMMETRY_RATIO
-                       else depth_ratio, SYMMETRY_RATIO if ratio >= SYMMETRY_RATIO
-                       else DEPTH_RATIO,
-                       _symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both,
-                                        plane_ok), forced=plane_ok)
-
     # Rule 3: head at the thick end.
     offset = float(-(ta.min() + ta.max()) / 2.0 / L) * np.sign(e1[ax])
     head = 1.0 if offset > 0 else -1.0
@@ -547,8 +597,13 @@ def guess_orientation(
                       f"head at {_name(ax, head)}: the volume centroid is {abs(offset):.1%} "
                       "of the length from the middle towards that end (the thicker end)")
 
+    # Rules 2 and 5: the dorsal direction lies in the (possibly curved) plane of symmetry;
+    # a fish or a cetacean by its tail.
+    mid, fit, n, dor, bent, d_plane, d_shape = _plane_and_shape(P, c, e1, L, ax, kind,
+                                                                float(np.sign(axial_vector @ e1)))
+
     # Rule 4: back versus belly, along the unsnapped dorsal direction.
-    if kind == "fish":
+    if kind != HUMAN_SHAPE:
         back, dorsal_vector, margin, reason = _fish_back(P, mid, fit, n, dor)
         d_back = Decision("back", _name(dor, back), _name(dor, -back), margin, BACK_RATIO,
                           reason)
@@ -559,10 +614,37 @@ def guess_orientation(
     decisions = (d_axis, d_plane, d_head, d_back)
     return Orientation(axial=_name(ax, -head), dorsal=_name(dor, back),
                        confident=all(d.decided for d in decisions),
-                       reasons=tuple(d.reason for d in decisions), tilt=tilt, extents=ext,
-                       axial_vector=axial_vector, dorsal_vector=dorsal_vector,
-                       bent=bool(bent), decisions=decisions,
-                       axial_off=_off_axis(axial_vector), dorsal_off=_off_axis(dorsal_vector))
+                       reasons=tuple(d.reason for d in (*decisions, *filter(None, [d_shape]))),
+                       tilt=tilt, extents=ext, axial_vector=axial_vector,
+                       dorsal_vector=dorsal_vector, bent=bent,
+                       decisions=decisions, axial_off=_off_axis(axial_vector),
+                       dorsal_off=_off_axis(dorsal_vector), shape=d_shape)
+
+
+def _plane_and_shape(P, c, e1, L, ax, kind, tail) -> tuple:
+    """Rules 2 and 5: the plane of symmetry, and (not for a human) a fish or a cetacean.
+
+    Returns the midline of the plane, the fitted midline, the dorsal direction ``n``, the
+    dorsal axis index, whether the body is bent, the plane's decision and the shape's
+    (None for a human).
+    """
+    tree = cKDTree(P)
+    mid, fit, n, asym_d, asym_l, bent, both = _plane_of_symmetry(P, c, e1, L, tree)
+    d_shape, flukes = None, None
+    if kind != HUMAN_SHAPE:
+        f, af, p, ap = tail_shape(P, fit, tail, TAIL_BLADE, TAIL_STOCK)
+        by_mirror = asym_l >= SYMMETRY_RATIO * asym_d
+        d_shape = _shape_decision(f, af, p, ap, n, by_mirror, kind)
+        if d_shape.choice == CETACEAN_SHAPE:
+            flukes = (f, af, d_shape.decided and af >= TAIL_ASPECT)
+    n, dor, lat, ratio, depth_ratio, plane_ok = _dorsal_and_lateral(P, mid, n, asym_d, asym_l,
+                                                                    ax, flukes)
+    mirror = ratio >= SYMMETRY_RATIO
+    d_plane = Decision("plane", AXES[dor], AXES[lat], ratio if mirror else depth_ratio,
+                       SYMMETRY_RATIO if mirror else TAIL_ASPECT if flukes else DEPTH_RATIO,
+                       _symmetry_reason(mid, n, dor, lat, ratio, depth_ratio, bent, both,
+                                        plane_ok, whale=flukes is not None), forced=plane_ok)
+    return mid, fit, n, dor, bool(bent), d_plane, d_shape
 
 
 def check_orientation(

@@ -88,7 +88,8 @@ class PreparedRecord:
     length_from : str
         Where the length came from (``--length``, ``--unit``, model units).
     body : str
-        Body kind, ``"fish"`` or ``"human"``.
+        Shape, ``"fish"``, ``"cetacean"`` (named or told by its flukes: a run on it
+        bends it dorsoventrally unless told otherwise) or ``"human"``.
     steps : tuple of str
         The steps taken, one line each.
     """

@@ -33,7 +33,7 @@ from undulate.mesh.repair.verdict import count_self_intersections, degenerate_fa
 from undulate.mesh.topology import face_components, half_edge_counts
 from undulate.outputs.figures.preview import plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
-from undulate.vocabulary import BODY_KINDS, DEFAULT_AXES, INPUT_AXES
+from undulate.vocabulary import DEFAULT_AXES, INPUT_AXES, SHAPE_KINDS
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -48,8 +48,9 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         "measures are given in the file's model units)",
     )
     parser.add_argument(
-        "--body", choices=BODY_KINDS, default="fish",
-        help="rule for back versus belly in the orientation found from the shape (default fish)",
+        "--body", choices=SHAPE_KINDS, default="fish",
+        help="fish, cetacean or human: the rules of the orientation found from the shape "
+        "(default fish; a fish with horizontal flukes is found a cetacean)",
     )
     parser.add_argument(
         "--repair", action="store_true",
@@ -96,7 +97,7 @@ def report_lines(
         Faces.
     scale : float, optional
         Metres per file unit; without it the measures are in the file's model units.
-    body : {"fish", "human"}
+    body : {"fish", "cetacean", "human"}
         Rule for back versus belly of the orientation line.
     found : dict, optional
         Receives the orientation found from the shape under ``"guess"`` (None when it
@@ -169,7 +170,8 @@ def report_lines(
             found["guess"] = g
         if g is not None:
             level = "every decision decided" if g.confident else "not all decided"
-            lines.append(f"orientation ({body}, from the shape): axial = {g.axial!r}, dorsal = "
+            shape = "cetacean: horizontal flukes" if g.cetacean else body
+            lines.append(f"orientation ({shape}, from the shape): axial = {g.axial!r}, dorsal = "
                          f"{g.dorsal!r} ({level}; {g.axial_off:.1f}° and {g.dorsal_off:.1f}° "
                          "off the input axes)")
             lines.extend(f"  {v}: {r}" for v, r in zip(g.verdicts(), g.reasons, strict=True))

@@ -54,7 +54,13 @@ from undulate.mesh.repair.prepare import Step, prepare
 from undulate.mesh.repair.verdict import surface_defects
 from undulate.outputs.figures.preview import is_preview, plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
-from undulate.vocabulary import BEND_PLANES, BODY_KINDS, INPUT_AXES, PREPARE_KEEP
+from undulate.vocabulary import (
+    BEND_PLANES,
+    CETACEAN_SHAPE,
+    INPUT_AXES,
+    PREPARE_KEEP,
+    SHAPE_KINDS,
+)
 
 #: The straightening of a bent body: ``(V, F, *, bend) -> (V, F, report)`` in the body frame.
 STRAIGHTEN = straighten_mesh
@@ -85,14 +91,15 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="input axis from head to tail, e.g. -z (default: from the shape)")
     parser.add_argument("--dorsal", default=None,
                         help="input axis from belly to back, e.g. +y (default: from the shape)")
-    parser.add_argument("--body", choices=BODY_KINDS, default="fish",
-                        help="fish or human: the rule that tells back from belly (default fish)")
+    parser.add_argument("--body", choices=SHAPE_KINDS, default="fish",
+                        help="fish, cetacean or human: the rules that find the orientation "
+                        "(default fish; a fish with horizontal flukes is found a cetacean)")
     parser.add_argument("--straighten", action="store_true",
                         help="unbend a body modelled bent (mid-stroke) into a straight one of "
                         "the same length (in the --bend plane)")
-    parser.add_argument("--bend", choices=BEND_PLANES, default="lateral",
+    parser.add_argument("--bend", choices=BEND_PLANES, default=None,
                         help="plane in which the body is bent, for --straighten (default "
-                        "lateral: sideways, like a fish; dorsoventral for a whale)")
+                        "lateral: sideways, like a fish; dorsoventral for a cetacean)")
     parser.add_argument("--skeleton", type=Path, default=None,
                         help="straighten along this midline (implies --straighten): points "
                         "x y z from nose to tail in the mesh file's coordinates, one per line, "
@@ -232,7 +239,7 @@ def _run(args: argparse.Namespace, out) -> int:
                   unit=chosen["scale"] if metres else None, axial=chosen["axial"],
                   dorsal=chosen["dorsal"], rotation=tuple(map(tuple, chosen["R"].tolist())),
                   frame_from=chosen["from"], confident=chosen["confident"], length=L,
-                  metres=metres, length_from=chosen["length_from"], body=args.body,
+                  metres=metres, length_from=chosen["length_from"], body=chosen["shape"],
                   steps=tuple(line for step in result.steps for line in step.lines()))
     written, rec, picture = target, record_path(target), target.with_suffix(".png")
     # the three files or none: each written to a temporary sibling, all renamed at the end
@@ -282,6 +289,7 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
         steps = []
         confident, how = True, "given"
         tilt, R = 0.0, None  # a body tilted off the input axes: rotated by its own frame
+        shape = args.body
         if source_record is not None and args.axial is None:
             axial, dorsal, _ = recorded_frame(source_record, unit=args.unit, where=path,
                                               option="--")
@@ -289,12 +297,14 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
             steps.append(Step("orientation", False,
                               f"read from {record_path(path).name}: the file is in the body "
                               f"frame already (prepared from {source_record.source})"))
+            shape = source_record.body if args.body == "fish" else args.body
         elif args.axial is None:
             g = guess_orientation(V, F, kind=args.body)
             # an undecided axis is refused here with its candidates (one policy with run)
             pick = axes_from_shape(g, dict.fromkeys(INPUT_AXES), source=path, give=_give)
             axial, dorsal = pick[INPUT_AXES[0]], pick[INPUT_AXES[1]]
             confident, how = bool(g.confident), "shape"
+            shape = CETACEAN_SHAPE if g.cetacean else shape
             steps.append(Step("orientation", False,
                               f"found from the shape: axial = {axial!r}, dorsal = {dorsal!r} "
                               "(every decision decided; give --axial and --dorsal to "
@@ -313,7 +323,8 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
         frame = BodyFrame.from_axes(axial, dorsal, unit=scale)
         if R is not None:
             frame = dataclasses.replace(frame, R=R)
-        chosen.update(axial=axial, dorsal=dorsal, R=frame.R, scale=scale, confident=confident)
+        chosen.update(axial=axial, dorsal=dorsal, R=frame.R, scale=scale, confident=confident,
+                      shape=shape)
         chosen["from"] = how
         if np.array_equal(frame.R, np.eye(3)) and scale == 1.0:
             steps.append(Step("body frame", False, "already x head -> tail, z back"))
@@ -327,8 +338,8 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
         if args.straighten or skeleton is not None:
             sk = None if skeleton is None else frame.to_body(skeleton)
             try:
-                V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", "lateral"),
-                                          skeleton=sk)
+                V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", None) or (
+                    "dorsoventral" if shape == CETACEAN_SHAPE else "lateral"), skeleton=sk)
             except (MeshDefectError, ConfigError) as exc:  # name the file it is about
                 about = skeleton_file if str(exc).startswith("skeleton:") else path
                 raise type(exc)(f"{about}: {exc}") from exc

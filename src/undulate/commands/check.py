@@ -7,6 +7,10 @@ oriented, components, genus), measures (volume, area, bounding box; in metres wi
 (:func:`undulate.body.orientation.guess_orientation`), the defects of the one verdict
 (:mod:`undulate.mesh.repair.verdict`, the same list and words ``prepare`` and ``run`` use,
 each with the fix that removes it), then ``CFD-clean: yes`` or ``CFD-clean: no``.
+When a defect's fix is ``undulate prepare``, its repairs are tried on the surface (nothing
+written) and ``prepare:`` says whether they leave it clean, or which defects they leave
+(those lines then say that ``prepare`` does not fix them), and whether the orientation
+needs ``--axial``/``--dorsal`` for ``prepare`` to go on.
 ``--preview OUT.png`` draws the mesh from the side and from above in the frame found
 (or given, or recorded by ``prepare``), saying in red when the guess is uncertain.
 """
@@ -14,6 +18,7 @@ each with the fix that removes it), then ``CFD-clean: yes`` or ``CFD-clean: no``
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -21,15 +26,27 @@ import numpy as np
 
 from undulate.atomic import atomic_path
 from undulate.body.frame import BodyFrame, parse_unit
-from undulate.body.orientation import TILT_BOUND, candidates, guess_orientation, tilt_angle
+from undulate.body.orientation import (
+    TILT_BOUND,
+    candidates,
+    frame_rotation,
+    guess_orientation,
+    tilt_angle,
+)
 from undulate.body.prepared import read_record, record_path, recorded_frame
 from undulate.errors import ConfigError, MeshDefectError, OutputError
 from undulate.inputs import check_output_file
 from undulate.mesh.io.read import load_mesh
 from undulate.mesh.io.stl import deduplicate, read_stl, write_stl
 from undulate.mesh.measures import area, volume
+from undulate.mesh.repair.prepare import prepare
 from undulate.mesh.repair.repair import repair_surface
-from undulate.mesh.repair.verdict import count_self_intersections, degenerate_faces, surface_defects
+from undulate.mesh.repair.verdict import (
+    PREPARE,
+    count_self_intersections,
+    degenerate_faces,
+    surface_defects,
+)
 from undulate.mesh.topology import face_components, half_edge_counts
 from undulate.outputs.figures.preview import plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
@@ -259,6 +276,8 @@ def _run(args: argparse.Namespace, out) -> int:
     found: dict = {}
     lines, clean = report_lines(V, F, scale=scale, body=getattr(args, "body", "fish"),
                                 found=found)
+    if any(PREPARE in line for line in lines if line.startswith("defect:")):
+        lines = prepare_verdict(V, F, lines, found.get("guess"), path)
     for line in lines:
         print(line, file=out)
     print(f"CFD-clean: {_yes(clean)}", file=out)
@@ -271,6 +290,37 @@ def _run(args: argparse.Namespace, out) -> int:
             write_stl(target, V, F, protect=[path])
         print(f"written: {target}", file=out)
     return 0 if clean else MeshDefectError.exit_code
+
+
+def prepare_verdict(V, F, lines: list, guess, path: Path) -> list:
+    """The report with ``prepare:`` lines: what its repairs leave, tried on ``V``, ``F``.
+
+    When the repairs leave defects, the defect lines whose fix was ``undulate prepare``
+    say it does not fix them (the defects it leaves, and a way that works: a modelling
+    tool).  When the orientation would be refused, the axes to give are named.
+    """
+    try:
+        result = prepare(V, F)
+        left = [d.text for d in result.defects]
+    except MeshDefectError as exc:
+        left = [str(exc).removeprefix("mesh: ")]
+    out = list(lines)
+    if left:
+        out = [line.replace(f"fix: {PREPARE}", f"not fixed by {PREPARE} (see prepare: below)")
+               if line.startswith("defect:") else line for line in out]
+        out.append(f"prepare: its repairs leave {'; '.join(left)}; repair the mesh in a "
+                   "modelling tool (undulate prepare would refuse it)")
+    else:
+        done = [s.summary for s in result.steps if s.changed]
+        out.append(f"prepare: its repairs leave the surface CFD-clean ({'; '.join(done)}); "
+                   f"undulate prepare {path} --out FIXED.stl")
+    if guess is not None:
+        missing = [axis for axis in INPUT_AXES if guess.undecided(axis)]
+        if missing:
+            out.append("prepare: the shape does not decide " + " and ".join(missing)
+                       + "; give " + ", ".join(f"--{a} (one of {', '.join(candidates(guess, a))})"
+                                              for a in missing))
+    return out
 
 
 def _preview(V, F, path: Path, picture: Path, args, scale, guess) -> None:
@@ -294,6 +344,10 @@ def _preview(V, F, path: Path, picture: Path, args, scale, guess) -> None:
         unsure.append("the orientation could not be found from the shape: the file's axes "
                       "are drawn; give --axial and --dorsal")
     frame = BodyFrame.from_axes(axial, dorsal, unit=1.0 if scale is None else scale)
+    if how == "found from the shape" and max(guess.axial_off, guess.dorsal_off) > TILT_BOUND \
+            and not guess.bent:  # drawn turned onto its own axes, as prepare would write it
+        frame = dataclasses.replace(frame, R=frame_rotation(guess))
+        how += f", rotated {tilt_angle(guess):.1f}° onto its own axes as prepare would"
     metres = scale is not None or (record is not None and record.metres)
     with atomic_path(picture) as tmp:
         plot_preview(frame.to_body(V), F, tmp, name=path.name,

@@ -196,3 +196,44 @@ def test_preview_never_replaces_the_mesh_and_is_refused_before_reading(sphere_st
         with pytest.raises(OutputError, match=match):
             run(tmp_path / "not-read.stl", "--preview", png)
     assert sphere_stl.read_bytes()[:5] != b"\x89PNG\r"
+
+
+def _defective(tmp_path, name, V, F):
+    return write_stl(tmp_path / f"{name}.stl", V, F)
+
+
+def _cases(tmp_path):
+    from undulate.body.cetacean import cetacean_mesh
+    V, F = cetacean_mesh(length=2.0, n_axial=48, n_around=16)
+    V = np.asarray(V)[:, [1, 2, 0]] * 1000.0  # axial +z, dorsal +y, millimetres
+    F = np.asarray(F)
+    ball = trimesh.creation.icosphere(1, radius=20.0)
+    loose = (np.vstack([V, np.asarray(ball.vertices) + [400.0, 400.0, 0.0]]),
+             np.vstack([F[:, ::-1], np.asarray(ball.faces) + len(V)]))
+    yield "loose_and_inward", *loose
+    yield "holed", V, np.delete(F, [100, 101, 300], axis=0)
+
+
+def test_what_check_says_of_prepare_is_what_prepare_does(tmp_path, capsys):
+    # On every mesh where check names undulate prepare, its verdict on prepare's repairs
+    # (and the axes it says to give) is what prepare then does.
+    from undulate.cli import main
+    seen = set()
+    for name, V, F in _cases(tmp_path):
+        src = _defective(tmp_path, name, V, F)
+        _, text = run(src)
+        assert "fix: undulate prepare" in text or "not fixed by undulate prepare" in text, text
+        verdict = [line for line in text.splitlines() if line.startswith("prepare:")]
+        assert verdict, text
+        ok = "leave the surface CFD-clean" in verdict[0]
+        seen.add(ok)
+        argv = ["prepare", str(src), "--out", str(tmp_path / f"{name}_p.stl")]
+        for line in verdict[1:]:  # the axes check says to give: its first candidate each
+            argv += [x for m in re.finditer(r"--(\w+) \(one of ([^,)]+)", line)
+                     for x in (f"--{m.group(1)}", m.group(2))]
+        if "--dorsal" in argv and "--axial" not in argv:
+            argv += ["--axial", "+z"]
+        code = main(argv)
+        err = capsys.readouterr().err
+        assert (code == 0) == ok, (name, verdict, err)
+    assert True in seen, seen

@@ -113,3 +113,23 @@ def test_fish_axes_refuse_a_tilted_body_and_name_prepare(tmp_path):
     with pytest.raises(ConfigError, match=r"the body lies 15\.\d° off the input axes.*"
                                            r"undulate prepare"):
         fish_axes(W, F, validate({"mesh": {"path": path, "dorsal": "+z"}}), [])
+
+
+def test_a_cetacean_given_no_wave_runs_the_cetacean_preset_bent_dorsoventrally():
+    import dataclasses as dc
+
+    from undulate.body.build import CETACEAN_NOTE, _cetacean_bend, cetacean_motion
+    from undulate.body.cetacean import cetacean_body
+
+    bare = validate({"mesh": {"path": "whale.stl"}})
+    notes = []
+    assert _cetacean_bend(bare, None, True, notes) == "dorsoventral" and notes == [CETACEAN_NOTE]
+    body = dc.replace(cetacean_body(n_axial=20, n_around=8), bend="dorsoventral",
+                      notes=(CETACEAN_NOTE,))
+    assert cetacean_motion(bare, body).motion["preset"] == "cetacean"
+    for given in ({"motion": {"preset": "carangiform"}}, {"body": {"bend": "lateral"}}):
+        s = validate({"mesh": {"path": "whale.stl"}, **given})
+        assert _cetacean_bend(s, s.get("body", "bend"), True, []) == s.get("body", "bend")
+        assert cetacean_motion(s, body) is s
+    assert _cetacean_bend(bare, None, False, []) is None  # a fish keeps its default
+    assert cetacean_motion(bare, dc.replace(body, notes=())) is bare

@@ -34,6 +34,9 @@ from undulate.vocabulary import CETACEAN_SHAPE, INPUT_AXES, PRESET_BEND_PLANE
 
 #: The keys of ``[motion]`` that choose a wave; with none given a cetacean gets its own.
 WAVE_KEYS = ("preset", "expression", "table", "parameters")
+#: The note of a body that :func:`read_body` bent dorsoventrally for being a cetacean.
+CETACEAN_NOTE = ("a cetacean (horizontal flukes): bent dorsoventrally with the cetacean "
+                 "preset; give motion.preset or body.bend for another wave")
 
 
 def build_body(settings: Settings, *, repair: bool = False) -> Body:
@@ -212,8 +215,7 @@ def _cetacean_bend(settings: Settings, bend, cetacean: bool, notes: list):
     """A cetacean given no bend plane and no wave bends dorsoventrally (its own preset)."""
     if not cetacean or bend is not None or any(k in settings.motion for k in WAVE_KEYS):
         return bend
-    notes.append("a cetacean (horizontal flukes): bent dorsoventrally with the cetacean "
-                 "preset; give motion.preset or body.bend for another wave")
+    notes.append(CETACEAN_NOTE)
     return "dorsoventral"
 
 
@@ -223,7 +225,7 @@ def cetacean_motion(settings: Settings, body: Body) -> Settings:
     :func:`read_body` bent such a body dorsoventrally (the body's shape or its record
     said it was a cetacean); its wave is then the ``cetacean`` preset's.
     """
-    if (body.kind != "fish" or body.bend != "dorsoventral" or bend_plane(settings) is not None
+    if (CETACEAN_NOTE not in body.notes or bend_plane(settings) is not None
             or any(k in settings.motion for k in WAVE_KEYS)):
         return settings
     return dataclasses.replace(settings, motion={**settings.motion, "preset": CETACEAN_SHAPE})

@@ -445,3 +445,12 @@ def test_the_stl_its_record_and_preview_are_written_together_or_not_at_all(tmp_p
     assert code == OutputError.exit_code and "No space left" in err
     assert {p.name: p.read_bytes() for p in tmp_path.glob("fish_b*")} == before  # all old
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary
+
+
+def test_a_volume_changed_beyond_the_tolerance_is_warned():
+    from undulate.commands.prepare import VOLUME_TOLERANCE, volume_warning
+
+    assert volume_warning(None) == "" and volume_warning(VOLUME_TOLERANCE) == ""
+    assert volume_warning(-0.56) == ""  # the straightened dolphin
+    text = volume_warning(-21.3)  # the low-poly toy, its fins refilled
+    assert text.startswith("warning: the volume changed by -21.30 % (more than 1 %)"), text

@@ -62,6 +62,11 @@ from undulate.vocabulary import (
     SHAPE_KINDS,
 )
 
+#: Volume change (percent, written body against the body as found) beyond which prepare
+#: warns, in its output and its record: the repairs (a refill of crossing faces) or the
+#: straightening changed the body more than its meshing does (the survey's prepared
+#: bodies, the toy apart, changed by at most 0.56 %, the dolphin straightened).
+VOLUME_TOLERANCE = 1.0
 #: The straightening of a bent body: ``(V, F, *, bend) -> (V, F, report)`` in the body frame.
 STRAIGHTEN = straighten_mesh
 #: How to install MeshLab's ``pymeshlab``, which ``--faces`` resamples through (about 280 MB,
@@ -235,12 +240,19 @@ def _run(args: argparse.Namespace, out) -> int:
         )
     metres = chosen["metres"]
     L = float(np.ptp(result.V[np.unique(result.F), 0]))
+    total = chosen["scale"]
+    change = (None if result.volume_in is None else
+              100 * (result.volume_out * (1 / total) ** 3 / result.volume_in - 1))
+    big = volume_warning(change)
+    if big:
+        print(big, file=out)
     record = dict(source=str(path), source_sha256=file_sha256(path),
                   unit=chosen["scale"] if metres else None, axial=chosen["axial"],
                   dorsal=chosen["dorsal"], rotation=tuple(map(tuple, chosen["R"].tolist())),
                   frame_from=chosen["from"], confident=chosen["confident"], length=L,
                   metres=metres, length_from=chosen["length_from"], body=chosen["shape"],
-                  steps=tuple(line for step in result.steps for line in step.lines()))
+                  steps=tuple(line for step in result.steps for line in step.lines())
+                  + ((big,) if big else ()))
     written, rec, picture = target, record_path(target), target.with_suffix(".png")
     # the three files or none: each written to a temporary sibling, all renamed at the end
     # (a failure in any, a full disk, removes every temporary and leaves the old ones)
@@ -254,9 +266,7 @@ def _run(args: argparse.Namespace, out) -> int:
     Vw, Fw = deduplicate(read_stl(written).triangles)
     left = surface_defects(Vw, Fw)
     units = "m" if metres else "model units (give --unit or --length for metres)"
-    total = chosen["scale"]
-    vol = ("" if result.volume_in is None else
-           f"volume {100 * (result.volume_out * (1 / total) ** 3 / result.volume_in - 1):+.4f} %, ")
+    vol = "" if change is None else f"volume {change:+.4f} %, "
     print(f"changes: {vol}Hausdorff distance of the repairs {result.hausdorff / result.length:.2e}"
           " of the length", file=out)
     print(f"body length: {L:.6g} {units} (x extent of the written surface; "
@@ -274,6 +284,28 @@ def _run(args: argparse.Namespace, out) -> int:
         )
     print(f"CFD-clean: yes ({time.perf_counter() - t0:.1f} s)", file=out)
     return 0
+
+
+def volume_warning(change) -> str:
+    """The warning of a prepare that changed the volume by more than ``VOLUME_TOLERANCE``.
+
+    Parameters
+    ----------
+    change : float or None
+        Volume change of the written body against the body as found, percent (None:
+        the body as found had no volume).
+
+    Returns
+    -------
+    str
+        Empty within the tolerance.
+    """
+    if change is None or abs(change) <= VOLUME_TOLERANCE:
+        return ""
+    return (f"warning: the volume changed by {change:+.2f} % (more than {VOLUME_TOLERANCE:g} %): "
+            "the repairs cut away or refilled parts of the surface (pieces that cross each "
+            "other, as fins pushed through a low-poly body); compare the preview with the "
+            "original, or repair the crossing parts in a modelling tool")
 
 
 def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,

@@ -208,10 +208,10 @@ def _cases(tmp_path):
     V = np.asarray(V)[:, [1, 2, 0]] * 1000.0  # axial +z, dorsal +y, millimetres
     F = np.asarray(F)
     ball = trimesh.creation.icosphere(1, radius=20.0)
-    loose = (np.vstack([V, np.asarray(ball.vertices) + [400.0, 400.0, 0.0]]),
-             np.vstack([F[:, ::-1], np.asarray(ball.faces) + len(V)]))
-    yield "loose_and_inward", *loose
-    yield "holed", V, np.delete(F, [100, 101, 300], axis=0)
+    # a loose part, inward faces and holes: all of prepare's repairs, one mesh (cheap)
+    holed = np.delete(F, [100, 101, 300], axis=0)
+    yield "loose_inward_holed", np.vstack([V, np.asarray(ball.vertices) + [400.0, 400.0, 0.0]]), \
+        np.vstack([holed[:, ::-1], np.asarray(ball.faces) + len(V)])
 
 
 def test_what_check_says_of_prepare_is_what_prepare_does(tmp_path, capsys):

@@ -54,8 +54,19 @@ from undulate.mesh.repair.prepare import Step, prepare
 from undulate.mesh.repair.verdict import surface_defects
 from undulate.outputs.figures.preview import is_preview, plot_preview
 from undulate.signals import exit_at_once, hold_sigterm
-from undulate.vocabulary import BEND_PLANES, BODY_KINDS, INPUT_AXES, PREPARE_KEEP
+from undulate.vocabulary import (
+    BEND_PLANES,
+    CETACEAN_SHAPE,
+    INPUT_AXES,
+    PREPARE_KEEP,
+    SHAPE_KINDS,
+)
 
+#: Volume change (percent, written body against the body as found) beyond which prepare
+#: warns, in its output and its record: the repairs (a refill of crossing faces) or the
+#: straightening changed the body more than its meshing does (the survey's prepared
+#: bodies, the toy apart, changed by at most 0.56 %, the dolphin straightened).
+VOLUME_TOLERANCE = 1.0
 #: The straightening of a bent body: ``(V, F, *, bend) -> (V, F, report)`` in the body frame.
 STRAIGHTEN = straighten_mesh
 #: How to install MeshLab's ``pymeshlab``, which ``--faces`` resamples through (about 280 MB,
@@ -85,14 +96,15 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="input axis from head to tail, e.g. -z (default: from the shape)")
     parser.add_argument("--dorsal", default=None,
                         help="input axis from belly to back, e.g. +y (default: from the shape)")
-    parser.add_argument("--body", choices=BODY_KINDS, default="fish",
-                        help="fish or human: the rule that tells back from belly (default fish)")
+    parser.add_argument("--body", choices=SHAPE_KINDS, default="fish",
+                        help="fish, cetacean or human: the rules that find the orientation "
+                        "(default fish; a fish with horizontal flukes is found a cetacean)")
     parser.add_argument("--straighten", action="store_true",
                         help="unbend a body modelled bent (mid-stroke) into a straight one of "
                         "the same length (in the --bend plane)")
-    parser.add_argument("--bend", choices=BEND_PLANES, default="lateral",
+    parser.add_argument("--bend", choices=BEND_PLANES, default=None,
                         help="plane in which the body is bent, for --straighten (default "
-                        "lateral: sideways, like a fish; dorsoventral for a whale)")
+                        "lateral: sideways, like a fish; dorsoventral for a cetacean)")
     parser.add_argument("--skeleton", type=Path, default=None,
                         help="straighten along this midline (implies --straighten): points "
                         "x y z from nose to tail in the mesh file's coordinates, one per line, "
@@ -228,12 +240,19 @@ def _run(args: argparse.Namespace, out) -> int:
         )
     metres = chosen["metres"]
     L = float(np.ptp(result.V[np.unique(result.F), 0]))
+    total = chosen["scale"]
+    change = (None if result.volume_in is None else
+              100 * (result.volume_out * (1 / total) ** 3 / result.volume_in - 1))
+    big = volume_warning(change)
+    if big:
+        print(big, file=out)
     record = dict(source=str(path), source_sha256=file_sha256(path),
                   unit=chosen["scale"] if metres else None, axial=chosen["axial"],
                   dorsal=chosen["dorsal"], rotation=tuple(map(tuple, chosen["R"].tolist())),
                   frame_from=chosen["from"], confident=chosen["confident"], length=L,
-                  metres=metres, length_from=chosen["length_from"], body=args.body,
-                  steps=tuple(line for step in result.steps for line in step.lines()))
+                  metres=metres, length_from=chosen["length_from"], body=chosen["shape"],
+                  steps=tuple(line for step in result.steps for line in step.lines())
+                  + ((big,) if big else ()))
     written, rec, picture = target, record_path(target), target.with_suffix(".png")
     # the three files or none: each written to a temporary sibling, all renamed at the end
     # (a failure in any, a full disk, removes every temporary and leaves the old ones)
@@ -247,9 +266,7 @@ def _run(args: argparse.Namespace, out) -> int:
     Vw, Fw = deduplicate(read_stl(written).triangles)
     left = surface_defects(Vw, Fw)
     units = "m" if metres else "model units (give --unit or --length for metres)"
-    total = chosen["scale"]
-    vol = ("" if result.volume_in is None else
-           f"volume {100 * (result.volume_out * (1 / total) ** 3 / result.volume_in - 1):+.4f} %, ")
+    vol = "" if change is None else f"volume {change:+.4f} %, "
     print(f"changes: {vol}Hausdorff distance of the repairs {result.hausdorff / result.length:.2e}"
           " of the length", file=out)
     print(f"body length: {L:.6g} {units} (x extent of the written surface; "
@@ -269,6 +286,28 @@ def _run(args: argparse.Namespace, out) -> int:
     return 0
 
 
+def volume_warning(change) -> str:
+    """The warning of a prepare that changed the volume by more than ``VOLUME_TOLERANCE``.
+
+    Parameters
+    ----------
+    change : float or None
+        Volume change of the written body against the body as found, percent (None:
+        the body as found had no volume).
+
+    Returns
+    -------
+    str
+        Empty within the tolerance.
+    """
+    if change is None or abs(change) <= VOLUME_TOLERANCE:
+        return ""
+    return (f"warning: the volume changed by {change:+.2f} % (more than {VOLUME_TOLERANCE:g} %): "
+            "the repairs cut away or refilled parts of the surface (pieces that cross each "
+            "other, as fins pushed through a low-poly body); compare the preview with the "
+            "original, or repair the crossing parts in a modelling tool")
+
+
 def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
                      skeleton=None, skeleton_file=None):
     """The ``transform`` of :func:`prepare`: orientation, body frame, straightening, length.
@@ -282,6 +321,7 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
         steps = []
         confident, how = True, "given"
         tilt, R = 0.0, None  # a body tilted off the input axes: rotated by its own frame
+        shape = args.body
         if source_record is not None and args.axial is None:
             axial, dorsal, _ = recorded_frame(source_record, unit=args.unit, where=path,
                                               option="--")
@@ -289,12 +329,14 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
             steps.append(Step("orientation", False,
                               f"read from {record_path(path).name}: the file is in the body "
                               f"frame already (prepared from {source_record.source})"))
+            shape = source_record.body if args.body == "fish" else args.body
         elif args.axial is None:
             g = guess_orientation(V, F, kind=args.body)
             # an undecided axis is refused here with its candidates (one policy with run)
             pick = axes_from_shape(g, dict.fromkeys(INPUT_AXES), source=path, give=_give)
             axial, dorsal = pick[INPUT_AXES[0]], pick[INPUT_AXES[1]]
             confident, how = bool(g.confident), "shape"
+            shape = CETACEAN_SHAPE if g.cetacean else shape
             steps.append(Step("orientation", False,
                               f"found from the shape: axial = {axial!r}, dorsal = {dorsal!r} "
                               "(every decision decided; give --axial and --dorsal to "
@@ -313,7 +355,8 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
         frame = BodyFrame.from_axes(axial, dorsal, unit=scale)
         if R is not None:
             frame = dataclasses.replace(frame, R=R)
-        chosen.update(axial=axial, dorsal=dorsal, R=frame.R, scale=scale, confident=confident)
+        chosen.update(axial=axial, dorsal=dorsal, R=frame.R, scale=scale, confident=confident,
+                      shape=shape)
         chosen["from"] = how
         if np.array_equal(frame.R, np.eye(3)) and scale == 1.0:
             steps.append(Step("body frame", False, "already x head -> tail, z back"))
@@ -327,8 +370,8 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
         if args.straighten or skeleton is not None:
             sk = None if skeleton is None else frame.to_body(skeleton)
             try:
-                V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", "lateral"),
-                                          skeleton=sk)
+                V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", None) or (
+                    "dorsoventral" if shape == CETACEAN_SHAPE else "lateral"), skeleton=sk)
             except (MeshDefectError, ConfigError) as exc:  # name the file it is about
                 about = skeleton_file if str(exc).startswith("skeleton:") else path
                 raise type(exc)(f"{about}: {exc}") from exc

@@ -454,3 +454,18 @@ def test_a_volume_changed_beyond_the_tolerance_is_warned():
     assert volume_warning(-0.56) == ""  # the straightened dolphin
     text = volume_warning(-21.3)  # the low-poly toy, its fins refilled
     assert text.startswith("warning: the volume changed by -21.30 % (more than 1 %)"), text
+
+
+def test_the_rounded_surface_is_the_one_an_stl_reads_back(tmp_path):
+    from undulate.commands.prepare import stl_rounded
+
+    rng = np.random.default_rng(7)
+    m = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
+    V = m.vertices @ trimesh.transformations.random_rotation_matrix(rng.random(3))[:3, :3].T
+    V = V * 0.184475 + 1e3 * rng.standard_normal(3)  # far from the origin: coarse float32
+    write_stl(tmp_path / "s.stl", V, m.faces)
+    Vr, Fr = deduplicate(read_stl(tmp_path / "s.stl").triangles)
+    Vs, Fs = stl_rounded(V, np.asarray(m.faces))
+    assert np.array_equal(Vs, Vr) and np.array_equal(Fs, Fr)
+    moved = np.abs(Vs[Fs] - V[m.faces]).max()  # corner by corner: rounded, by float32's step
+    assert 0 < moved < 1e3 * 2.0**-23

@@ -238,6 +238,7 @@ def _run(args: argparse.Namespace, out) -> int:
             f"{path}: prepare could not fix everything; nothing written: "
             + "; ".join(d.text for d in result.defects) + fix
         )
+    result = _clean_after_rounding(result, args.keep, out, target)
     metres = chosen["metres"]
     L = float(np.ptp(result.V[np.unique(result.F), 0]))
     total = chosen["scale"]
@@ -284,6 +285,54 @@ def _run(args: argparse.Namespace, out) -> int:
         )
     print(f"CFD-clean: yes ({time.perf_counter() - t0:.1f} s)", file=out)
     return 0
+
+
+#: Repair passes on the float32-rounded surface before prepare gives up on it.
+ROUNDING_PASSES = 3
+
+
+def stl_rounded(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The surface as a binary STL stores it and reads back: float32 corners, merged.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        Vertices.
+    F : ndarray of int, shape (m, 3)
+        Faces.
+
+    Returns
+    -------
+    V, F : ndarray
+        The corners rounded to float32 (then float64) and exactly equal ones merged, as
+        :func:`~undulate.mesh.io.stl.read_stl` followed by ``deduplicate`` gives them.
+    """
+    return deduplicate(V.astype(np.float32).astype(np.float64)[F])
+
+
+def _clean_after_rounding(result, keep: str, out, target: Path):
+    """The prepared surface made clean in STL's float32 coordinates, before it is written.
+
+    Rounding a surface that was clean in float64 can make a sliver degenerate or two
+    faces that share a vertex cross (a body rotated off its file axes, scaled to metres).
+    The repairs are run again on the rounded surface, up to :data:`ROUNDING_PASSES`
+    times, each result rounded again; what still fails is refused with nothing written.
+    """
+    V, F = stl_rounded(result.V, result.F)
+    for _ in range(ROUNDING_PASSES):
+        left = surface_defects(V, F)
+        if not left:
+            return dataclasses.replace(result, V=V, F=F)
+        print("float32: rounding to STL's coordinates made " + "; ".join(
+            d.text for d in left) + "; repaired again on the rounded surface", file=out)
+        again = prepare(V, F, keep=keep)
+        if again.defects:
+            break
+        V, F = stl_rounded(again.V, again.F)
+    raise MeshDefectError(
+        f"{target}: rounding to the float32 coordinates of STL leaves it unclean: "
+        + "; ".join(d.text for d in surface_defects(V, F)) + "; nothing written; prepare it "
+        "again from the original with a different --faces")
 
 
 def volume_warning(change) -> str:

@@ -24,7 +24,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "undulate"
 #: Rank of each stage; a module may import only modules of its own or a lower rank.
 STAGES = {
     "errors": 0, "vocabulary": 0, "planar": 0, "limits": 0,
-    "atomic": 1, "progress": 1, "inputs": 1, "signals": 1, "config": 1,
+    "atomic": 1, "progress": 1, "kernel_cache": 1, "inputs": 1, "signals": 1, "config": 1,
     "mesh": 2, "body": 3, "motion": 4, "deform": 5, "measure": 6, "cycle": 7,
     "outputs": 8, "job": 9, "pipeline": 10, "bench": 11, "commands": 12, "cli": 13,
     "__init__": 14,

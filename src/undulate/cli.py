@@ -173,12 +173,15 @@ def _run(args, kind: str | None) -> int:
                           overwrite=args.overwrite, on_fold=args.on_fold,
                           plots=args.plots, intersections=args.intersections,
                           repair=args.repair, momentum_free=args.momentum_free)
+    def header(body) -> None:  # before the cycle, so before its progress lines
+        print(f"{body.name}: {options.frames} frames, {body.n_faces} triangles -> "
+              f"{options.out}", flush=True)
+
     try:
-        result, summary = run_job(settings, options)
+        result, summary = run_job(settings, options, header=header)
     except UndulateError as exc:
         raise _naming_config(exc, settings.source) from exc
-    print(summary_table([summary], title=f"{summary['body']}: {summary['frames']} frames, "
-                        f"{summary['faces']} triangles -> {options.out}"))
+    print(summary_table([summary]))
     if "L0" in summary:
         unit = settings.get("mesh", "unit")
         how = f" ({summary['length_from']})" if summary.get("length_from") else (

@@ -21,7 +21,7 @@ from undulate.measure.defects import frame_defects
 from undulate.measure.metrics import FrameMetrics, measure_pose, with_intersections
 from undulate.measure.prone import ProneReference, prone_skeleton, with_prone_intersections
 from undulate.mesh.intersect.pairs import check_precision
-from undulate.progress import progress_bar
+from undulate.progress import progress_bar, stage
 from undulate.vocabulary import AUTO_FACTOR, AUTO_SECONDS, FORMAT_PRECISION, SELF_INTERSECTIONS
 
 
@@ -267,6 +267,7 @@ def run_cycle(
     t0 = time.perf_counter()
     ref = ProneReference.of(body, prone_skeleton(deformation, body))
     if rule != "none":
+        stage("self-intersections", "the input mesh's own", enabled=progress)
         # the input's own pairs, kept apart; the plan of the faces is built here once
         ref = with_prone_intersections(ref, body, precision=precision)
     if rule == "sampled":
@@ -277,7 +278,8 @@ def run_cycle(
         checked = set(range(frames)) if rule == "all" else set()
     metrics, defects, spent, interrupted = [], [], time.perf_counter() - t0, False
     stopped, cost = None, None
-    bar = progress_bar(total=frames, desc=f"{body.name} {deformation.name}", enabled=progress)
+    bar = progress_bar(total=frames, desc=f"frames: {body.name} {deformation.name}",
+                       enabled=progress)
     try:
         for k, t in enumerate(frame_times(frames)):
             t1 = time.perf_counter()

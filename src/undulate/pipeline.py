@@ -33,6 +33,7 @@ from undulate.deform.fish.fish import FishDeformation
 from undulate.deform.reference_frame import momentum_free_deformation
 from undulate.errors import MotionError, OutputError, UndulateError
 from undulate.job import JobOptions, run_claims, run_inputs
+from undulate.kernel_cache import announcing_compiles
 from undulate.measure.fish_summary import fold_summary, wave_summary
 from undulate.outputs.cfd.boundary_series import FoamSeries
 from undulate.outputs.figures.landmarks import plot_landmarks
@@ -44,11 +45,12 @@ from undulate.outputs.frames.series import VtpSeries, cycle_frequency
 from undulate.outputs.frames.stl_frame import write_stl_frame
 from undulate.outputs.graphics.animation import GlbSeries, UsdSeries
 from undulate.outputs.graphics.usd import require_usd
+from undulate.progress import stage
 from undulate.signals import hold_sigterm, raise_held_sigterm
 
 
 def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None,
-            deformation=None) -> tuple[CycleResult, dict]:
+            deformation=None, header=None) -> tuple[CycleResult, dict]:
     """Run one configured cycle and write all its outputs.
 
     Parameters
@@ -59,6 +61,9 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
         Output folder, frames and formats.
     body, deformation : optional
         Already prepared body and method (default: built from ``settings``).
+    header : callable, optional
+        ``header(body)`` called once the body and the method are ready, before the
+        cycle (the command line prints its header line there).
 
     Returns
     -------
@@ -77,8 +82,23 @@ def run_job(settings: Settings, options: JobOptions, *, body: Body | None = None
     if "usd" in options.formats:
         require_usd()  # an optional dependency: missing, refused before any work
     check_output_folder(options.out, overwrite=options.overwrite, inputs=run_inputs(settings))
-    body = body if body is not None else build_body(settings, repair=options.repair)
-    deformation = deformation if deformation is not None else build_deformation(body, settings)
+    with announcing_compiles(enabled=options.progress):
+        return _run_stages(settings, options, body, deformation, header)
+
+
+def _run_stages(settings: Settings, options: JobOptions, body: Body | None, deformation,
+                header) -> tuple[CycleResult, dict]:
+    """:func:`run_job` after the checks that need no work, its stages said as they start."""
+    if body is None:
+        path = settings.get("mesh", "path")
+        stage("reading", str(path) if path is not None else
+              f"the built-in {settings.get('body', 'kind', 'fish')}", enabled=options.progress)
+        body = build_body(settings, repair=options.repair)
+    if deformation is None:
+        stage("preparing", f"{body.name}, {body.n_faces} triangles", enabled=options.progress)
+        deformation = build_deformation(body, settings)
+    if header is not None:
+        header(body)
     base = deformation
     if options.momentum_free:
         deformation = momentum_free_deformation(deformation, body)
@@ -161,9 +181,7 @@ def _write_run(settings: Settings, options: JobOptions, body: Body, deformation,
                        intersections=intersection_rule(options.intersections),
                        precision=intersection_precision(options.formats), sink=sink,
                        progress=options.progress)
-    if not result.interrupted and result.stopped is None:
-        for s in series:
-            s.close()
+    stage("measures", "the cycle's summary", enabled=options.progress)
     summary = result.summary()
     summary.update(_extra_summary(body, deformation, options))
     summary["status"] = ("interrupted" if result.interrupted
@@ -173,12 +191,17 @@ def _write_run(settings: Settings, options: JobOptions, body: Body, deformation,
         places, lines = fold_summary(body, base, result.metrics)
         summary["fold_places"] = places
         summary["fold_guidance"] = lines
+    stage("writing", str(options.out), enabled=options.progress)
+    if not result.interrupted and result.stopped is None:
+        for s in series:
+            s.close()
     write_metrics(options.out / "metrics.csv", result)
     write_summary(options.out / "summary.json", summary)
     if stopped:
         progress["recorded"] = True
         raise stopped[0]
     if options.plots and not result.interrupted:
+        stage("plots", str(options.out / "plots"), enabled=options.progress)
         write_run_figures(options.out / "plots", body, deformation, result)
     return result, summary
 

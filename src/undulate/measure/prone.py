@@ -14,9 +14,10 @@ import numpy as np
 from undulate.body.body import Body
 from undulate.body.layout import axial_order
 from undulate.deform.pose import Deformation
+from undulate.kernel_cache import cold
 from undulate.measure.folds import CREASE_ANGLE
 from undulate.mesh.integrity import dihedral_angles, face_normals, self_intersections
-from undulate.mesh.intersect.pairs import SelfIntersectionPlan, as_written, check_precision
+from undulate.mesh.intersect.pairs import as_written, check_precision, detector_kernels, run_plan
 from undulate.mesh.measures import area, blocks, polyline_length, volume
 from undulate.mesh.topology import edge_face_table
 from undulate.vocabulary import PIVOT_NAMES
@@ -186,12 +187,17 @@ def written_vertices(body: Body, V: np.ndarray, precision: str = "float64") -> n
     return as_written(body.frame.to_input(V), precision)
 
 
-def intersection_plan(ref: ProneReference, body: Body) -> SelfIntersectionPlan:
-    """The self-intersection plan of ``body``'s faces, built once, kept on ``ref``."""
+def intersection_plan(ref: ProneReference, body: Body):
+    """The self-intersection plan of ``body``'s faces, built once, kept on ``ref``.
+
+    Compiled (:class:`SelfIntersectionPlan`), or libigl's while the compiled detector is
+    not in numba's cache and the mesh is small (:func:`~undulate.mesh.intersect.pairs.run_plan`).
+    """
     for F, plan in ref._plans:
         if F is body.F:
             return plan
-    plan = SelfIntersectionPlan.build(written_vertices(body, body.V), body.F)
+    compiled = not cold(detector_kernels())
+    plan = run_plan(written_vertices(body, body.V), body.F, compiled=compiled)
     ref._plans[:] = [(body.F, plan)]  # one body at a time
     return plan
 

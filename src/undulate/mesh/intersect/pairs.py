@@ -53,10 +53,13 @@ from undulate.mesh.intersect.predicates_nb import (
 from undulate.mesh.topology import unique_rows
 
 __all__ = [
+    "LibiglPlan",
     "SelfIntersectionPlan",
     "as_written",
     "check_precision",
+    "detector_kernels",
     "libigl_decide",
+    "run_plan",
     "self_intersections",
     "self_intersections_reference",
 ]
@@ -611,3 +614,71 @@ def self_intersections_reference(V: np.ndarray, F: np.ndarray, *,
 def threads() -> int:
     """Threads the compiled passes use (numba's setting)."""
     return int(nb.get_num_threads())
+
+
+#: Largest mesh (triangles) whose frames are tested by libigl alone while the compiled
+#: detector is not in numba's cache: libigl takes about 3 µs a triangle and frame there,
+#: 40 frames of 200 k triangles about 24 s, less than the detector's cold compile
+#: (about 150 s on 2 cores; docs/performance.md, "The first run").
+LIBIGL_COLD_FACES = 200_000
+
+
+@dataclass(frozen=True, eq=False)
+class LibiglPlan:
+    """A plan that needs no compiled kernel: each frame's pairs by libigl alone.
+
+    The same interface as :class:`SelfIntersectionPlan` (``F`` and :meth:`pairs`) and
+    the same pair set, by definition: the pairs of
+    ``igl.predicates.find_self_intersections(V, F, False)``.
+
+    Attributes
+    ----------
+    F : ndarray of int, shape (m, 3)
+        The faces as given.
+    """
+
+    F: np.ndarray
+
+    def pairs(self, V: np.ndarray, precision: str = "float64") -> np.ndarray:
+        """Pairs (k, 2) of frame ``V`` (n, 3), as :func:`self_intersections`."""
+        import igl.predicates  # heavy import, only when this plan is used
+
+        V, F = _checked(as_written(V, precision), self.F)
+        if len(F) == 0:
+            return np.empty((0, 2), np.int64)
+        return _sorted_pairs(igl.predicates.find_self_intersections(V, F, False)[1])
+
+
+def detector_kernels() -> tuple:
+    """The compiled kernels a :class:`SelfIntersectionPlan` and its frames call."""
+    return (plan_nb.morton_codes, plan_nb.plan_vertex_faces, plan_nb.plan_twins,
+            plan_nb.plan_patches, plan_nb.plan_vertex_order, plan_nb.plan_fans,
+            plan_nb.plan_edge_pairs, plan_nb.plan_edge_slots, plan_nb.plan_halos,
+            broad_nb.gather_vertices, broad_nb.frame_faces, broad_nb.tasks,
+            broad_nb.far_pairs, certificates_nb.patch_certificates, adjacent_nb.vertex_flags,
+            adjacent_nb.edge_flags, adjacent_nb.slots_of, adjacent_nb.decode_slots)
+
+
+def run_plan(V: np.ndarray, F: np.ndarray, *, compiled: bool):
+    """The plan a run tests its frames with: compiled, or libigl's while that is cheaper.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        The prone vertices (as :meth:`SelfIntersectionPlan.build`).
+    F : ndarray of int, shape (m, 3)
+        Faces.
+    compiled : bool
+        Whether the compiled detector is in numba's cache
+        (:func:`undulate.kernel_cache.cold` of :func:`detector_kernels` empty).
+
+    Returns
+    -------
+    SelfIntersectionPlan or LibiglPlan
+        :class:`LibiglPlan` when the detector is not compiled yet and the mesh has at
+        most :data:`LIBIGL_COLD_FACES` triangles (testing its frames with libigl costs
+        less than compiling), the compiled plan otherwise.  Both give the same pairs.
+    """
+    if not compiled and len(F) <= LIBIGL_COLD_FACES:
+        return LibiglPlan(F)
+    return SelfIntersectionPlan.build(V, F)

@@ -278,6 +278,7 @@ def run_cycle(
         checked = set(range(frames)) if rule == "all" else set()
     metrics, defects, spent, interrupted = [], [], time.perf_counter() - t0, False
     stopped, cost = None, None
+    stage("frames", f"{frames} of {body.name} by {deformation.name}", enabled=progress)
     bar = progress_bar(total=frames, desc=f"frames: {body.name} {deformation.name}",
                        enabled=progress)
     try:

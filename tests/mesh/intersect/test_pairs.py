@@ -17,9 +17,12 @@ from undulate.deform.fish.fish import fish_deformation  # noqa: E402
 from undulate.deform.human.chain import rigid_deformation  # noqa: E402
 from undulate.errors import MeshDefectError  # noqa: E402
 from undulate.mesh.intersect import adjacent_nb, broad_nb, certificates_nb  # noqa: E402
+from undulate.mesh.intersect import pairs as pairs_module  # noqa: E402
 from undulate.mesh.intersect.pairs import (  # noqa: E402
+    LibiglPlan,
     SelfIntersectionPlan,
     as_written,
+    run_plan,
     self_intersections,
     self_intersections_reference,
 )
@@ -167,6 +170,28 @@ def test_rigid_swimmer_frames_have_pairs_at_the_joints():
         np.testing.assert_array_equal(self_intersections(V, body.F, plan=plan,
                                                          precision="float32"), libigl(w, body.F))
     assert min(counts) > 0
+
+
+def test_libigl_plan_while_cold_finds_the_compiled_plans_pairs():
+    # a frame with pairs at the joints: the plan a cold run takes gives the same set
+    body = swimmer_body()
+    V = rigid_deformation(body).pose(3 / 8).V
+    cold, warm = (run_plan(body.V, body.F, compiled=c) for c in (False, True))
+    assert isinstance(cold, LibiglPlan) and isinstance(warm, SelfIntersectionPlan)
+    for precision in ("float64", "float32"):
+        got = self_intersections(V, body.F, plan=cold, precision=precision)
+        np.testing.assert_array_equal(got, self_intersections(V, body.F, plan=warm,
+                                                              precision=precision))
+    assert len(got) > 0
+    with pytest.raises(MeshDefectError):
+        cold.pairs(np.full_like(V, np.nan))
+
+
+def test_a_large_mesh_is_compiled_even_while_cold(monkeypatch):
+    V, F = soup(np.random.default_rng(0), 11, 0.1)
+    monkeypatch.setattr(pairs_module, "LIBIGL_COLD_FACES", 10)
+    assert isinstance(run_plan(V, F, compiled=False), SelfIntersectionPlan)
+    assert isinstance(run_plan(V, F[:10], compiled=False), LibiglPlan)
 
 
 def test_certificates_settle_most_of_a_smooth_body():

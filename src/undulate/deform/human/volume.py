@@ -342,7 +342,10 @@ class VolumeCorrectedDeformation(Deformation):
 
     @cached_property
     def _slot(self) -> np.ndarray:
-        slot = np.full(self.body.n_vertices, -1, dtype=np.int64)
+        # the index type of cubic_faces and of the hybrid's slots: one compiled version
+        # of volume_nb.cubic_terms6 serves both methods
+        it = np.int32 if max(self.body.n_vertices, self.body.n_faces) < 2**31 - 1 else np.int64
+        slot = np.full(self.body.n_vertices, -1, dtype=it)
         slot[self.moved] = np.arange(len(self.moved))
         return slot
 

@@ -72,15 +72,18 @@ def announce_compile(what: str, seconds: float | None, *, enabled: bool | None =
 
 
 #: The kernel families a run compiles, by the module that holds them: the name the
-#: announcement gives and the cold compile on 2 quiet cores (s, docs/performance.md).
+#: announcement gives and its cold compile (CPU s, docs/performance.md, "The first run"),
+#: the first match in this order.
 FAMILIES = {
-    "undulate.mesh.intersect": ("self-intersection", 150),
+    "undulate.mesh.intersect": ("self-intersection", 145),
     "undulate.measure.metrics_nb": ("measure", 9),
-    "undulate.deform.fish.table_nb": ("fish deformation", 2),
-    "undulate.deform.human": ("human deformation", 7),
+    "undulate.deform.fish.table_nb": ("fish deformation", 1),
+    "undulate.deform.human.hybrid_nb": ("hybrid deformation", 10),
+    "undulate.deform.human.spine_nb": ("hybrid deformation", 10),
+    "undulate.deform.human": ("human deformation", 5),
     "undulate.mesh.io.stl_nb": ("STL writing", 2),
-    "undulate.outputs.graphics.gltf_nb": ("glTF writing", 2),
-    "undulate.bench.chain_kernel_nb": ("bench", 2),
+    "undulate.outputs.graphics.gltf_nb": ("glTF writing", 1),
+    "undulate.bench.chain_kernel_nb": ("bench", 1),
 }
 
 

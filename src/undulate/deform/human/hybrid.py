@@ -68,6 +68,7 @@ from undulate.deform.human.chain import (
     prone_pivots,
     require_human,
 )
+from undulate.deform.human.part_volume import PartVolume
 from undulate.deform.human.skin import (
     DEFAULT_K,
     blend_half_widths,
@@ -174,6 +175,9 @@ class HybridPlan:
         The body's faces sorted by smallest vertex.
     touched : ndarray of int, shape (k,)
         Rows of ``F`` with a corrected corner.
+    parts : PartVolume
+        The limbs' rigid parts (vertices off the torso map in a chain slot of their
+        own part), whose faces' volume is summed once (:mod:`~.part_volume`).
     """
 
     slot: np.ndarray
@@ -185,6 +189,7 @@ class HybridPlan:
     dslot: np.ndarray
     F: np.ndarray
     touched: np.ndarray
+    parts: PartVolume
 
     @classmethod
     def build(cls, points: PreparedPoints, F: np.ndarray, chain: ChainPlan) -> HybridPlan:
@@ -199,7 +204,9 @@ class HybridPlan:
         dslot = np.full(n, -1, dtype=it)
         dslot[moved] = np.arange(len(moved), dtype=it)
         F, touched = cubic_faces(F0, dslot)
-        return cls(slot=np.ascontiguousarray(chain.slot),
+        rigid = (fslot < 0) & (np.bincount(chain.slot)[chain.slot] > 1)  # off the spine
+        parts = PartVolume.build(pts.rel, chain.slot, rigid, F0)
+        return cls(parts=parts, slot=np.ascontiguousarray(chain.slot),
                    rel=np.ascontiguousarray(pts.rel, dtype=np.float64), fslot=fslot,
                    torso=np.ascontiguousarray(np.column_stack([pts.s, pts.y, pts.n0, pts.psi0])),
                    moved=moved.astype(it), D0=np.ascontiguousarray(pts.D0[moved]), dslot=dslot,
@@ -241,8 +248,9 @@ class HybridPlan:
         backbone's :class:`~undulate.deform.human.spine.SpineTable`: ``(u, δ, cos ψ, sin ψ, ψ)``
         at the vertex's
         ``s``, (P6) in the torso frame, the torso rotation, the (M9) blend term;
-        then ``R(a) D_0`` (M10), ``c0`` over all faces and ``c1..c3`` over the
-        touched ones (:mod:`undulate.deform.human.volume_nb`).
+        then ``R(a) D_0`` (M10), ``c0`` by parts (:class:`PartVolume`: the limbs'
+        rigid parts' sums and the other faces) and ``c1..c3`` over the touched faces
+        (:mod:`undulate.deform.human.volume_nb`).
         """
         tb = table
         Pt = np.ascontiguousarray(Pt, dtype=np.float64)
@@ -257,8 +265,10 @@ class HybridPlan:
                                    chain.pivot, Pt,
                           self.fslot, self.dslot, self.torso, self.D0, tb.starts, tb.inv_h,
                           tb.cells, tb.coef, tb.u_hip, consts, V, angle, Dt)
-        c = np.array([volume_nb.face_volume6(V, self.F, *o),
-                      *volume_nb.cubic_terms6(V, self.F, self.touched, self.dslot, Dt, *o)]) / 6.0
+        ps = self.parts.slots  # c0 by rigid parts: the limbs' faces summed once
+        c0 = self.parts.volume6(V, ang[ps], Pt[chain.pivot[ps]], o)
+        c = np.array([c0, *volume_nb.cubic_terms6(V, self.F, self.touched, self.dslot, Dt,
+                                                  *o)]) / 6.0
         return V, angle, Dt, c
 
     def correct(self, V: np.ndarray, Dt: np.ndarray, N: float) -> np.ndarray:

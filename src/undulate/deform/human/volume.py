@@ -42,6 +42,7 @@ import numpy as np
 from undulate.body.body import Body
 from undulate.deform.human import volume_nb
 from undulate.deform.human.chain import nearest_labels, prone_pivots
+from undulate.deform.human.part_volume import PartVolume
 from undulate.deform.human.skin import (
     DEFAULT_K,
     SkinDeformation,
@@ -199,10 +200,12 @@ def cubic_faces(F: np.ndarray, slot: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return Fs, touched
 
 
-def volume_cubic_terms(V, F, faces, slot, D) -> tuple[float, float, float, float]:
+def volume_cubic_terms(V, F, faces, slot, D, *,
+                       volume6=None) -> tuple[float, float, float, float]:
     """``6 (c0, c1, c2, c3)`` of ``volume(V + N D)`` as :func:`volume_cubic`.
 
-    ``c0`` sums every face of ``F`` (:func:`undulate.deform.human.volume_nb.face_volume6`);
+    ``c0`` sums every face of ``F`` (:func:`undulate.deform.human.volume_nb.face_volume6`),
+    or is ``volume6(origin)`` when given (:meth:`PartVolume.volume6` of the frame);
     ``c1..c3`` the faces ``faces`` only (:func:`undulate.deform.human.volume_nb.cubic_terms6`),
     with the displacement of vertex ``i``
     ``D[slot[i]]`` (zero where ``slot[i] < 0``).  Positions are taken about the mean
@@ -216,7 +219,8 @@ def volume_cubic_terms(V, F, faces, slot, D) -> tuple[float, float, float, float
     c1, c2, c3 = volume_nb.cubic_terms6(V, F, np.ascontiguousarray(faces),
                                         np.ascontiguousarray(slot),
                               np.ascontiguousarray(D, dtype=np.float64), ox, oy, oz)
-    return volume_nb.face_volume6(V, F, ox, oy, oz), c1, c2, c3
+    c0 = volume_nb.face_volume6(V, F, ox, oy, oz) if volume6 is None else volume6((ox, oy, oz))
+    return c0, c1, c2, c3
 
 
 def smallest_root(coeffs: np.ndarray, target: float) -> float:
@@ -354,8 +358,20 @@ class VolumeCorrectedDeformation(Deformation):
         if not cubic:
             return p, Dt, None
         F, touched = self._cubic_faces
-        c = volume_cubic_terms(p.V, F, touched, self._slot, Dt)
+        # c0 by rigid parts: each part's faces summed once, the others each frame
+        plan, parts = self.skin.plan, self._parts
+        ang = plan.coeff[parts.slots] @ self.kick.joint_angles(t)
+        P = self.kick.pivots(t, self.skin.prone)[plan.pivot[parts.slots]]
+        c = volume_cubic_terms(p.V, F, touched, self._slot, Dt,
+                               volume6=lambda o: parts.volume6(p.V, ang, P, o))
         return p, Dt, np.array(c) / 6.0
+
+    @cached_property
+    def _parts(self) -> PartVolume:
+        """The skin-stretched chain's rigid parts' volume sums (:class:`PartVolume`)."""
+        plan = self.skin.plan
+        rigid = np.bincount(plan.slot)[plan.slot] > 1  # a blend vertex has a slot of its own
+        return PartVolume.build(self.skin.rel, plan.slot, rigid, self.body.F)
 
     @cached_property
     def _cubic_faces(self) -> tuple[np.ndarray, np.ndarray]:

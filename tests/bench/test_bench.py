@@ -10,6 +10,7 @@ import json
 import numpy as np
 import pytest
 
+from undulate.bench.run import bench_table
 from undulate.body.swimmer import swimmer_body
 from undulate.errors import ConfigError
 
@@ -19,12 +20,37 @@ def swimmer():
     return swimmer_body()
 
 
-# ------------------------------------------------------------------ bench
-def test_bench_smoke(tmp_path):
+@pytest.fixture(scope="module")
+def small_bench():
+    """The full bench (one repeat) at a small size, without the memory cycle.
+
+    The tests read the keys and the pair sets, not the times: see :func:`few_calls`.
+    """
     from undulate.bench.run import run_bench
+
+    with pytest.MonkeyPatch.context() as mp:
+        few_calls(mp)
+        return run_bench(5000, repeats=1, memory=False, log=lambda s: None)
+
+
+def few_calls(mp):
+    """Each side of a pair one call, the naive solver on 2 vertices in 2 calls (keys, not times).
+
+    The naive side otherwise spans 64 vertices, and the fish side as long takes
+    hundreds of frames a pair.
+    """
+    import undulate.bench.timings as timings
+
+    mp.setattr(timings, "SIDE_SECONDS", 0.0)
+    mp.setattr(timings, "NAIVE_SAMPLE", 2)
+    mp.setattr(timings, "NAIVE_CHUNKS", 2)
+
+
+# ------------------------------------------------------------------ bench
+def test_bench_smoke(tmp_path, small_bench):
     from undulate.commands import bench as command
 
-    result = run_bench(5000, repeats=1, memory=False, log=lambda s: None)
+    result = small_bench
     keys = ("fish_over_reference", "skin_over_reference", "measures_over_reference",
             "naive_over_fish", "skin_over_igl_lbs", "stl_write_over_tofile")
     for k in keys:
@@ -56,6 +82,27 @@ def test_bench_smoke(tmp_path):
         assert 0.0 <= load["cpu_steal"] <= 1.0
     assert 0.0 <= result["figures"]["rounds_cpu_steal"] <= 1.0
     json.dumps(result)
+    # the floors: the bandwidth passes ran, each step has bytes and a ratio to its floor
+    bw = result["bandwidth"]
+    assert set(bw["passes"]) == {"copy", "copy_threaded", "triad", "triad_threaded"}
+    assert bw["floor_pass"] in bw["passes"] and bw["bytes_per_s"] > 0
+    assert bw["passes"]["triad"]["bytes"] == 3 * result["figures"]["swimmer_vertices"] * 24
+    fb = result["figures"]["floor_bytes"]
+    nv = result["figures"]["swimmer_vertices"]
+    assert fb["skin"] == {"read": 24 * nv, "written": 32 * nv, "total": 56 * nv}
+    assert fb["volume_corrected"]["read"] > fb["skin"]["read"]  # the faces too
+    for step in ("reference_pass", "fish", "rigid", "skin", "volume_corrected", "hybrid",
+                 "measures", "self_intersections"):
+        v = result["ratios"][f"{step}_over_floor"]
+        assert v is not None and np.isfinite(v) and v > 0, step
+    # a floor ratio is its step's paired ratio times one factor: the spread scales alike
+    sp = result["spread"]["skin_over_floor"]
+    f = sp["ratio"] / result["spread"]["skin_over_reference"]["ratio"]
+    assert sp["q3"] == pytest.approx(f * result["spread"]["skin_over_reference"]["q3"])
+    assert result["targets"]["hybrid_over_floor"]["target"] == "<= 3"
+    blas = result["blas"]
+    assert set(blas["environment"]) >= {"OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"}
+    assert "BLAS:" in bench_table(result)
     # the command: argument parsing and the JSON written
     import argparse
 
@@ -87,6 +134,28 @@ def test_bench_smoke(tmp_path):
     assert red2 > 1000 and green2 < green // 10 and red2 > red
 
 
+def test_quick_bench_gives_every_key_of_the_full_bench(small_bench, monkeypatch):
+    from undulate.bench.run import QUICK_MEMORY_FRAMES, QUICK_REPEATS, TARGETS, run_bench
+
+    few_calls(monkeypatch)
+    quick = run_bench(5000, quick=True, log=lambda s: None)
+    # the memory cycle ran in its subprocess (imported by its module path) and reported
+    fig = quick["figures"]
+    assert fig["peak_rss_bytes"] > fig["memory_cycle_mesh_bytes"] > 0
+    assert QUICK_MEMORY_FRAMES < 100
+    assert quick["quick"] is True and quick["repeats"] == QUICK_REPEATS
+    assert quick["pairs"] < 4 * 12 + 1
+    # every ratio, figure and spread of the full bench, and the memory cycle's ratio
+    assert set(quick["ratios"]) == set(small_bench["ratios"]) | {"peak_rss_over_mesh_bytes"}
+    assert set(quick["ratios"]) >= set(TARGETS) - {"per_triangle_1m_over_100k"}
+    assert set(quick["spread"]) == set(small_bench["spread"])
+    assert set(quick["figures"]) >= set(small_bench["figures"])
+    assert set(quick["targets"]) == set(small_bench["targets"]) | {"peak_rss_over_mesh_bytes"}
+    for name, sp in quick["spread"].items():  # its spread: the quartiles of its pairs
+        assert sp["q1"] <= sp["ratio"] <= sp["q3"], name
+    assert "quick:" in bench_table(quick)
+
+
 def test_bench_and_compare_sizes_are_bounded():
     import argparse
 
@@ -116,15 +185,3 @@ def test_lean_edge_table_equals_integrity(shuffled_trout, swimmer):
         assert np.array_equal(e1, e2) and np.array_equal(f1, f2)
     with pytest.raises(MeshDefectError):
         edge_face_table(shuffled_trout.F[:-1])  # open surface: the integrity error
-
-
-def test_peak_memory_child_starts_and_reports(tmp_path):
-    # the subprocess imports the child by its module path: a run of a small cycle must
-    # come back with its own peak memory
-    from undulate.bench.run import start_peak_memory
-
-    proc = start_peak_memory(2000, 3, tmp_path)
-    out, err = proc.communicate(timeout=600)
-    assert proc.returncode == 0, err
-    rec = json.loads(out)
-    assert rec["frames"] == 3 and rec["peak_rss_bytes"] > rec["mesh_bytes"] > 0

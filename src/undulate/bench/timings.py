@@ -17,11 +17,13 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from undulate.bench.bandwidth import bandwidth_passes, step_bytes
 from undulate.bench.chain_kernel import ChainKernel, part_order
 from undulate.bench.machine import cpu_counters, steal_share
 from undulate.bench.pairs import Paired, at_new_times, in_rounds, scaled, spread_of
@@ -35,7 +37,7 @@ from undulate.deform.human.chain import rigid_deformation
 from undulate.deform.human.hybrid import hybrid_deformation
 from undulate.deform.human.skin import skin_stretched_deformation
 from undulate.deform.human.volume import volume_corrected_deformation
-from undulate.measure.metrics import MeasureKernel, measure_pose
+from undulate.measure.metrics import MeasureKernel, measure_kernel, measure_pose
 from undulate.measure.prone import ProneReference, prone_skeleton
 from undulate.mesh.intersect.pairs import SelfIntersectionPlan, as_written
 from undulate.mesh.intersect.pairs import self_intersections as find_self_intersections
@@ -373,16 +375,28 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     for name, ref_fn in (("reference_pass_trout", ref_trout),
                          ("reference_pass_swimmer", ref_swimmer)):
         ts.add(name, name, ref_fn, ref_fn, ratio=False)
+    threads = os.cpu_count() or 1
+    pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="bandwidth")
+    # the machine's bandwidth over arrays of the swimmer frame's bytes, in the same rounds
+    for name, (fn, nbytes) in bandwidth_passes(swimmer.V.nbytes, pool, threads).items():
+        ts.add(f"bandwidth_{name}_over_reference", f"bandwidth_{name}", ref_swimmer, fn)
+        fig[f"bandwidth_{name}_bytes"] = nbytes
+    fig["bandwidth_threads"] = threads
     # every method at a new cycle time per call, as in a cycle: no state kept per
     # time (the fish's frame table, the hybrid's spine) is reused
     m = _method_timings(ts, trout, swimmer, ref_trout, ref_swimmer, fig, log)
-    pose, fpose = _measure_timings(ts, m, trout, swimmer, ref_trout, ref_swimmer, t)
+    pose, fpose, refs = _measure_timings(ts, m, trout, swimmer, ref_trout, ref_swimmer, t)
     if heavy:
         _heavy_timings(ts, m, trout, swimmer, pose, fpose, ref_swimmer, t, fig)
+    fig["floor_bytes"] = floor_bytes(trout, swimmer, measure_kernel(refs[0], swimmer),
+                                     measure_kernel(refs[1], trout))
     log(f"  {len(ts.timings)} timings set up; their pairs in rounds")
     counters = cpu_counters()
     t0 = time.perf_counter()
-    results = in_rounds(ts.timings, log)
+    try:
+        results = in_rounds(ts.timings, log)
+    finally:
+        pool.shutdown()
     fig["rounds_seconds"] = time.perf_counter() - t0
     fig["rounds_cpu_steal"] = steal_share(counters, cpu_counters())
     spread = _gathered(results, ts.use, trout, fig)
@@ -393,6 +407,47 @@ def size_figures(faces: int, repeats: int, log: Callable[[str], None], *,
     fig.update(stl)
     fig["mesh_bytes_swimmer"] = int(swimmer.V.nbytes + swimmer.F.nbytes)
     return fig
+
+
+def floor_bytes(trout: Body, swimmer: Body, measures: MeasureKernel,
+                measures_fish: MeasureKernel) -> dict:
+    """Bytes each step reads and writes at least (:func:`~undulate.bench.bandwidth.step_bytes`).
+
+    - the reference pass: reads ``V``, writes ``V @ R.T + t`` (as many bytes);
+    - every deformation: reads the rest vertices ``V0`` and writes the posed vertices
+      and their bend angles (``n`` float64); the volume-corrected and hybrid frames
+      also read the faces ``F`` once (the volume cubic sums every face);
+    - the measures: read the posed vertices, their bend angles, the faces and the
+      prone reference the passes compare with (unit normals, edges, the edges' two
+      faces, rest lengths, crease flags), write a few numbers;
+    - the self-intersection test: reads the float32 frame and the faces, writes the
+      pairs (none on the bench's frame).
+
+    Returns
+    -------
+    dict
+        ``step: {"read", "written", "total"}`` in bytes, the steps named as their
+        ``*_over_reference`` ratios without the suffix.
+    """
+    def deformation(body, faces=False):
+        return step_bytes(read=(body.V,) + ((body.F,) if faces else ()),
+                          written=(body.V, 8 * body.n_vertices))
+
+    def measured(body, mk):
+        return step_bytes(read=(body.V, 8 * body.n_vertices, mk.F, mk.normals, mk.edges,
+                                mk.edge_faces, mk.edge_length0, mk.creased))
+
+    out = {"reference_pass": step_bytes(read=(swimmer.V,), written=(swimmer.V,))}
+    for name in ("fish", "fish_kernel", "fish_shift", "fish_simple"):
+        out[name] = deformation(trout)
+    for name in ("rigid", "skin", "skin_kernel"):
+        out[name] = deformation(swimmer)
+    for name in ("volume_corrected", "hybrid"):
+        out[name] = deformation(swimmer, faces=True)
+    out["measures"] = out["measures_kernel"] = measured(swimmer, measures)
+    out["measures_fish"] = measured(trout, measures_fish)
+    out["self_intersections"] = step_bytes(read=(4 * 3 * swimmer.n_vertices, swimmer.F))
+    return out
 
 
 def _laid_out_bodies(faces: int, fig: dict, log: Callable[[str], None]) -> tuple[Body, Body]:
@@ -458,7 +513,8 @@ def _measure_timings(ts: TimingSet, m: Methods, trout: Body, swimmer: Body, ref_
                      ref_swimmer, t: float) -> tuple:
     """The measures of one frame (shipped path and kernel) against the reference pass.
 
-    Returns the skin-stretched swimmer's and the trout's poses at ``t`` they measure.
+    Returns the skin-stretched swimmer's and the trout's poses at ``t`` they measure,
+    and the two prone references.
     """
     pose = m.skin.pose(t)
     ref = ProneReference.of(swimmer, prone_skeleton(m.skin, swimmer))
@@ -474,7 +530,7 @@ def _measure_timings(ts: TimingSet, m: Methods, trout: Body, swimmer: Body, ref_
     fref = ProneReference.of(trout, prone_skeleton(m.fish, trout))
     ts.add("measures_fish_over_reference", "measures_fish", ref_trout,
            lambda: measure_pose(fref, trout, fpose, intersections=False))
-    return pose, fpose
+    return pose, fpose, (ref, fref)
 
 
 def _heavy_timings(ts: TimingSet, m: Methods, trout: Body, swimmer: Body, pose, fpose,

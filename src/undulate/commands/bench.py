@@ -16,7 +16,13 @@ import sys
 from pathlib import Path
 
 from undulate.atomic import atomic_write_bytes, output_named
-from undulate.bench.run import DEFAULT_REPEATS, MAX_BENCH_FACES, bench_table, run_bench
+from undulate.bench.run import (
+    DEFAULT_REPEATS,
+    MAX_BENCH_FACES,
+    QUICK_REPEATS,
+    bench_table,
+    run_bench,
+)
 from undulate.errors import ConfigError, UndulateError
 from undulate.outputs.figures.curves import plot_bench
 
@@ -31,10 +37,13 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", type=Path, default=None, help="write every figure to this file")
     parser.add_argument("--plot", type=Path, default=None,
                         help="write a PNG of the ratios against their targets (and the scaling)")
-    parser.add_argument("--repeats", type=int, default=DEFAULT_REPEATS,
-                        help=f"repeats (default {DEFAULT_REPEATS}): each ratio takes "
-                        "4 x repeats + 1 interleaved pairs, the detector's half of them, "
-                        "libigl's a seventh (at least 3)")
+    parser.add_argument("--repeats", type=int, default=None,
+                        help=f"repeats (default {DEFAULT_REPEATS}, {QUICK_REPEATS} with --quick): "
+                        "each ratio takes 4 x repeats + 1 interleaved pairs, the detector's "
+                        "half of them, libigl's a seventh (at least 3)")
+    parser.add_argument("--quick", action="store_true",
+                        help="every ratio of the full bench with fewer pairs (a few minutes; "
+                        "the quartiles say its spread; the full bench is the record)")
     parser.add_argument("--scaling", action="store_true",
                         help="also measure at 10 k and 100 k triangles")
     parser.add_argument("--no-memory", dest="memory", action="store_false",
@@ -46,7 +55,11 @@ def _single_threaded() -> bool:
 
 
 def _argv(args) -> list[str]:
-    out = ["--faces", str(args.faces), "--repeats", str(args.repeats)]
+    out = ["--faces", str(args.faces)]
+    if args.repeats is not None:
+        out += ["--repeats", str(args.repeats)]
+    if args.quick:
+        out.append("--quick")
     if args.json is not None:
         out += ["--json", str(args.json)]
     if args.plot is not None:
@@ -72,10 +85,11 @@ def run(args) -> int:
             return subprocess.call([sys.executable, "-c", code, *_argv(args)], env=env)
         for v in _THREAD_VARS:
             os.environ[v] = "1"
-    if args.repeats < 1:
+    if args.repeats is not None and args.repeats < 1:
         raise ConfigError(f"--repeats {args.repeats}: give at least 1")
     result = run_bench(args.faces, repeats=args.repeats, scaling=args.scaling,
-                       memory=args.memory, log=lambda s: print(s, file=sys.stderr))
+                       memory=args.memory, quick=args.quick,
+                       log=lambda s: print(s, file=sys.stderr))
     print(bench_table(result))
     if args.json is not None:
         atomic_write_bytes(args.json, (json.dumps(result, indent=2, default=float) + "\n").encode())

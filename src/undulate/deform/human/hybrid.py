@@ -314,6 +314,7 @@ class HybridDeformation(Deformation):
     wave: tuple | None = None
     name: str = "hybrid"
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
+    _pivot_cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def prone_skeleton(self) -> np.ndarray:
@@ -373,7 +374,21 @@ class HybridDeformation(Deformation):
         return self.state(t).u_hip
 
     def pivots(self, t: float) -> np.ndarray:
-        """Pivots (6, 3) at ``t``: (M5)–(M7) with the hip at ``u_H(t)`` on the rigid torso line."""
+        """Pivots (6, 3) at ``t``: (M5)–(M7) with the hip at ``u_H(t)`` on the rigid torso line.
+
+        A frame asks three times (its pass, the skeleton, the backbone): the last few
+        times' pivots are kept, and each call gets its own copy.
+        """
+        t = float(t)
+        Pt = self._pivot_cache.get(t)
+        if Pt is None:
+            Pt = self._pivots(t)
+            if len(self._pivot_cache) >= 8:
+                self._pivot_cache.pop(next(iter(self._pivot_cache)))
+            self._pivot_cache[t] = Pt
+        return Pt.copy()
+
+    def _pivots(self, t: float) -> np.ndarray:
         ps = self.prone_spine
         Pt = self.kick.pivots(t, ps.pivots)
         a1 = float(self.kick.absolute_angles(t)[0])

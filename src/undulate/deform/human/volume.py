@@ -353,8 +353,8 @@ class VolumeCorrectedDeformation(Deformation):
     def _frame(self, t: float, *, cubic: bool = True) -> tuple[Pose, np.ndarray, np.ndarray]:
         """(M9) pose, ``R(a) D_0`` of the :attr:`moved` vertices and the volume cubic."""
         p = self.skin.pose(t)
-        m = self.moved
-        Dt = rotate_in_plane(self.D0[m], p.bend_angle[m], DORSAL)
+        m, D0m = self._moved_rows
+        Dt = rotate_in_plane(D0m, p.bend_angle[m], DORSAL)
         if not cubic:
             return p, Dt, None
         F, touched = self._cubic_faces
@@ -365,6 +365,13 @@ class VolumeCorrectedDeformation(Deformation):
         c = volume_cubic_terms(p.V, F, touched, self._slot, Dt,
                                volume6=lambda o: parts.volume6(p.V, ang, P, o))
         return p, Dt, np.array(c) / 6.0
+
+    @cached_property
+    def _moved_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """:attr:`moved` (int32 where it fits, as the compiled passes take it) and their ``D_0``."""
+        m = self.moved
+        it = np.int32 if self.body.n_vertices < 2**31 - 1 else np.int64
+        return m.astype(it), np.ascontiguousarray(self.D0[m])
 
     @cached_property
     def _parts(self) -> PartVolume:
@@ -396,7 +403,7 @@ class VolumeCorrectedDeformation(Deformation):
         p, Dt, c = self._frame(t, cubic=self.mode == "exact")
         N = self.N(t, c)
         V = p.V  # a fresh array of this frame
-        V[self.moved] += N * Dt
+        volume_nb.add_scaled_rows(V, self._moved_rows[0], Dt, float(N))  # V[moved] += N Dt
         return Pose(t=p.t, V=V, skeleton=p.skeleton, bend_angle=p.bend_angle)
 
     def pose_reference(self, t: float) -> Pose:

@@ -185,3 +185,26 @@ def test_lean_edge_table_equals_integrity(shuffled_trout, swimmer):
         assert np.array_equal(e1, e2) and np.array_equal(f1, f2)
     with pytest.raises(MeshDefectError):
         edge_face_table(shuffled_trout.F[:-1])  # open surface: the integrity error
+
+
+def test_scaling_reports_time_per_vertex_and_the_per_triangle_ratio():
+    from undulate.bench.run import _scaling
+
+    def size(faces, per_vertex):  # every figure linear in the vertices but the fish's
+        nv = faces // 2
+        fig = {"swimmer_faces": faces, "swimmer_vertices": nv, "trout_vertices": nv}
+        for k in ("skin_stretched", "rigid", "volume_corrected", "hybrid", "measures",
+                  "reference_pass", "skin_stretched_kernel", "measures_kernel"):
+            fig[k] = per_vertex * nv
+        fig["fish_length_corrected"] = fig["fish_length_corrected_kernel"] = 1e-3 + 1e-9 * nv
+        return fig
+
+    sizes = {n: size(n, 2e-9) for n in (10_000, 100_000, 1_000_000, 5_000_000)}
+    sizes[5_000_000]["hybrid"] *= 1.25  # one step 25 % slower a vertex at 5 M
+    out = _scaling(sizes)
+    pv = out["per_vertex_ns"]
+    assert set(pv) == {"10000", "100000", "1000000", "5000000"}
+    assert pv["1000000"]["skin_stretched"] == pytest.approx(2.0)
+    assert pv["5000000"]["hybrid"] == pytest.approx(2.5)
+    assert pv["10000"]["fish_length_corrected"] > pv["5000000"]["fish_length_corrected"]
+    assert out["per_triangle_1m_over_100k"] == pytest.approx(1.25)  # the worst shipped step

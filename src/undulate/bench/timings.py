@@ -416,12 +416,13 @@ def floor_bytes(trout: Body, swimmer: Body, measures: MeasureKernel,
     - the reference pass: reads ``V``, writes ``V @ R.T + t`` (as many bytes);
     - every deformation: reads the rest vertices ``V0`` and writes the posed vertices
       and their bend angles (``n`` float64); the volume-corrected and hybrid frames
-      also read the faces ``F`` once (the volume cubic sums every face);
+      also read the faces once (the volume cubic sums every face), counted as int32
+      indices (``12 m`` bytes), as the compiled passes read them;
     - the measures: read the posed vertices, their bend angles, the faces and the
       prone reference the passes compare with (unit normals, edges, the edges' two
       faces, rest lengths, crease flags), write a few numbers;
-    - the self-intersection test: reads the float32 frame and the faces, writes the
-      pairs (none on the bench's frame).
+    - the self-intersection test: reads the float32 frame and the faces (int32
+      indices), writes the pairs (none on the bench's frame).
 
     Returns
     -------
@@ -430,8 +431,11 @@ def floor_bytes(trout: Body, swimmer: Body, measures: MeasureKernel,
         ``*_over_reference`` ratios without the suffix.
     """
     def deformation(body, faces=False):
-        return step_bytes(read=(body.V,) + ((body.F,) if faces else ()),
+        return step_bytes(read=(body.V,) + ((face_bytes(body),) if faces else ()),
                           written=(body.V, 8 * body.n_vertices))
+
+    def face_bytes(body):  # int32 indices: what the compiled passes read below 2**31
+        return 4 * 3 * body.n_faces
 
     def measured(body, mk):
         return step_bytes(read=(body.V, 8 * body.n_vertices, mk.F, mk.normals, mk.edges,
@@ -446,7 +450,8 @@ def floor_bytes(trout: Body, swimmer: Body, measures: MeasureKernel,
         out[name] = deformation(swimmer, faces=True)
     out["measures"] = out["measures_kernel"] = measured(swimmer, measures)
     out["measures_fish"] = measured(trout, measures_fish)
-    out["self_intersections"] = step_bytes(read=(4 * 3 * swimmer.n_vertices, swimmer.F))
+    out["self_intersections"] = step_bytes(read=(4 * 3 * swimmer.n_vertices,
+                                                 face_bytes(swimmer)))
     return out
 
 

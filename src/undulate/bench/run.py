@@ -375,7 +375,8 @@ def bench_table(result: dict) -> str:
             rows.append((k, str(v), "", "", ""))
     for name, p in result.get("bandwidth", {}).get("passes", {}).items():
         best = " (floor)" if name == result["bandwidth"]["floor_pass"] else ""
-        rows.append((f"bandwidth_{name}", f"{p['bytes_per_s'] / 1e9:.3g} GB/s{best}", "", "", ""))
+        rows.append((f"bandwidth_{name}_rate", f"{p['bytes_per_s'] / 1e9:.3g} GB/s{best}", "", "",
+                     ""))
     for k, v in result["ratios"].items():
         tg = result["targets"].get(k)
         sp = result.get("spread", {}).get(k)

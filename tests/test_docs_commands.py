@@ -568,3 +568,71 @@ def test_every_option_of_a_synopsis_is_one_the_command_takes():
                 unknown += [f"{rel(page)}:{first + 1 + k}: {o}" for o in options if o not in known]
     assert not unknown, f"options in a synopsis that the command does not take: {unknown}"
     assert len(checked) > 50  # README's, prepare.md's and fitting.md's synopses
+
+
+# --- every number of the pages whose runs cannot be repeated in a test ---------------
+
+#: pages whose figures come from OpenFOAM, Blender or long runs: each number of their
+#: prose and tables is in ``figures/data/<page>_figures.json`` (docs/README.md)
+FIGURE_PAGES = ("docs/cfd.md", "docs/graphics.md", "docs/errors.md")
+#: a number: ``53,075`` or ``2 500`` grouped, ``−0.070``, ``3.1e-8``; not inside a name
+_NUMBER = re.compile(r"(?<![\w.§/^−-])[−-]?\d+(?:[, ]\d{3}(?!\d))*(?:\.\d+)?"
+                     r"(?:e[−-]?\d+)?(?![\w.]*\w)")
+UNSOURCED_NOTE = "not re-measured since"
+
+
+def prose_blocks(text: str) -> list[str]:
+    """The paragraphs and tables of ``text`` without code, inline code, link targets, dates.
+
+    Code blocks and inline code hold commands, options and program output (checked by
+    running them elsewhere, or quoted verbatim); ``(M17)``, ``§5.1``, ``v1912`` and
+    ``L/80`` are names, not numbers, by the pattern's boundaries.
+    """
+    text = re.sub(r"^ {0,3}```.*?^ {0,3}```", "\n\n", text, flags=re.S | re.M)
+    text = re.sub(r"`[^`]*`", " ", text)
+    text = re.sub(r"\]\([^)]*\)", "]", text)
+    text = re.sub(r"\b\d{4}-\d{2}-\d{2}\b", " ", text)
+    return [b for b in re.split(r"\n\s*\n", text) if b.strip()]
+
+
+def quoted_numbers(block: str) -> list[str]:
+    return _NUMBER.findall(block)
+
+
+def sourced(quote: str, figures: list[dict]) -> bool:
+    """Whether ``quote`` (``53,075``, ``2 500``) agrees with the value of one of ``figures``."""
+    return any(agrees(re.sub("[, ]", "", quote), f["value"]) for f in figures)
+
+
+@pytest.mark.parametrize("page", FIGURE_PAGES)
+def test_every_number_of_the_page_has_a_source_or_is_allowed(page):
+    data = json.loads((DATA / f"{Path(page).stem}_figures.json").read_text())
+    figures, allowed, unsourced = data["figures"], data["allowed"], data["unsourced"]
+    assert all(f["source"] and f["unit"] is not None for f in figures)
+    assert all(len(why) >= 20 for why in allowed.values())
+    missing, unmarked, seen = [], [], set()
+    blocks = prose_blocks((ROOT / page).read_text())
+    for k, block in enumerate(blocks):
+        note = UNSOURCED_NOTE in " ".join(blocks[k:k + 2]).lower()
+        for quote in quoted_numbers(block):
+            seen.add(quote)
+            if sourced(quote, figures) or quote in allowed:
+                continue
+            if sourced(quote, unsourced):
+                if not note:  # in the paragraph or table, or the paragraph after it
+                    unmarked.append(quote)
+                continue
+            missing.append(quote)
+    assert not missing, (f"{page} quotes {missing}, in no entry of its figures JSON: add the "
+                         "figure with its source, or fix the quote")
+    assert not unmarked, f"{page}: {unmarked} have no source and the paragraph does not say so"
+    stale = [f["quote"] for f in figures + unsourced if f["quote"] not in seen]
+    assert not stale, f"{page} no longer quotes {stale}: remove them from its figures JSON"
+
+
+def test_the_number_extraction_skips_names_code_and_dates():
+    block = ("(M17) §5.1 v1912 L/80 `--levels 3` 2026-12-16: 53,075 cells, −0.070 N, "
+             "3.1e-8 m, 1.9 mm, 2 500 runs and 4.")
+    assert [quoted_numbers(b) for b in prose_blocks(block)] == [
+        ["53,075", "−0.070", "3.1e-8", "1.9", "2 500", "4"]]
+    assert sourced("53,075", [{"value": 53075}]) and not sourced("1.9", [{"value": 1.84}])

@@ -600,8 +600,11 @@ def quoted_numbers(block: str) -> list[str]:
 
 
 def sourced(quote: str, figures: list[dict]) -> bool:
-    """Whether ``quote`` (``53,075``, ``2 500``) agrees with the value of one of ``figures``."""
-    return any(agrees(re.sub("[, ]", "", quote), f["value"]) for f in figures)
+    """Whether ``quote`` (``53,075``, ``2 500``) is one of ``figures``: it agrees with the
+    value, and the value's own quote agrees with it (so ``2`` is not ``2.40`` rounded)."""
+    q = re.sub("[, ]", "", quote)
+    return any(agrees(q, f["value"]) and agrees(re.sub("[, ]", "", f.get("quote", q)), float(
+        q.replace("−", "-"))) for f in figures)
 
 
 @pytest.mark.parametrize("page", FIGURE_PAGES)
@@ -636,3 +639,4 @@ def test_the_number_extraction_skips_names_code_and_dates():
     assert [quoted_numbers(b) for b in prose_blocks(block)] == [
         ["53,075", "−0.070", "3.1e-8", "1.9", "2 500", "4"]]
     assert sourced("53,075", [{"value": 53075}]) and not sourced("1.9", [{"value": 1.84}])
+    assert not sourced("2", [{"quote": "2.40", "value": 2.397}])

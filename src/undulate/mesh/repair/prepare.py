@@ -21,6 +21,9 @@ passes through unchanged.
    gaps until libigl's exact predicates find none, removes a small part of the surface
    rather than most of it (a 150-face toy fish lost 128 of its faces unrefined).
 6. :func:`orient_outward` -- consistent winding and a positive enclosed volume.
+   Then :func:`drop_slivers` -- near-degenerate needles and caps (which the repairs'
+   refills can leave) collapsed or flipped, the surface moved at most
+   :data:`~undulate.mesh.repair.slivers.SLIVER_TOLERANCE` of the length.
 7. a caller's ``transform`` (orientation into the body frame, straightening).
 8. :func:`resample` -- about ``faces`` triangles (decimate, or refine at edge midpoints
    and decimate), reporting the volume change and the Hausdorff distance.
@@ -44,6 +47,7 @@ from undulate.mesh.arrays import mesh_arrays
 from undulate.mesh.measures import volume
 from undulate.mesh.repair import repair
 from undulate.mesh.repair.repair import repair_surface
+from undulate.mesh.repair.slivers import SLIVER_QUALITY, SLIVER_TOLERANCE, remove_near_slivers
 from undulate.mesh.repair.verdict import (
     Defect,
     count_self_intersections,
@@ -253,6 +257,35 @@ def drop_degenerate(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarra
         return _unchanged("degenerate faces", V, F, "no repeated-vertex, duplicate or "
                           "zero-area faces")
     return V, F, Step("degenerate faces", True, "; ".join(notes))
+
+
+def drop_slivers(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, Step]:
+    """Remove near-degenerate slivers (:mod:`undulate.mesh.repair.slivers`).
+
+    Run after the repairs, which refill what they cut with faces of their own and may
+    leave a needle or a cap there.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        Vertices.
+    F : ndarray of int, shape (m, 3)
+        Faces of a closed surface.
+
+    Returns
+    -------
+    V, F : ndarray
+        Unchanged (the same objects) when no face is below the quality threshold.
+    step : Step
+    """
+    V1, F1, removed, left = remove_near_slivers(V, F)
+    if not removed:
+        return _unchanged("slivers", V, F, f"no face of quality below {SLIVER_QUALITY}"
+                          + (f" that could be removed ({left} left)" if left else ""))
+    return V1, F1, Step("slivers", True, (
+        f"{removed} faces of quality below {SLIVER_QUALITY} (needles, caps) removed by edge "
+        f"collapses and flips, each moving the surface at most {SLIVER_TOLERANCE:g} of the "
+        "length" + (f"; {left} left" if left else "")))
 
 
 def component_volumes(V: np.ndarray, F: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
@@ -569,10 +602,11 @@ def prepare(
     V0, F0 = V, F  # the body as found: the reference of the distance and the volume
     n_open, n_nm, n_same = _closed_consistent(F0)
     vol_in = abs(volume(V0 - V0.mean(axis=0), F0)) if not (n_open or n_nm or n_same) else None
-    for fn in (close_holes, refine_coarse, remove_self_intersections, orient_outward):
+    for fn in (close_holes, refine_coarse, remove_self_intersections, orient_outward,
+               drop_slivers):
         V_in, F_in = V, F
         V, F, step = fn(V, F)
-        if step.changed or fn is not refine_coarse:  # a refinement is listed when made
+        if step.changed or fn not in (refine_coarse, drop_slivers):  # listed when made
             steps.append(step)
         _enough_left(V, F, V_in, F_in, step)
     moved = not (V is V0 and F is F0)

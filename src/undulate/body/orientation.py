@@ -38,7 +38,12 @@ depend on the unit, the position or the rotation of the file:
    tie (within 1.25×) or agree.
 3. **Head and tail**: the head is the thick end: ``c`` lies on the head's side of the
    middle of the body's extent along ``e1`` (a tapering tail, legs thinner than the
-   trunk).  Decided when the offset is at least 3 % of the length.
+   trunk).  Decided when the offset is at least 3 % of the length and, for a fish or a
+   cetacean, the other end is a tail blade (rule 5's blade there spreads at least 1.2
+   times more along its span than across).  A thin end alone can be a snout: a low-poly
+   toy fish with a blunt tail block and a pointed nose is 10.8 % thick towards its tail,
+   and its pointed end, round in section (1.07×), is no blade; the generated fish of the
+   tests has 1.41×, the survey's fish 1.73× (Blub) and more.
 4. **Back and belly**, along the unsnapped dorsal direction ``n``:
 
    - fish and cetacean: within the plane of symmetry the back reaches further from the midline than
@@ -93,6 +98,7 @@ MIRROR_TIE = 1.25  # rule 2: mirrors this close are a tie, which the depth may b
 BACK_RATIO = 1.3  # rule 4, fish: reach of the back / reach of the belly
 TOE_OFFSET = 0.02  # rule 4, human: toe offset / length
 TAIL_ASPECT = 1.5  # rule 5: spread along / across the tail blade (and the tail stock)
+TAIL_END_ASPECT = 1.2  # rule 3: the least blade aspect of the end the head rule calls the tail
 TAIL_ANGLE = 30.0  # rule 5: flukes within this (degrees) of perpendicular, a fin of parallel
 TAIL_BLADE = 0.88  # rule 5: the tail blade, from this fraction of the length to the tail
 TAIL_STOCK = (0.6, 0.9)  # rule 5: where the tail stock is sought (fractions from the head)
@@ -601,6 +607,10 @@ def guess_orientation(
     # a fish or a cetacean by its tail.
     mid, fit, n, dor, bent, d_plane, d_shape = _plane_and_shape(P, c, e1, L, ax, kind,
                                                                 float(np.sign(axial_vector @ e1)))
+    if d_shape is not None and d_head.decided and d_shape.margin < TAIL_END_ASPECT:
+        d_head = replace(d_head, forced=False, reason=d_head.reason + (
+            f"; but the other end is no tail blade (it spreads {d_shape.margin:.2f}× along its "
+            f"span, less than {TAIL_END_ASPECT:g}×): undecided"))
 
     # Rule 4: back versus belly, along the unsnapped dorsal direction.
     if kind != HUMAN_SHAPE:

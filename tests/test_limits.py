@@ -58,8 +58,8 @@ def test_point_refusals(value):
 
 
 @pytest.mark.parametrize("value, needle", [
-    (0.0, "'--speed' = 0.0 must be positive"),
-    (-0.3, "must be positive"),
+    (-0.3, "'--speed' = -0.3"),
+    (-1e-9, "at least 0"),
     (math.nan, "finite"),
     (1e300, "at most 50"),
     (True, "true/false is not a number"),
@@ -69,3 +69,4 @@ def test_speed_bounds_live_in_one_place(value, needle):
         limits.check_speed(value)
     assert limits.check_speed(limits.MAX_SPEED) == limits.MAX_SPEED
     assert limits.check_speed(0.3, key="speed") == 0.3
+    assert limits.check_speed(0.0) == 0.0  # still water

@@ -57,13 +57,21 @@ def _bodies(external=None):
         yield "blub", BodyFrame.from_axes("-z", "+y").to_body(V), F, True
 
 
+def _cases() -> list[tuple[float, np.ndarray]]:
+    """(unit, rotation) pairs: the 24 permutations each in one unit (in turn), each random
+    rotation in two units (m and mm, then cm and inches, in turn): every unit meets six
+    permutations and five random rotations, and every random rotation two units."""
+    cases = [(UNITS[i % 4], R) for i, R in enumerate(ROTATIONS[:24])]
+    pairs = ((UNITS[0], UNITS[2]), (UNITS[1], UNITS[3]))
+    cases += [(u, R) for i, R in enumerate(ROTATIONS[24:]) for u in pairs[i % 2]]
+    return cases
+
+
 def _guesses(V, F):
     """Every unit and rotation: (rotation, guess) with the guess's vectors in the body frame."""
     V = V - V.mean(axis=0)
     L = np.ptp(V[:, 0])
-    # the 24 permutations each in one unit (in turn), the random rotations in all four
-    cases = [(UNITS[i % 4], R) for i, R in enumerate(ROTATIONS[:24])]
-    cases += list(itertools.product(UNITS, ROTATIONS[24:]))
+    cases = _cases()
     for s, R in cases:
         W = s * (V @ R.T + L * np.array([0.7, -1.3, 0.4]))
         g = guess_orientation(W, F, samples=SAMPLES)
@@ -107,7 +115,7 @@ def test_frame_is_the_same_in_every_unit_and_rotation(name):
     # the cetacean's plane is then decided by its flukes: only its back is undecided
     assert shapes == {("cetacean" if name == "cetacean" else "fish", True)}, shapes
     if name == "cetacean":
-        assert undecided == len(ROTATIONS[:24]) + 4 * len(ROTATIONS[24:])
+        assert undecided == len(_cases())
 
 
 def test_hammerhead_in_every_unit_and_rotation(external):

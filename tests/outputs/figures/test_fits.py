@@ -25,9 +25,9 @@ def wave_curves():
     nodes = tuple((i, tau, 0.01 * np.sin(4 * np.pi * tau), 0.01 * np.sin(4 * np.pi * tau),
                    0.01 * np.sin(4 * np.pi * tau)) for i in (0, 8, 14, 20))
     Xn = np.linspace(-0.08, 0.32, 21)
-    midlines = tuple((t, Xn, 0.02 * np.sin(8 * Xn - t), 0.02 * np.sin(8 * X - t),
+    midlines = tuple((t, Xn, 0.02 * np.sin(8 * Xn - t), X, 0.02 * np.sin(8 * X - t),
                       0.02 * np.sin(8 * X - t)) for t in (0.0, 0.25, 0.5, 0.75))
-    return WaveFitCurves(nodes=nodes, midlines=midlines, X=X, classic_explained=0.98,
+    return WaveFitCurves(nodes=nodes, midlines=midlines, classic_explained=0.98,
                          tabulated_explained=0.99, length=0.4, frequency=2.0)
 
 

@@ -63,3 +63,17 @@ def test_a_clean_mesh_passes_unchanged():
     V, F = _sphere()
     W, G, step = drop_slivers(V, F)
     assert W is V and G is F and not step.changed
+
+
+def test_the_operations_tried_are_bounded_and_the_rest_reported(monkeypatch):
+    import undulate.mesh.repair.slivers as slivers
+
+    V, F = _sphere()
+    for _ in range(3):  # three needles, each at its own face 0 of the surface before
+        V, F = _with_needles(V, F)
+    found = int((face_quality(V, F) < SLIVER_QUALITY).sum())
+    monkeypatch.setattr(slivers, "MAX_SLIVER_ATTEMPTS", 1)
+    W, G, removed, left = remove_near_slivers(V, F)
+    # one collapse takes both needles of one split edge; the other splits are left
+    assert removed == 2 and left == found - 2 > 0
+    assert int((face_quality(W, G) < SLIVER_QUALITY).sum()) == left

@@ -13,7 +13,9 @@ An operation is made only when it moves the surface by at most :data:`SLIVER_TOL
 × the longest bounding-box extent, keeps the surface manifold (the link condition of a
 collapse; a flip's new edge not already there), turns no remaining face's normal by more
 than 90° and leaves no face worse than the sliver was.  When the result would intersect
-itself where the input did not, the input is returned unchanged.
+itself where the input did not, the input is returned unchanged.  At most
+:data:`MAX_SLIVER_ATTEMPTS` operations are tried on one surface (each a pass over its
+faces); slivers beyond them are reported as left.
 """
 
 from __future__ import annotations
@@ -25,6 +27,10 @@ from undulate.mesh.repair.verdict import count_self_intersections
 SLIVER_QUALITY = 0.02  # below this quality a face is a sliver
 SLIVER_TOLERANCE = 1e-3  # largest move of the surface, a fraction of the longest extent
 NEEDLE_RATIO = 0.25  # shortest / longest edge below which a sliver is a needle
+# Operations tried on one surface, at most: each costs a pass over the faces, so a scan
+# with thousands of slivers is bounded (512 passes of 1 M faces: seconds) and the rest
+# are reported as left.
+MAX_SLIVER_ATTEMPTS = 512
 
 
 def face_quality(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -147,11 +153,19 @@ def remove_near_slivers(V: np.ndarray, F: np.ndarray, *, quality: float = SLIVER
     limit = tolerance * float(np.ptp(V[used], axis=0).max())
     W, G = V, F
     before = int((q < quality).sum())
-    for _ in range(4 * before):
+    failed: set = set()  # faces (as vertex triples) no operation could remove
+    attempts = 0
+    while attempts < MAX_SLIVER_ATTEMPTS:
         q = face_quality(W, G)
         bad = np.flatnonzero(q < quality)
         done = None
         for f in bad[np.argsort(q[bad])]:
+            key = frozenset(G[f].tolist())
+            if key in failed:
+                continue
+            if attempts >= MAX_SLIVER_ATTEMPTS:
+                break
+            attempts += 1
             lens = np.linalg.norm(W[np.roll(G[f], -1)] - W[G[f]], axis=1)
             needle = lens.min() < NEEDLE_RATIO * lens.max()
             done = (_collapse if needle else _flip)(W, G, int(f), limit)
@@ -159,6 +173,7 @@ def remove_near_slivers(V: np.ndarray, F: np.ndarray, *, quality: float = SLIVER
                 done = (_flip if needle else _collapse)(W, G, int(f), limit)
             if done is not None:
                 break
+            failed.add(key)
         if done is None:
             break
         W, G = done

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from undulate.mesh.measures import face_cross
 from undulate.mesh.repair.verdict import count_self_intersections
 
 SLIVER_QUALITY = 0.02  # below this quality a face is a sliver
@@ -48,22 +49,18 @@ def face_quality(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     ndarray of float64, shape (m,)
     """
     a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
-    area2 = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    area2 = np.linalg.norm(face_cross(V, F), axis=1)
     e2 = sum(np.einsum("ij,ij->i", d, d) for d in (b - a, c - b, a - c))
     with np.errstate(divide="ignore", invalid="ignore"):
         q = 2.0 * np.sqrt(3.0) * area2 / e2
     return np.where(e2 > 0, q, 0.0)
 
 
-def _normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    return np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-
-
 def _acceptable(V0, F0, V1, F1, worst: float) -> bool:
     """No normal turned over, no face worse than ``worst`` (the faces of one operation)."""
     if len(F1) == 0:
         return False
-    n0, n1 = _normals(V0, F0), _normals(V1, F1)
+    n0, n1 = face_cross(V0, F0), face_cross(V1, F1)
     return bool((np.einsum("ij,ij->i", n0, n1) > 0).all() and face_quality(V1, F1).min() > worst)
 
 

@@ -41,7 +41,7 @@ PARTS = {
     # exact decision, certificates, broad phase (once per mesh, then each frame), the driver
     "mesh.intersect": {"predicates_nb": 0, "emulation_nb": 1, "certificates_nb": 2, "plan_nb": 2,
                        "broad_nb": 3, "adjacent_nb": 3, "pairs": 4},
-    "mesh.repair": {"near": 0, "repair": 0, "verdict": 1, "prepare": 2, "load": 2},
+    "mesh.repair": {"near": 0, "repair": 0, "verdict": 1, "slivers": 2, "prepare": 2, "load": 2},
     # outputs: cfd and graphics share a rank and do not import each other (see below)
     "outputs": {"folder": 0, "frames": 1, "cfd": 2, "graphics": 2, "figures": 3},
 }

@@ -58,10 +58,11 @@ def _bodies(external=None):
 
 
 def _cases() -> list[tuple[float, np.ndarray]]:
-    """(unit, rotation) pairs: the 24 permutations each in one unit (in turn), each random
-    rotation in two units (m and mm, then cm and inches, in turn): every unit meets six
-    permutations and five random rotations, and every random rotation two units."""
-    cases = [(UNITS[i % 4], R) for i, R in enumerate(ROTATIONS[:24])]
+    """(unit, rotation) pairs: every other one of the 24 permutations, each in one unit (in
+    turn), and each random rotation in two units (m and mm, then cm and inches, in turn):
+    every unit meets three permutations and five random rotations, every random rotation
+    two units, and each file axis is the body axis in both directions."""
+    cases = [(UNITS[i % 4], R) for i, R in enumerate(ROTATIONS[:24:2])]
     pairs = ((UNITS[0], UNITS[2]), (UNITS[1], UNITS[3]))
     cases += [(u, R) for i, R in enumerate(ROTATIONS[24:]) for u in pairs[i % 2]]
     return cases

@@ -221,3 +221,24 @@ def test_scaling_reports_time_per_vertex_and_the_per_triangle_ratio():
     assert pv["5000000"]["hybrid"] == pytest.approx(2.5)
     assert pv["10000"]["fish_length_corrected"] > pv["5000000"]["fish_length_corrected"]
     assert out["per_triangle_1m_over_100k"] == pytest.approx(1.25)  # the worst shipped step
+
+
+@pytest.mark.parametrize("option", ["--plot", "--json"])
+def test_an_output_through_a_link_is_refused_before_any_timing(option, tmp_path, monkeypatch):
+    import argparse
+
+    from undulate.commands import bench as command
+    from undulate.errors import OutputError
+
+    own = tmp_path / "mine.txt"
+    own.write_text("the user's own file")
+    link = tmp_path / ("bench.png" if option == "--plot" else "bench.json")
+    link.symlink_to(own)
+    monkeypatch.chdir(tmp_path)
+    p = argparse.ArgumentParser()
+    command.add_args(p)
+    args = p.parse_args([option] if option == "--plot" else [option, "bench.json"])
+    monkeypatch.setattr(command, "run_bench", lambda *a, **k: pytest.fail("timed anyway"))
+    with pytest.raises(OutputError, match="symbolic link"):
+        command.run(args)
+    assert own.read_text() == "the user's own file"

@@ -15,7 +15,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from undulate.atomic import atomic_write_bytes, output_named
+from undulate.atomic import atomic_write_bytes
 from undulate.bench.run import (
     DEFAULT_REPEATS,
     MAX_BENCH_FACES,
@@ -24,6 +24,7 @@ from undulate.bench.run import (
     run_bench,
 )
 from undulate.errors import ConfigError, UndulateError
+from undulate.inputs import check_output_file
 from undulate.outputs.figures.curves import plot_bench
 
 DEFAULT_PLOT = Path("bench.png")
@@ -75,11 +76,12 @@ def _argv(args) -> list[str]:
 
 def run(args) -> int:
     """Run the benchmark, print the table, write the JSON; return the exit status."""
-    # checked before minutes of timing, and never over a file of another kind
+    # checked before minutes of timing: never over a file of another kind, a link, a
+    # folder or a FIFO (the default --plot, bench.png in the working folder, included)
     if args.json is not None:
-        output_named(args.json, ".json", "--json")
+        check_output_file(args.json, suffix=".json", option="--json")
     if args.plot is not None:
-        output_named(args.plot, ".png", "--plot")
+        check_output_file(args.plot, suffix=".png", option="--plot")
     if not _single_threaded():
         if "numpy" in sys.modules:
             env = dict(os.environ, **{v: "1" for v in _THREAD_VARS})

@@ -36,13 +36,18 @@ from pathlib import Path
 
 import numpy as np
 
+import undulate
+
 TRIANGLES = 2000
 #: Seconds a subprocess row may take before it counts as a hang: generous, so that a row
 #: that only runs slowly on a loaded machine (rows take seconds) is not taken for one.
 TIMEOUT = 600
 #: Address-space limit of a subprocess row, in bytes.
 MEMORY = 4 * 1024**3
-SRC = Path(__file__).resolve().parents[1] / "src"
+#: The folder that holds the ``undulate`` these tests import (the checkout's ``src``, or the
+#: environment's site-packages after a plain ``pip install .``): a subprocess runs the same
+#: code, and reuses the kernels it has compiled (numba caches them beside the modules).
+PACKAGE_ROOT = Path(undulate.__file__).resolve().parents[1]
 _ENTRY = "import sys; from undulate.cli import main; sys.exit(main(sys.argv[1:]))"
 _THREADS = {v: "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                              "NUMBA_NUM_THREADS")}
@@ -77,7 +82,7 @@ def _limits():  # runs in the child before exec
 
 def _env(extra: dict | None = None) -> dict:
     env = dict(os.environ, **_THREADS)
-    env["PYTHONPATH"] = str(SRC) + os.pathsep + env.get("PYTHONPATH", "")
+    env["PYTHONPATH"] = str(PACKAGE_ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     env.update(extra or {})
     return env
 

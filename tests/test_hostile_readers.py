@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 
 import hostile
-from hostile import SRC, Case, check_row, finish, is_root, spawn, table
+from hostile import PACKAGE_ROOT, Case, check_row, finish, is_root, spawn, table
 
 SECRET = "the user's secret: hunter2"
 
@@ -405,7 +405,7 @@ def _usd_missing(w):
     fake.mkdir(parents=True)
     (fake / "__init__.py").write_text("raise ImportError('pxr hidden for this test')\n")
     w.mesh()
-    w.env = {"PYTHONPATH": f"{w.root / 'site'}{os.pathsep}{SRC}"}
+    w.env = {"PYTHONPATH": f"{w.root / 'site'}{os.pathsep}{PACKAGE_ROOT}"}
     return w.run(w.fish(), "--formats", "stl,usd"), None
 
 

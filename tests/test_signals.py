@@ -6,6 +6,7 @@ import time
 
 import pytest
 
+import undulate
 from undulate.signals import EXIT_TERMINATED, Terminated, sigterm_as_interrupt
 
 
@@ -36,7 +37,7 @@ def _python(code: str, tmp_path):
     import sys
     from pathlib import Path
 
-    src = Path(__file__).resolve().parents[1] / "src"
+    src = Path(undulate.__file__).resolve().parents[1]  # the undulate imported here
     env = dict(os.environ, PYTHONPATH=f"{src}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
                NUMBA_CACHE_DIR=str(tmp_path / "numba"))
     script = tmp_path / "script.py"  # a file: numba caches only kernels of files

@@ -23,6 +23,8 @@ import numpy as np
 import pytest
 from foam_case import foam_env, requires_openfoam
 
+import undulate
+
 pytestmark = [
     requires_openfoam,
     pytest.mark.skipif(shutil.which("pimpleFoam") is None,
@@ -34,7 +36,7 @@ def _allrun(case: Path) -> subprocess.CompletedProcess:
     env = foam_env(case)
     script = Path(sys.executable).with_name("undulate")
     env["UNDULATE"] = str(script) if script.is_file() else f"{sys.executable} -m undulate.cli"
-    src = str(Path(__file__).resolve().parents[3] / "src")
+    src = str(Path(undulate.__file__).resolve().parents[1])  # the undulate imported here
     env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
     return subprocess.run(["./Allrun"], cwd=case, env=env, capture_output=True, text=True,
                           timeout=600)

@@ -26,6 +26,8 @@ import numpy as np
 import pytest
 from foam_case import foam_env, requires_openfoam, run_foam
 
+import undulate
+
 pytestmark = [
     requires_openfoam,
     pytest.mark.skipif(shutil.which("mpirun") is None or shutil.which("pimpleFoam") is None,
@@ -46,7 +48,7 @@ def _undulate_program() -> str:
 def _env(case: Path) -> dict[str, str]:
     env = foam_env(case)
     env["UNDULATE"] = _undulate_program()
-    src = str(Path(__file__).resolve().parents[3] / "src")
+    src = str(Path(undulate.__file__).resolve().parents[1])  # the undulate imported here
     env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
     return env
 

@@ -423,3 +423,48 @@ def test_straightening_succeeds_or_refuses_in_one_line(kind, faces, shape, ampli
     assert r.length_after == pytest.approx(Lb, rel=0.02)
     assert r.curvature_after * Lb <= max(1.0, r.curvature_before * Lb)
     assert np.isfinite(r.volume_change) and f"volume {100 * r.volume_change:+.2g} %" in r.summary
+
+
+# ------------------------------------------------------------------ how arched (prepare)
+def _chord_sagitta(arc, P):
+    """Largest distance of the midline ``arc`` from its chord over the middle 90 % of the
+    ``x`` extent of ``P``, over that extent: :func:`arch` read off the curve itself."""
+    x0, x1 = P[:, 0].min(), P[:, 0].max()
+    xs = np.linspace(x0 + 0.05 * (x1 - x0), x1 - 0.05 * (x1 - x0), 2001)
+    c = np.interp(xs, arc.B[:, 0], arc.B[:, 1])
+    chord = np.array([xs[-1] - xs[0], c[-1] - c[0]])
+    d = np.abs(chord[0] * (c - c[0]) - chord[1] * (xs - xs[0])) / np.linalg.norm(chord)
+    return d.max() / (x1 - x0)
+
+
+def test_arch_of_straight_and_tilted_bodies_is_under_the_bound(trout):
+    # Mirror-symmetric sections centre on the axis exactly; a straight body tilted in the
+    # bend plane has its cut centres on a line (the tapering bends it slightly: measured
+    # 0.0017, 0.0038, 0.0065 L at 10°, 20°, 30°); the finned cetacean's dorsal fin, in the
+    # bend plane, is left out by the thick-part centre (M21): 1.0e-4 L.
+    V, F, _ = trout
+    assert S.arch(V, F) <= 1e-12
+    for degrees in (10.0, 30.0):
+        assert S.arch(_turn(V, 1, np.radians(degrees)), F) <= 0.5 * S.ARCH_BOUND
+    Vc, Fc = _finned_cetacean(2.5)
+    assert S.arch(Vc, Fc, bend="dorsoventral") <= 1e-3
+
+
+@pytest.mark.parametrize("R", [2.0, 1.0, 0.6])
+def test_arch_of_an_arc_bent_trout_is_the_arcs_sagitta(trout, R):
+    # Two measures of one bend: the cut centres of the bent surface against the circular
+    # midline it was bent along (measured within 3.2 %; 0.021, 0.043, 0.076 L).
+    V, F, _ = trout
+    arc = arc_midline(0.5, R)
+    P = bend_along(V, arc, x0=-0.05)
+    assert S.arch(P, F) == pytest.approx(_chord_sagitta(arc, P), rel=0.05)
+
+
+def test_arch_of_an_arched_cetacean_is_its_midlines_sagitta():
+    # dorsoventral: the thick-part centres of the finned cetacean against its midline
+    # (measured within 7 %: 0.125 L against 0.117 L at radius 1 L)
+    Lc = 2.5
+    V0, F = _finned_cetacean(Lc)
+    arc = arc_midline(1.2 * Lc, Lc, w=2)
+    P = bend_along(V0, arc, x0=-0.05 * Lc)
+    assert S.arch(P, F, bend="dorsoventral") == pytest.approx(_chord_sagitta(arc, P), rel=0.1)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from undulate.body import straighten as S
 from undulate.body.orientation import guess_orientation
 from undulate.cli import main
 from undulate.errors import MeshDefectError
@@ -343,6 +344,72 @@ def test_skeleton_file_straightens_along_it(tmp_path, capsys):
     V, _ = deduplicate(read_stl(out).triangles)
     assert np.ptp(V[:, 0]) == pytest.approx(2.0, rel=0.01)
     assert np.ptp(V[:, 1]) < 0.3
+
+
+def test_an_arched_fish_is_straightened_without_being_asked(tmp_path, capsys):
+    # The fish bent along an arc of radius 2 (0.17 L from its chord): prepare measures the
+    # arch, straightens it as --straighten would (length 2.0 back within 1 %), and says
+    # so; --no-straighten keeps it as modelled (its chord, 1.92, for its length).
+    bent, _ = _bent_fish(tmp_path)
+    out = tmp_path / "straight.stl"
+    code, text, err = prepare(bent, "--out", out, "--axial", "-z", "--dorsal", "+y",
+                              capsys=capsys)
+    assert code == 0, err
+    line = next(s for s in text.splitlines() if s.startswith("straighten:"))
+    assert "arched: the backbone departs 0.1" in line and "no folds" in line
+    V, _ = deduplicate(read_stl(out).triangles)
+    assert np.ptp(V[:, 0]) == pytest.approx(2.0, rel=0.01) and np.ptp(V[:, 1]) < 0.3
+    kept = tmp_path / "kept.stl"
+    code, text, err = prepare(bent, "--out", kept, "--axial", "-z", "--dorsal", "+y",
+                              "--no-straighten", capsys=capsys)
+    assert code == 0, err
+    assert "straighten:" not in text
+    V, _ = deduplicate(read_stl(kept).triangles)
+    assert np.ptp(V[:, 0]) < 1.95 and np.ptp(V[:, 1]) > 0.3
+    straight = fish_in(tmp_path, name="straight_in.stl", defects=False)
+    code, text, err = prepare(straight, "--out", tmp_path / "s.stl", capsys=capsys)
+    assert code == 0, err
+    assert "straighten: not needed" in text
+
+
+def test_an_arched_fish_that_cannot_be_straightened_is_kept_with_a_warning(tmp_path, capsys,
+                                                                           monkeypatch):
+    # Refused, or straightened into a surface that crosses itself: the body as modelled,
+    # exit 0, a warning that names the ways forward.
+    import undulate.commands.prepare as P
+
+    bent, _ = _bent_fish(tmp_path)
+    V0, _ = deduplicate(read_stl(bent).triangles)
+
+    def refuse(V, F, **kw):
+        raise MeshDefectError("straightening from cross-sections failed: test")
+
+    monkeypatch.setattr(P, "STRAIGHTEN", refuse)
+    out = tmp_path / "a.stl"
+    code, text, err = prepare(bent, "--out", out, "--axial", "-z", "--dorsal", "+y",
+                              capsys=capsys)
+    assert code == 0, err
+    assert "warning: kept as modelled, for straightening from cross-sections failed" in text
+    assert "--no-straighten" in text
+    V, _ = deduplicate(read_stl(out).triangles)
+    assert np.ptp(V[:, 0]) < 1.95  # not straightened
+    real = S.straighten_mesh
+
+    def crossing(V, F, **kw):  # a clean report, and the tail folded through the body
+        U, F, report = real(V, F, **kw)
+        U = U.copy()
+        tail = U[:, 0] > 0.6 * U[:, 0].max()
+        U[tail, 1] = -U[tail, 1] + 0.05
+        return U, F, report
+
+    monkeypatch.setattr(P, "STRAIGHTEN", crossing)
+    out = tmp_path / "b.stl"
+    code, text, err = prepare(bent, "--out", out, "--axial", "-z", "--dorsal", "+y",
+                              capsys=capsys)
+    assert code == 0, err
+    assert "prepared again as modelled" in text
+    V, F = deduplicate(read_stl(out).triangles)
+    assert np.ptp(V[:, 0]) < 1.95 and not surface_defects(V, F)
 
 
 def test_bad_skeleton_file_is_refused_naming_it(tmp_path, capsys):

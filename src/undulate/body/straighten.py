@@ -63,6 +63,12 @@ TILT_MAX = math.radians(75.0)
 #: is not a midline of this body (another unit or frame).
 SKELETON_REACH = 0.1
 SKELETON_LENGTH = (0.5, 3.0)
+#: A body whose cut centres depart from their chord by more than this fraction of its
+#: length (:func:`arch`) is straightened by ``prepare`` without being asked.  The survey's
+#: straight bodies measure at most 0.0011 L, the arched whales 0.11 L and 0.20 L.
+ARCH_BOUND = 0.02
+#: Cuts across ``x`` over the middle :data:`CURVATURE_SPAN` of the body for :func:`arch`.
+ARCH_STATIONS = 80
 
 
 @dataclass(frozen=True)
@@ -481,6 +487,60 @@ def _unbent(V, F, mid: Midline, w: int, *, stations: int, checked: bool) -> Stra
         volume_before=volume(V, F), volume_after=volume(U, F),
         folds=folds, fold_vertices=bad, flipped_faces=flipped,
     )
+
+
+def arch(V, F, *, bend: str | int = "lateral", stations: int = ARCH_STATIONS) -> float:
+    """How far a body departs from straight in its bend plane, as a fraction of its length.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        Vertices in the body frame, ``x`` nose → tail (any unit).
+    F : ndarray of int, shape (m, 3)
+        Faces of the closed, outward mesh.
+    bend : {"lateral", "dorsoventral"} or int
+        Plane of the bend.
+    stations : int
+        Cuts across ``x``, evenly over the middle :data:`CURVATURE_SPAN` of the extent.
+
+    Returns
+    -------
+    float
+        ``max_k d_k / L``: ``d_k`` the distance in the ``(x, w)`` plane of the centre
+        ``c_k`` of cut ``k`` from the chord through the first and last centres, ``L``
+        the ``x`` extent; 0 for a body whose centres lie on one line (straight, or
+        straight and tilted), NaN when fewer than 8 cuts meet the body.
+
+    Notes
+    -----
+    The centre of a cut is its area centroid along ``w`` for a lateral bend, and its
+    thick part's centre (M21) for a dorsoventral one, so that a dorsal fin does not
+    read as an arch.  Without a midline fit, the measure costs ``stations`` passes over
+    the faces; it decides whether :func:`straighten` is tried at all.
+    """
+    V, F = checked_mesh(V, F)
+    w = bend_axis(bend)
+    x0, x1 = float(V[:, 0].min()), float(V[:, 0].max())
+    L = x1 - x0
+    if not L > 0:
+        return math.nan
+    margin = 0.5 * (1.0 - CURVATURE_SPAN) * L
+    xs = np.linspace(x0 + margin, x1 - margin, int(stations))
+    ex = np.zeros((len(xs), 3))
+    ex[:, 0] = 1.0
+    ew = np.zeros((len(xs), 3))
+    ew[:, w] = 1.0
+    origins = np.zeros((len(xs), 3))
+    origins[:, 0] = xs
+    sec = section_centroids(V, F, origins, ex, ew, core=w == 2)
+    c = sec.core if w == 2 else sec.offset
+    good = np.isfinite(c)
+    if good.sum() < 8:
+        return math.nan
+    x, c = xs[good], c[good]
+    chord = np.array([x[-1] - x[0], c[-1] - c[0]])
+    d = np.abs(chord[0] * (c - c[0]) - chord[1] * (x - x[0])) / np.linalg.norm(chord)
+    return float(d.max() / L)
 
 
 def read_skeleton(path) -> np.ndarray:

@@ -18,6 +18,7 @@ import argparse
 import contextlib
 import dataclasses
 import importlib.util
+import math
 import sys
 import time
 from pathlib import Path
@@ -45,7 +46,7 @@ from undulate.body.prepared import (
     record_text,
     recorded_frame,
 )
-from undulate.body.straighten import read_skeleton, straighten_mesh
+from undulate.body.straighten import ARCH_BOUND, arch, read_skeleton, straighten_mesh
 from undulate.errors import ConfigError, MeshDefectError, OutputError
 from undulate.inputs import check_output_file
 from undulate.limits import MAX_LENGTH, MAX_PREPARE_FACES, check_count, check_number
@@ -107,6 +108,10 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bend", choices=BEND_PLANES, default=None,
                         help="plane in which the body is bent, for --straighten (default "
                         "lateral: sideways, like a fish; dorsoventral for a cetacean)")
+    parser.add_argument("--no-straighten", action="store_true",
+                        help="keep a body modelled arched as it is (by default one whose "
+                        f"backbone departs more than {ARCH_BOUND:g} L from straight is "
+                        "straightened)")
     parser.add_argument("--skeleton", type=Path, default=None,
                         help="straighten along this midline (implies --straighten): points "
                         "x y z from nose to tail in the mesh file's coordinates, one per line, "
@@ -226,6 +231,16 @@ def _run(args: argparse.Namespace, out) -> int:
     transform = _body_frame_step(args, scale, length, source_record, chosen,
                                  skeleton=skeleton, skeleton_file=skeleton_file)
     result = prepare(V, F, faces=args.faces, keep=args.keep, transform=transform)
+    if result.defects and "arch" in chosen and "straightening" in chosen:
+        # straightened without being asked and not clean after: the body as modelled instead
+        print("warning: the arched body straightened is not clean ("
+              + "; ".join(d.text for d in result.defects) + "); prepared again as modelled "
+              "(give its midline with --skeleton FILE to straighten it)", file=out)
+        args = argparse.Namespace(**{**vars(args), "no_straighten": True})
+        chosen = {}
+        transform = _body_frame_step(args, scale, length, source_record, chosen,
+                                     skeleton=skeleton, skeleton_file=skeleton_file)
+        result = prepare(V, F, faces=args.faces, keep=args.keep, transform=transform)
     for step in result.steps:
         for line in step.lines():
             print(line, file=out)
@@ -233,8 +248,9 @@ def _run(args: argparse.Namespace, out) -> int:
         bent = chosen.get("straightening")
         fix = ("; repair the rest in a modelling tool" if bent is None or bent.clean else
                f"; the straightening made them ({len(bent.folds)} fold place(s), "
-               f"{bent.flipped_faces} flipped faces): leave out "
-               "--straighten to keep the body as modelled, or give its midline with "
+               f"{bent.flipped_faces} flipped faces): "
+               + ("give --no-straighten" if "arch" in chosen else "leave out --straighten")
+               + " to keep the body as modelled, or give its midline with "
                "--skeleton FILE")
         raise MeshDefectError(
             f"{path}: prepare could not fix everything; nothing written: "
@@ -422,22 +438,60 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
                       else f"input {axial} -> x (head to tail), {dorsal} -> z (back)")
             steps.append(Step("body frame", True, turned
                               + (f", scaled by {scale:g} m per unit" if scale != 1.0 else "")))
+        bend = getattr(args, "bend", None) or (
+            "dorsoventral" if shape == CETACEAN_SHAPE else "lateral")
         if args.straighten or skeleton is not None:
             sk = None if skeleton is None else frame.to_body(skeleton)
             try:
-                V, F, report = STRAIGHTEN(V, F, bend=getattr(args, "bend", None) or (
-                    "dorsoventral" if shape == CETACEAN_SHAPE else "lateral"), skeleton=sk)
+                V, F, report = STRAIGHTEN(V, F, bend=bend, skeleton=sk)
             except (MeshDefectError, ConfigError) as exc:  # name the file it is about
                 about = skeleton_file if str(exc).startswith("skeleton:") else path
                 raise type(exc)(f"{about}: {exc}") from exc
             chosen["straightening"] = report
             steps.append(Step("straighten", True, report.summary, tuple(report.details)))
+        elif shape != HUMAN_SHAPE and not getattr(args, "no_straighten", False):
+            V, step = _straightened_if_arched(V, F, bend, chosen)
+            steps.append(step)
         V, step = _to_length(V, F, args, scale, length, source_record, chosen)
         if step is not None:
             steps.append(step)
         return V, F, steps
 
     return to_body_frame
+
+
+def _straightened_if_arched(V, F, bend: str, chosen: dict):
+    """Straighten a body in the body frame whose :func:`arch` exceeds :data:`ARCH_BOUND`.
+
+    A body within the bound comes back as it is.  An arched one is straightened as
+    ``--straighten`` would; when that is refused, or would fold or flip faces, the body
+    is kept as modelled with a warning that names the ways forward (a skeleton, or
+    ``--no-straighten`` to silence it).  Returns ``(V, step)``.
+    """
+    a = arch(V, F, bend=bend)
+    chosen["arch"] = a
+    plane = f"{bend} plane"
+    if not a > ARCH_BOUND:
+        how = "not measured" if math.isnan(a) else f"{a:.3g} L"
+        return V, Step("straighten", False, f"not needed: the backbone departs {how} from "
+                       f"straight in the {plane} (at most {ARCH_BOUND:g} L)")
+    why = (f"arched: the backbone departs {a:.3g} L from straight in the {plane} "
+           f"(more than {ARCH_BOUND:g} L)")
+    keep = "--no-straighten keeps it so without this warning"
+    try:
+        U, _, report = STRAIGHTEN(V, F, bend=bend)
+    except MeshDefectError as exc:
+        return V, Step("straighten", False, f"{why}; warning: kept as modelled, for {exc}; "
+                       f"{keep}")
+    if not report.clean:
+        return V, Step("straighten", False, f"{why}; warning: the straightening would fold it "
+                       f"({len(report.folds)} fold place(s), {report.flipped_faces} flipped "
+                       f"faces), kept as modelled; give its midline with --skeleton FILE, or "
+                       f"{keep}",
+                       tuple(report.details))
+    chosen["straightening"] = report
+    return U, Step("straighten", True, f"{why}: {report.summary} (--no-straighten keeps it "
+                   "as modelled)", tuple(report.details))
 
 
 def _to_length(V, F, args, scale: float, length, source_record, chosen: dict):

@@ -39,7 +39,7 @@ def edge_flags(V, F, pair_f, pair_g, pair_c, pair_slot, slot_done, special):
     return out
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _shared_count(F, f, g):
     n = 0
     for a in range(3):

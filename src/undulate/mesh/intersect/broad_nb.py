@@ -19,14 +19,14 @@ from undulate.mesh.intersect.predicates_nb import FALSE, UNKNOWN, far_pair
 TASK_CAP = 256
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _down32(x):
     # a float32 at most x: nearest rounding moves by at most 2^-24 |x| (and 2^-150
     # below float32's normal range), less than what is taken off first
     return np.float32(x - abs(x) * 2.0**-22 - 1e-44)
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _up32(x):
     return np.float32(x + abs(x) * 2.0**-22 + 1e-44)
 
@@ -107,21 +107,21 @@ def frame_faces(V, Fo, pptr, leaves_pow2):
     return FB, FN, NB, PD
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _merge(NB, node):
     for k in range(3):
         NB[node, k] = min(NB[2 * node, k], NB[2 * node + 1, k])
         NB[node, 3 + k] = max(NB[2 * node, 3 + k], NB[2 * node + 1, 3 + k])
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _meet(NB, a, b):
     # closed boxes a and b overlap (branch-free)
     return ((NB[a, 0] <= NB[b, 3]) & (NB[b, 0] <= NB[a, 3]) & (NB[a, 1] <= NB[b, 4])
             & (NB[b, 1] <= NB[a, 4]) & (NB[a, 2] <= NB[b, 5]) & (NB[b, 2] <= NB[a, 5]))
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _meet2(A, a, B, b):
     return ((A[a, 0] <= B[b, 3]) & (B[b, 0] <= A[a, 3]) & (A[a, 1] <= B[b, 4])
             & (B[b, 1] <= A[a, 4]) & (A[a, 2] <= B[b, 5]) & (B[b, 2] <= A[a, 5]))
@@ -159,7 +159,7 @@ def tasks(NB, depth):
     return cur
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _share_vertex(Fo, p, q):
     a, b, c = Fo[p, 0], Fo[p, 1], Fo[p, 2]
     x, y, z = Fo[q, 0], Fo[q, 1], Fo[q, 2]
@@ -167,7 +167,7 @@ def _share_vertex(Fo, p, q):
             | (c == y) | (c == z))
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _halo_mask(nb_ptr, nb_q, nb_mask, i, j):
     # bits of patch j's faces in the halo of patch i
     for t in range(nb_ptr[i], nb_ptr[i + 1]):
@@ -176,7 +176,7 @@ def _halo_mask(nb_ptr, nb_q, nb_mask, i, j):
     return np.int64(0)
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _decide(V, Fo, order, special, p, q, out, n_out, cap):
     f, g = order[p], order[q]
     if f < g:
@@ -196,7 +196,7 @@ def _decide(V, Fo, order, special, p, q, out, n_out, cap):
     return n_out
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _patch_pair(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q, nb_mask, i, j,
                 out, n_out, cap, near_i):
     # faces of patches i <= j sharing no vertex, boxes overlapping, not settled by a halo
@@ -244,7 +244,7 @@ def _traverse(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q, nb_mask, 
     near_i = np.empty(PATCH, np.int64)
     stack[0, 0], stack[0, 1] = a, b
     top = 1
-    n_out = 0
+    n_out = np.int64(0)  # not the literal 0: a callee compiled for it would be compiled twice
     while top > 0:
         top -= 1
         a, b = stack[top, 0], stack[top, 1]
@@ -284,9 +284,10 @@ def far_pairs(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q, nb_mask, 
     nt = task_pairs.shape[0]
     buf = np.empty((nt, TASK_CAP, 3), np.int64)
     counts = np.zeros(nt, np.int64)
+    cap = buf.shape[1]  # an int64, as ``c`` below: one compiled _traverse, not two
     for t in nb.prange(nt):
         counts[t] = _traverse(V, Fo, FB, NB, pptr, order, special, cert, nb_ptr, nb_q,
-                              nb_mask, task_pairs[t, 0], task_pairs[t, 1], buf[t], TASK_CAP)
+                              nb_mask, task_pairs[t, 0], task_pairs[t, 1], buf[t], cap)
     total = counts.sum()
     res = np.empty((total, 3), np.int64)
     n = 0

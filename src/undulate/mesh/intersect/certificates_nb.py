@@ -19,7 +19,7 @@ from undulate.mesh.intersect.emulation_nb import EPS_VERTEX
 from undulate.mesh.intersect.predicates_nb import UNIT, UNKNOWN_SIGN
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _fan_faces(V, s, ring, W, Nf, M, base2, k):
     # ring vertices relative to s (W), each face's normal (Nf) and squared base (base2),
     # M: twice the squared longest edge of each face, a bound on its normal's permanent;
@@ -51,7 +51,7 @@ def _fan_faces(V, s, ring, W, Nf, M, base2, k):
     return nx, ny, nz, big2
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _mark_flat_edges(Nf, M, edge_done, k):
     # the edge between faces j - 1 and j: normals certainly less than 90 degrees apart
     bound = 2.0 * 48.0 * UNIT
@@ -61,7 +61,7 @@ def _mark_flat_edges(Nf, M, edge_done, k):
         edge_done[j] = x > bound * M[h] * M[j]
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _fan_heights(Nf, base2, nx, ny, nz, k):
     # the fan's unit normal n (from the sum of the faces'), every face within acos(1/4)
     # of it, the least (height * cos beta)^2 and the least squared face normal;
@@ -86,7 +86,7 @@ def _fan_heights(Nf, base2, nx, ny, nz, k):
     return True, nx, ny, nz, h2_min, a2_min
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _fan_wedges(W, nx, ny, nz, k):
     # seen on the tangent plane, the ring turns once about s, each wedge certainly
     # opening: (True, least sin^2 of a wedge), else (False, 0)
@@ -124,7 +124,7 @@ def _fan_wedges(W, nx, ny, nz, k):
     return True, sin2_min
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _fan_room(big, big2, L3, a2_min, h2_min, sin2_min):
     # the room between the fan's wedges and what libigl's ray and parallel branches may
     # be off by, as distances (docs/self_intersections.md)
@@ -140,7 +140,7 @@ def _fan_room(big, big2, L3, a2_min, h2_min, sin2_min):
     return room, rho_ray, rho_flat
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _off_planes(W, Nf, L3, k):
     # libigl's parallel branch must report nothing: it needs the start of the
     # outer edge (ring[j], the corner after s) within 1e-14 of the other face's plane,
@@ -193,7 +193,7 @@ def fan_certificate(V, s, ring, edge_done, W, Nf, M, base2):
     return _off_planes(W, Nf, L3, k)
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _atan2_upper(y, x):
     # the angle of (x, y), y > 0, within 0.002 rad (a polynomial atan on [0, 1])
     ax, ay = abs(x), y
@@ -212,7 +212,7 @@ def _atan2_upper(y, x):
 ATAN_ERROR = 0.002
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _cross_dot(dx, dy, dz, d1, x0, x1, x2, y0, y1, y2):
     # d . (x - 0) x (y - 0), with x, y rounded differences, and a bound on its
     # rounding; the bound is the same for -d
@@ -224,14 +224,14 @@ def _cross_dot(dx, dy, dz, d1, x0, x1, x2, y0, y1, y2):
     return s, e
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _cross_dot_sign(dx, dy, dz, d1, x0, x1, x2, y0, y1, y2):
     # certainly d . (x - 0) x (y - 0) > 0 (the value and True), or not
     s, e = _cross_dot(dx, dy, dz, d1, x0, x1, x2, y0, y1, y2)
     return s, s > e
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _o3_along(dx, dy, dz, d1, P, Q, R):
     # sign of d . (Q - P) x (R - P): the orientation of P, Q, R seen along d (9: uncertain)
     s, e = _cross_dot(dx, dy, dz, d1, Q[0] - P[0], Q[1] - P[1], Q[2] - P[2],
@@ -243,7 +243,7 @@ def _o3_along(dx, dy, dz, d1, P, Q, R):
     return UNKNOWN_SIGN
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _dot_along(dx, dy, dz, dd, a0, a1, a2, b0, b1, b2):
     # a . b of the components normal to d, and a bound on its rounding (a, b rounded
     # differences, whose own error is covered by the factor)
@@ -253,7 +253,7 @@ def _dot_along(dx, dy, dz, dd, a0, a1, a2, b0, b1, b2):
     return s, e
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _pt3(V, idx, t):
     w = idx[t]
     return (V[w, 0], V[w, 1], V[w, 2])

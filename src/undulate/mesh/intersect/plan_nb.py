@@ -19,7 +19,7 @@ HALO_RINGS = 2
 MAX_LOOP = 512
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _shared_edge_corner(F, f, g):
     # libigl's shared_edge lambda: corner of f opposite an edge of g, else -1
     for c in range(3):
@@ -297,9 +297,8 @@ def plan_halos(F, order, pptr, fpatch, twin, vf_ptr, vf_idx, rings, max_loop):
     n_ptr = np.zeros(npch + 1, np.int64)
     n_q = np.empty(npch + 16, np.int64)
     n_mask = np.empty(npch + 16, np.int64)
-    nh = 0
-    nbd = 0
-    nn = 0
+    # int64 from the start: a literal 0 passed on would compile each callee twice
+    nh, nbd, nn = np.int64(0), np.int64(0), np.int64(0)
     for i in range(npch):
         cnt = _gather_halo(F, order, pptr, twin, vf_ptr, vf_idx, stamp_f, cur, i, rings)
         h_idx, nh, n_q, n_mask, nn = _list_halo(pos, pptr, fpatch, cur, cnt, i, h_idx, nh,

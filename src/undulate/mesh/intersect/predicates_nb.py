@@ -24,7 +24,7 @@ O2D_BOUND = (3.0 + 16.0 * UNIT) * UNIT
 UNKNOWN_SIGN = 9
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def orient3d_sign(a, b, c, d):
     """Sign of Shewchuk's ``orient3d(a, b, c, d)``, or ``UNKNOWN_SIGN`` (points as 3-tuples)."""
     adx, bdx, cdx = a[0] - d[0], b[0] - d[0], c[0] - d[0]
@@ -49,7 +49,7 @@ def orient3d_sign(a, b, c, d):
     return UNKNOWN_SIGN
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def orient2d_sign(a, b, c):
     """Sign of Shewchuk's ``orient2d(a, b, c)``, or ``UNKNOWN_SIGN`` (points as 2-tuples)."""
     detleft = (a[0] - c[0]) * (b[1] - c[1])
@@ -73,14 +73,14 @@ def orient2d_sign(a, b, c):
     return UNKNOWN_SIGN
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _k_not_positive(s):
     if s == UNKNOWN_SIGN:
         return UNKNOWN
     return FALSE if s == 1 else TRUE
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _k_and(a, b):
     return min(a, b)
 
@@ -254,7 +254,7 @@ def _overlap_2d(p1, q1, r1, p2, q2, r2):
     return _ccw_2d(p1, q1, r1, p2, q2, r2)
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _certain_greater(a, ea, b, eb):
     # Kleene value of a > b for computed a, b with bounds ea, eb (exact when both 0)
     if ea == 0.0 and eb == 0.0:
@@ -327,7 +327,7 @@ def _tri_tri_3d(p1, q1, r1, p2, q2, r2, dp2, dq2, dr2):  # noqa: C901 - decision
     return _coplanar(p1, q1, r1, p2, q2, r2)
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _same_strict(a, b, c):
     return (a == 1 and b == 1 and c == 1) or (a == -1 and b == -1 and c == -1)
 
@@ -377,7 +377,7 @@ def guigue_devillers(p1, q1, r1, p2, q2, r2):  # noqa: C901 - decision tree
     return _coplanar(p1, q1, r1, p2, q2, r2)
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _axis_separates(ax, ay, az, A0, A1, A2, B0, B1, B2):
     # projections onto (ax, ay, az) relative to A0, each within its rounding bound
     lo_a, hi_a, lo_b, hi_b = math.inf, -math.inf, math.inf, -math.inf
@@ -396,7 +396,7 @@ def _axis_separates(ax, ay, az, A0, A1, A2, B0, B1, B2):
     return hi_a < lo_b or hi_b < lo_a
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def _certainly_nondegenerate(P0, P1, P2):
     ax, ay, az = P1[0] - P0[0], P1[1] - P0[1], P1[2] - P0[2]
     bx, by, bz = P2[0] - P0[0], P2[1] - P0[1], P2[2] - P0[2]
@@ -432,7 +432,7 @@ def separated(A0, A1, A2, B0, B1, B2):
     return False
 
 
-@nb.njit(nogil=True, inline="always")
+@nb.njit(nogil=True)
 def point(V, i):
     """Vertex ``i`` of ``V`` (n, 3) as a 3-tuple."""
     return (V[i, 0], V[i, 1], V[i, 2])

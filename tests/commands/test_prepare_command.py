@@ -379,19 +379,20 @@ def test_an_arched_fish_that_cannot_be_straightened_is_kept_with_a_warning(tmp_p
     import undulate.commands.prepare as P
 
     bent, _ = _bent_fish(tmp_path)
-    V0, _ = deduplicate(read_stl(bent).triangles)
 
     def refuse(V, F, **kw):
         raise MeshDefectError("straightening from cross-sections failed: test")
 
-    monkeypatch.setattr(P, "STRAIGHTEN", refuse)
-    out = tmp_path / "a.stl"
-    code, text, err = prepare(bent, "--out", out, "--axial", "-z", "--dorsal", "+y",
-                              capsys=capsys)
-    assert code == 0, err
+    def prepared_with(straighten, name):
+        monkeypatch.setattr(P, "STRAIGHTEN", straighten)
+        code, text, err = prepare(bent, "--out", tmp_path / name, "--axial", "-z",
+                                  "--dorsal", "+y", capsys=capsys)
+        assert code == 0, err
+        return text, deduplicate(read_stl(tmp_path / name).triangles)
+
+    text, (V, _) = prepared_with(refuse, "a.stl")
     assert "warning: kept as modelled, for straightening from cross-sections failed" in text
     assert "--no-straighten" in text
-    V, _ = deduplicate(read_stl(out).triangles)
     assert np.ptp(V[:, 0]) < 1.95  # not straightened
     real = S.straighten_mesh
 
@@ -402,13 +403,8 @@ def test_an_arched_fish_that_cannot_be_straightened_is_kept_with_a_warning(tmp_p
         U[tail, 1] = -U[tail, 1] + 0.05
         return U, F, report
 
-    monkeypatch.setattr(P, "STRAIGHTEN", crossing)
-    out = tmp_path / "b.stl"
-    code, text, err = prepare(bent, "--out", out, "--axial", "-z", "--dorsal", "+y",
-                              capsys=capsys)
-    assert code == 0, err
+    text, (V, F) = prepared_with(crossing, "b.stl")
     assert "prepared again as modelled" in text
-    V, F = deduplicate(read_stl(out).triangles)
     assert np.ptp(V[:, 0]) < 1.95 and not surface_defects(V, F)
 
 

@@ -37,7 +37,7 @@ import numpy as np
 
 from undulate.body.midline.curve import DENSE, Midline, unbend
 from undulate.body.midline.find import SKELETON_HINT, STATIONS, bend_axis, find_midline
-from undulate.body.midline.sections import checked_mesh, section_centroids
+from undulate.body.midline.sections import axial_cuts, checked_mesh, section_centroids
 from undulate.errors import ConfigError, MeshDefectError
 from undulate.inputs import read_input_text
 from undulate.mesh.measures import volume
@@ -526,14 +526,7 @@ def arch(V, F, *, bend: str | int = "lateral", stations: int = ARCH_STATIONS) ->
         return math.nan
     margin = 0.5 * (1.0 - CURVATURE_SPAN) * L
     xs = np.linspace(x0 + margin, x1 - margin, int(stations))
-    ex = np.zeros((len(xs), 3))
-    ex[:, 0] = 1.0
-    ew = np.zeros((len(xs), 3))
-    ew[:, w] = 1.0
-    origins = np.zeros((len(xs), 3))
-    origins[:, 0] = xs
-    sec = section_centroids(V, F, origins, ex, ew, core=w == 2)
-    c = sec.core if w == 2 else sec.offset
+    _, c = axial_cuts(V, F, xs, w)
     good = np.isfinite(c)
     if good.sum() < 8:
         return math.nan

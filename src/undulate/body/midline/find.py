@@ -30,7 +30,7 @@ import numpy as np
 from scipy.interpolate import BSpline
 
 from undulate.body.midline.curve import DENSE, Midline, midline_from_points, unbend
-from undulate.body.midline.sections import checked_mesh, section_centroids
+from undulate.body.midline.sections import axial_cuts, checked_mesh, section_centroids
 from undulate.errors import ConfigError, MeshDefectError
 from undulate.vocabulary import BEND_PLANE_AXIS, DORSAL, LATERAL
 
@@ -120,14 +120,7 @@ def _initial_midline_x(V, F, w: int, stations: int, trim: float = 0.0,
     if not L > 0:
         raise MeshDefectError("the mesh has no extent along x; check mesh.axial (--axial)")
     xs = np.linspace(x0 + TIP_MARGIN * L, x1 - TIP_MARGIN * L, stations)
-    ex = np.zeros((len(xs), 3))
-    ex[:, 0] = 1.0
-    ew = np.zeros((len(xs), 3))
-    ew[:, w] = 1.0
-    origins = np.zeros((len(xs), 3))
-    origins[:, 0] = xs
-    sec = section_centroids(V, F, origins, ex, ew, core=w == 2)
-    centre = sec.core if w == 2 else sec.offset
+    sec, centre = axial_cuts(V, F, xs, w)
     good = np.isfinite(centre)
     if good.sum() < 8:
         raise MeshDefectError(f"fewer than 8 cross-sections cut the mesh; {SKELETON_HINT}")

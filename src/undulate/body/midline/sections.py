@@ -225,3 +225,35 @@ def section_centroids(V, F, origins, normals, bend_dirs, *, radius: float | None
             cores[k] = core_centre(pa, pb, qa, qb, b_bar)
     return Sections(offset=out[0], area=out[1], lo=out[2], hi=out[3],
                     core=cores if core else None)
+
+
+def axial_cuts(V, F, xs, w: int) -> tuple[Sections, np.ndarray]:
+    """The cuts ``x = const`` at ``xs`` and the centre of each along the bend axis ``w``.
+
+    Parameters
+    ----------
+    V, F : ndarray
+        The closed, outward mesh in the body frame.
+    xs : ndarray, shape (K,)
+        Where the planes cut the ``x`` axis.
+    w : int
+        Bend coordinate index, 1 (lateral) or 2 (dorsoventral).
+
+    Returns
+    -------
+    sections : Sections
+        The cuts (:func:`section_centroids`).
+    centre : ndarray, shape (K,)
+        Each cut's centre along ``w`` (m): its area centroid for a lateral bend, its
+        thick part's centre (:func:`core_centre`, (M21)) for a dorsoventral one, where a
+        dorsal fin stands in the bend plane; NaN where a plane cut nothing.
+    """
+    xs = np.asarray(xs, dtype=np.float64)
+    ex = np.zeros((len(xs), 3))
+    ex[:, 0] = 1.0
+    ew = np.zeros((len(xs), 3))
+    ew[:, w] = 1.0
+    origins = np.zeros((len(xs), 3))
+    origins[:, 0] = xs
+    sec = section_centroids(V, F, origins, ex, ew, core=w == 2)
+    return sec, (sec.core if w == 2 else sec.offset)

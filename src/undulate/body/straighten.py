@@ -64,8 +64,9 @@ TILT_MAX = math.radians(75.0)
 SKELETON_REACH = 0.1
 SKELETON_LENGTH = (0.5, 3.0)
 #: A body whose cut centres depart from their chord by more than this fraction of its
-#: length (:func:`arch`) is straightened by ``prepare`` without being asked.  The survey's
-#: straight bodies measure at most 0.0011 L, the arched whales 0.11 L and 0.20 L.
+#: length (:func:`arch`) is straightened by ``prepare`` without being asked.  Chosen on the
+#: survey's meshes: the straight sharks measure at most 0.0003 L, the bent fish 0.075 L
+#: and more, the arched whales 0.116 L and 0.201 L.
 ARCH_BOUND = 0.02
 #: Cuts across ``x`` over the middle :data:`CURVATURE_SPAN` of the body for :func:`arch`.
 ARCH_STATIONS = 80

@@ -106,7 +106,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="unbend a body modelled bent (mid-stroke) into a straight one of "
                         "the same length (in the --bend plane)")
     parser.add_argument("--bend", choices=BEND_PLANES, default=None,
-                        help="plane in which the body is bent, for --straighten (default "
+                        help="plane in which the body is bent, for its straightening (default "
                         "lateral: sideways, like a fish; dorsoventral for a cetacean)")
     parser.add_argument("--no-straighten", action="store_true",
                         help="keep a body modelled arched as it is (by default one whose "
@@ -248,9 +248,8 @@ def _run(args: argparse.Namespace, out) -> int:
         bent = chosen.get("straightening")
         fix = ("; repair the rest in a modelling tool" if bent is None or bent.clean else
                f"; the straightening made them ({len(bent.folds)} fold place(s), "
-               f"{bent.flipped_faces} flipped faces): "
-               + ("give --no-straighten" if "arch" in chosen else "leave out --straighten")
-               + " to keep the body as modelled, or give its midline with "
+               f"{bent.flipped_faces} flipped faces): leave out "
+               "--straighten to keep the body as modelled, or give its midline with "
                "--skeleton FILE")
         raise MeshDefectError(
             f"{path}: prepare could not fix everything; nothing written: "

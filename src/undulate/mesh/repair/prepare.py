@@ -19,7 +19,9 @@ passes through unchanged.
    intersects itself is first split at edge midpoints (the shape unchanged), so that
    MeshFix, which removes the intersecting triangles with a neighbourhood and fills the
    gaps until libigl's exact predicates find none, removes a small part of the surface
-   rather than most of it (a 150-face toy fish lost 128 of its faces unrefined).
+   rather than most of it (a 150-face toy fish lost 128 of its faces unrefined).  When
+   that repair still changes the enclosed volume by more than :data:`RESURFACE_ABOVE`,
+   the enclosed solid's boundary is meshed anew on a fine grid instead.
 6. :func:`orient_outward` -- consistent winding and a positive enclosed volume.
    Then :func:`drop_slivers` -- near-degenerate needles and caps (which the repairs'
    refills can leave) collapsed or flipped, the surface moved at most
@@ -449,9 +451,37 @@ def refine_coarse(V: np.ndarray, F: np.ndarray, *, below: int = REFINE_BELOW
     )
 
 
-def remove_self_intersections(V: np.ndarray, F: np.ndarray
+#: MeshFix's local repair is kept when it changes the enclosed volume by at most this
+#: fraction, or lies within it of the solid's (the surface of
+#: :func:`undulate.mesh.repair.repair.resurface`); beyond it the resurfaced boundary is
+#: written instead.  MeshFix cut 21 % of the 150-face toy fish's volume away (a Hausdorff
+#: distance of 0.17 L) and 99-100 % of two crossing plates'; the resurfaced toy is within
+#: 0.9 % of its volume.  The bound is several times the resurfacing's own error (about a
+#: cell at every sharp edge: 0.9 % on the toy at L/200), so a repair that removes only a
+#: neighbourhood, a few per cent at most (a sphere with its pole pushed through: 1.1 %),
+#: is kept and the rest of its surface stays where it was.
+RESURFACE_ABOVE = 0.05
+
+
+def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
+                              cells: int = repair.RESURFACE_CELLS
                               ) -> tuple[np.ndarray, np.ndarray, Step]:
     """Remove self-intersecting faces and refill (MeshFix), checked by libigl's predicates.
+
+    MeshFix removes each intersecting triangle with a neighbourhood and refills the gap,
+    which leaves the rest of the surface exactly as it was.  Where that changes the
+    enclosed volume by more than :data:`RESURFACE_ABOVE`, the solid's boundary is meshed
+    anew instead (:func:`undulate.mesh.repair.repair.resurface`), and the one of the two
+    whose volume is nearer the solid's is kept.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        Vertices of a closed surface.
+    F : ndarray of int, shape (m, 3)
+        Faces.
+    cells : int
+        The resurfacing grid's cells along the longest extent.
 
     Returns
     -------
@@ -463,14 +493,30 @@ def remove_self_intersections(V: np.ndarray, F: np.ndarray
     if before == 0:
         return _unchanged("self-intersections", V, F, "none")
     m0 = len(F)
-    V, F, _ = repair.remove_intersections(V, F)
-    after, _ = count_self_intersections(V, F)
+    v_in = abs(volume(V - V.mean(axis=0), F))
+    V1, F1, _ = repair.remove_intersections(V, F)
+    after, _ = count_self_intersections(V1, F1)
+    v_fix = abs(volume(V1 - V.mean(axis=0), F1)) if len(F1) >= 4 else 0.0
+    summary = (f"{before} intersecting face pairs: intersecting faces removed and refilled "
+               f"(MeshFix), {len(F1) - m0:+d} faces")
+    if after == 0 and abs(v_fix / v_in - 1) <= RESURFACE_ABOVE:
+        return V1, F1, Step("self-intersections", True, summary)
+    V2, F2 = repair.resurface(V, F, cells=cells)
+    left2, _ = count_self_intersections(V2, F2)
+    v_solid = abs(volume(V2 - V.mean(axis=0), F2))
+    fix_off = abs(v_fix / v_solid - 1)
+    if left2 == 0 and (after > 0 or fix_off > RESURFACE_ABOVE):
+        return V2, F2, Step(
+            "self-intersections", True,
+            f"{before} intersecting face pairs: MeshFix's local repair changed the volume "
+            f"by {100 * (v_fix / v_in - 1):+.1f} %"
+            f"{f' and left {after} pairs' if after else ''}; resurfaced instead: the "
+            f"boundary of the solid the surface encloses (winding number >= 1/2) on a grid "
+            f"of L/{cells} (marching cubes), decimated to {len(F2)} faces "
+            f"without new intersections, volume {100 * (v_solid / v_in - 1):+.2f} %",
+        )
     left = f"; {after} left" if after else ""
-    return V, F, Step(
-        "self-intersections", True,
-        f"{before} intersecting face pairs: intersecting faces removed and refilled (MeshFix), "
-        f"{len(F) - m0:+d} faces{left}",
-    )
+    return V1, F1, Step("self-intersections", True, summary + left)
 
 
 def orient_outward(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, Step]:

@@ -119,6 +119,87 @@ def remove_intersections(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.n
     return (*_arrays(*m.return_arrays()), ok)
 
 
+#: The grid of :func:`resurface`: this many cells along the longest extent (L/200: about
+#: 2 mm on a 0.4 m trout).  Marching cubes cuts every sharp edge and tip by up to a cell:
+#: on the 150-face toy fish the volume came out -1.6 % at L/150, -0.8 % at L/200 and
+#: -0.6 % at L/250, in 11, 22 and 44 s.
+RESURFACE_CELLS = 200
+#: :func:`resurface` decimates to at least this many faces (the toy fish at 5,000 and at
+#: 20,000: the same volume to 0.04 %).
+RESURFACE_FACES = 5000
+
+
+def resurface(V: np.ndarray, F: np.ndarray, *, cells: int = RESURFACE_CELLS,
+              faces: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The boundary of the solid a self-intersecting surface encloses, meshed anew.
+
+    The solid is where the generalised winding number is at least 1/2; its boundary is
+    the zero set of the distance to the surface signed by the winding number
+    (negative inside),
+
+    .. math:: s(p) = -\\operatorname{sign}(w(p) - 1/2)\\, \\min_{q \\in S} |p - q|,
+
+    sampled on a regular grid of ``L / cells`` (libigl's ``signed_distance`` with the
+    fast winding number), contoured by marching cubes (libigl) and decimated by quadric
+    edge collapse (:func:`decimate`; libigl's ``qslim``, which can refuse collapses that
+    intersect, left 53 needles of quality below 0.02 on the toy fish at 5,000 faces,
+    MeshLab none, and no intersection either).  The caller checks the result for
+    self-intersections.  Faces of the
+    input that lie inside the solid (a fin pushed through a body) have ``s < 0`` on both
+    sides and leave no contour.  The grid is offset from the bounding box by a
+    fraction of a cell that no model coordinate shares, so no sample lies on a face
+    (a zero sample would give zero-area triangles).
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 3)
+        Vertices of a closed surface that may intersect itself.
+    F : ndarray of int, shape (m, 3)
+        Faces.
+    cells : int
+        Grid cells along the longest extent (:data:`RESURFACE_CELLS`).
+    faces : int, optional
+        Faces of the result (default ``max(m, RESURFACE_FACES)``).
+
+    Returns
+    -------
+    V, F : ndarray
+        One closed surface: the largest component of the contour by enclosed volume
+        (the others, when any, are specks of the sampling).
+    """
+    import igl  # heavy optional import
+
+    V, F = _arrays(V, F)
+    lo, hi = V[np.unique(F)].min(axis=0), V[np.unique(F)].max(axis=0)
+    h = float((hi - lo).max()) / int(cells)
+    lo = lo - (2 + 0.3183) * h  # off any model coordinate by a fraction of a cell
+    n = np.ceil((hi + 2.5 * h - lo) / h).astype(int) + 1
+    axes = [lo[k] + h * np.arange(n[k]) for k in range(3)]
+    Z, Y, X = np.meshgrid(axes[2], axes[1], axes[0], indexing="ij")  # x fastest
+    G = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
+    sign = igl.SignedDistanceType.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER
+    s = igl.signed_distance(G, V, F, sign)[0]
+    s = np.where(s == 0.0, 1e-9 * h, s)
+    Vc, Fc, _ = igl.marching_cubes(s, G, int(n[0]), int(n[1]), int(n[2]), 0.0)
+    Vc, Fc = _largest_solid(*_arrays(Vc, Fc))
+    target = max(len(F), RESURFACE_FACES) if faces is None else int(faces)
+    if len(Fc) > target:
+        Vc, Fc = decimate(Vc, Fc, target)
+    return Vc, Fc
+
+
+def _largest_solid(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The face component of the largest enclosed volume, its vertices renumbered."""
+    n_comp, labels = face_components(F)
+    if n_comp > 1:
+        a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+        o = V.mean(axis=0)
+        signed = np.einsum("ij,ij->i", a - o, np.cross(b - o, c - o))
+        F = F[labels == int(np.argmax(np.bincount(labels, weights=signed)))]
+    used, F = np.unique(F, return_inverse=True)
+    return V[used], F.reshape(-1, 3)
+
+
 def decimate(V: np.ndarray, F: np.ndarray, faces: int) -> tuple[np.ndarray, np.ndarray]:
     """Reduce to ``faces`` triangles by quadric edge collapse (MeshLab).
 

@@ -1,0 +1,83 @@
+"""Resurfacing a self-intersecting surface: the boundary of the solid it encloses.
+
+The reference is exact: two thin plates crossing at right angles (a "+" in section, as
+the fins of a low-poly toy fish cross at its tail) enclose the union of two boxes,
+``2 (a b t) - a t^2``; their surface counts the shared bar twice (signed volume
+``2 a b t``), and MeshFix's local repair removes the plates almost whole.
+"""
+
+import numpy as np
+import pytest
+import trimesh
+from scipy.spatial import cKDTree
+
+from undulate.mesh.measures import volume
+from undulate.mesh.repair import prepare as P
+from undulate.mesh.repair import repair
+from undulate.mesh.repair.verdict import count_self_intersections, surface_defects
+
+A, B, T = 3.0, 2.0, 0.2  # plate length, width, thickness
+CELLS = 100  # the grid of these tests: A / 100 (the default L / 200 takes 8× the samples)
+
+
+def crossing_plates(t=T):
+    """Two a × b × t plates through each other along x: one surface of two shells."""
+    p = trimesh.creation.box(extents=(A, B, t))
+    q = trimesh.creation.box(extents=(A, t, B))
+    V = np.r_[p.vertices, q.vertices].astype(float)
+    F = np.r_[p.faces, q.faces + len(p.vertices)].astype(np.int64)
+    return V, F
+
+
+def union_volume(t=T):
+    return 2 * A * B * t - A * t * t
+
+
+def test_the_plates_cross_and_count_their_bar_twice():
+    V, F = crossing_plates()
+    assert count_self_intersections(V, F)[0] > 0
+    assert volume(V, F) == pytest.approx(2 * A * B * T, rel=1e-12)
+
+
+def test_resurface_encloses_the_union_within_a_cell():
+    V, F = crossing_plates()
+    V2, F2 = repair.resurface(V, F, cells=CELLS)
+    assert not surface_defects(V2, F2)  # one closed, clean surface
+    assert count_self_intersections(V2, F2)[0] == 0
+    # marching cubes cuts each of the 24 sharp edges by under a cell: the volume within 1 %
+    assert volume(V2, F2) == pytest.approx(union_volume(), rel=0.01)
+    assert len(F2) == repair.RESURFACE_FACES
+
+
+def test_resurface_volume_error_shrinks_with_the_grid():
+    V, F = crossing_plates()
+    err = [abs(volume(*repair.resurface(V, F, cells=n, faces=20000)) / union_volume() - 1)
+           for n in (50, 100)]
+    assert err[1] < 0.7 * err[0]
+
+
+def test_remove_self_intersections_resurfaces_where_meshfix_cuts_the_body_away():
+    V, F = crossing_plates()
+    V1, F1, _ = repair.remove_intersections(V, F)  # MeshFix alone
+    kept = abs(volume(V1, F1)) / union_volume() if len(F1) >= 4 else 0.0
+    assert kept < 0.5
+    V2, F2, step = P.remove_self_intersections(V, F, cells=CELLS)
+    assert "resurfaced instead" in step.summary and step.changed
+    assert volume(V2, F2) == pytest.approx(union_volume(), rel=0.01)
+    assert count_self_intersections(V2, F2)[0] == 0
+
+
+def test_a_local_repair_within_the_bound_is_kept():
+    """A sphere whose pole is pushed through its south side: MeshFix changes the volume by
+    about 1 %, within :data:`RESURFACE_ABOVE`, so its local repair stays: the surface away
+    from the spike where it was (to MeshFix's single-precision round-off, 7e-7 here)."""
+    ico = trimesh.creation.icosphere(subdivisions=3)
+    V, F = np.asarray(ico.vertices, float).copy(), np.asarray(ico.faces, np.int64)
+    V[int(np.argmax(V[:, 2]))] = [0.0, 0.0, -1.4]
+    V2, F2, step = P.remove_self_intersections(V, F)
+    assert "resurfaced" not in step.summary and step.changed
+    assert count_self_intersections(V2, F2)[0] == 0
+    assert abs(volume(V2, F2) / volume(V, F) - 1) < P.RESURFACE_ABOVE
+    far = np.hypot(V[:, 0], V[:, 1]) > 0.6
+    moved, _ = cKDTree(V2).query(V[far])
+    assert moved.max() < 1e-6

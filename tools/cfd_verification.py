@@ -1,7 +1,11 @@
 """Figures of docs/cfd.md "Verification and validation": the sphere's study, Re 300, the box.
 
-    PYTHONPATH=src .venv/bin/python tools/cfd_verification.py --study STUDY \
-        [--re300 CASE] [--far-field CASE] [--out docs/figures/data/cfd_verification.json]
+    PYTHONPATH=src .venv/bin/python tools/cfd_verification.py [--study STUDY] \
+        [--study300 STUDY] [--re300 CASE] [--far-field CASE] \
+        [--out docs/figures/data/cfd_verification.json]
+
+Each option replaces its own keys of ``--out`` and keeps the others, so the studies can
+be run (and read) one at a time.
 
 - ``--study``: the folder of ``undulate case sphere --study --reynolds 100 --levels 4
   --cycles 10`` after each case's ``Allrun`` (grid1..grid3 at Δt = 0.02 s, grid3-dt at
@@ -9,6 +13,10 @@
   of ``log.pimpleFoam``), Cd over the last convective time and the study of
   :func:`undulate.commands.study.summarise_study` (observed order, Richardson
   extrapolation, GCI_fine of Celik et al. 2008; the two-level time-step index).
+- ``--study300``: the same study at Re 300 (``undulate case sphere --study --reynolds 300
+  --cell 0.05 --levels 4 --cycles 20 --frames 25``), Cd over the twentieth convective time;
+  written as ``study_re300`` with the differences between grids, and its finest grid as
+  the Re 300 validation.
 - ``--re300``: ``undulate case sphere --reynolds 300 --levels 4 --cycles 20`` after its run.
 - ``--far-field``: the grid3-dt case written with ``--far-field 2`` (every side of the box
   twice as far from the sphere), its Cd against grid3-dt's.
@@ -76,40 +84,66 @@ def validation(result: dict, reynolds: int) -> dict:
             "relative_difference": result["cd"] / ref - 1.0}
 
 
+def _study(folder: Path) -> tuple[dict, dict]:
+    """A study's summary with each case's cost, and its cases by name."""
+    summary = summarise_study(folder)
+    summary["cases"] = [with_cost(c, folder / c["case"]) for c in summary["cases"]]
+    return summary, {c["case"]: c for c in summary["cases"]}
+
+
 def main(argv: list[str] | None = None) -> int:
     """Write the figures JSON from the run folders given."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--study", type=Path, required=True)
+    ap.add_argument("--study", type=Path)
+    ap.add_argument("--study300", type=Path)
     ap.add_argument("--re300", type=Path)
     ap.add_argument("--far-field", dest="far_field", type=Path)
     ap.add_argument("--out", type=Path, default=Path("docs/figures/data/cfd_verification.json"))
     args = ap.parse_args(argv)
-    summary = summarise_study(args.study)
-    summary["cases"] = [with_cost(c, args.study / c["case"]) for c in summary["cases"]]
-    out = {"source": "tools/cfd_verification.py on the runs of OpenFOAM v1912 (serial "
-                     "pimpleFoam, laminar, backward time), 2 shared cores",
-           "reference": "Johnson and Patel (1999), J. Fluid Mech. 378, 19-70",
-           "study_re100": summary, "published_comparison": PUBLISHED}
-    by_name = {c["case"]: c for c in summary["cases"]}
-    g1, g2, g3, g3dt = (by_name[n] for n in ("grid1", "grid2", "grid3", "grid3-dt"))
-    out["derived"] = {"cell_growth_32_21": [g2["cells"] / g3["cells"], g1["cells"] / g2["cells"]],
-                      "cd_epsilon_32_21": [g2["cd"] - g3["cd"], g1["cd"] - g2["cd"]],
-                      "cd_change_halving_step": abs(g3["cd"] / g3dt["cd"] - 1.0),
-                      "lateral_over_drag_grid1": g1["lateral_amplitude"] / g1["drag_mean"]}
-    out["validation"] = [validation(by_name["grid1"], 100)]
-    q = summary["quantities"]["cd"]
-    if "extrapolated" in q:
-        out["validation"].append({**validation({"cd": q["extrapolated"]}, 100),
-                                  "what": "Richardson-extrapolated Cd of the three grids"})
+    out = json.loads(args.out.read_text()) if args.out.is_file() else {}
+    out.update({"source": "tools/cfd_verification.py on the runs of OpenFOAM v1912 (serial "
+                          "pimpleFoam, laminar, backward time), 2 shared cores",
+                "reference": "Johnson and Patel (1999), J. Fluid Mech. 378, 19-70",
+                "published_comparison": PUBLISHED})
+    validations = {v["reynolds"]: v for v in out.get("validation", []) if "what" not in v}
+    extrapolated = [v for v in out.get("validation", []) if "what" in v]
+    if args.study is not None:
+        summary, by_name = _study(args.study)
+        out["study_re100"] = summary
+        g1, g2, g3, g3dt = (by_name[n] for n in ("grid1", "grid2", "grid3", "grid3-dt"))
+        out["derived"] = {"cell_growth_32_21": [g2["cells"] / g3["cells"],
+                                                g1["cells"] / g2["cells"]],
+                          "cd_epsilon_32_21": [g2["cd"] - g3["cd"], g1["cd"] - g2["cd"]],
+                          "cd_change_halving_step": abs(g3["cd"] / g3dt["cd"] - 1.0),
+                          "lateral_over_drag_grid1": g1["lateral_amplitude"] / g1["drag_mean"]}
+        validations[100] = validation(g1, 100)
+        q = summary["quantities"]["cd"]
+        extrapolated = ([{**validation({"cd": q["extrapolated"]}, 100),
+                          "what": "Richardson-extrapolated Cd of the three grids"}]
+                        if "extrapolated" in q else [])
+    if args.study300 is not None:
+        summary, by_name = _study(args.study300)
+        out["study_re300"] = summary
+        g1, g2, g3, g3dt = (by_name[n] for n in ("grid1", "grid2", "grid3", "grid3-dt"))
+        e32, e21 = g2["cd"] - g3["cd"], g1["cd"] - g2["cd"]
+        out["derived_re300"] = {
+            "cd_epsilon_32_21": [e32, e21], "cd_epsilon_ratio_21_32": e21 / e32,
+            "cd_change_halving_step": abs(g3["cd"] / g3dt["cd"] - 1.0),
+            "cd_vs_reference": {c["case"]: c["cd"] / JOHNSON_PATEL_CD[300] - 1.0
+                                for c in summary["cases"]},
+            "lateral_amplitude": {c["case"]: c["lateral_amplitude"] for c in summary["cases"]}}
+        validations[300] = {**validation(g1, 300), "what": "the finest grid of the Re 300 study"}
     if args.re300 is not None:
         r300 = with_cost(case_result(args.re300), args.re300)
         out["re300"] = r300
-        out["validation"].append(validation(r300, 300))
+        validations.setdefault(300, validation(r300, 300))
     if args.far_field is not None:
         far = with_cost(case_result(args.far_field), args.far_field)
-        base = by_name["grid3-dt"]
+        base = {c["case"]: c for c in out["study_re100"]["cases"]}["grid3-dt"]
         out["far_field"] = {"doubled": far, "base_cd": base["cd"],
                             "relative_change": far["cd"] / base["cd"] - 1.0}
+    out["validation"] = [validations[r] for r in sorted(validations) if r == 100] + \
+        extrapolated + [validations[r] for r in sorted(validations) if r != 100]
     tmp = args.out.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(out, indent=2) + "\n")
     tmp.replace(args.out)

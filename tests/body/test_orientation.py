@@ -1,12 +1,15 @@
-"""Orientation from the shape of bodies drawn bent (rule 2 of ``body.orientation``)."""
+"""Orientation from the shape of bodies drawn bent (rule 2 of ``body.orientation``), and
+of a fish whose rostrum makes its tail the thick end (rule 3)."""
 
 import numpy as np
 import pytest
+import trimesh
 from scipy.spatial.transform import Rotation
 
 import undulate
 from undulate.body.midline.curve import arc_midline, bend_along
 from undulate.body.orientation import (
+    HEAD_OFFSET,
     Orientation,
     _midline,
     axes_from_shape,
@@ -16,6 +19,7 @@ from undulate.body.orientation import (
     guess_orientation,
     tilt_angle,
 )
+from undulate.body.trout import trout_mesh
 from undulate.errors import ConfigError
 from undulate.mesh.io.read import load_mesh
 
@@ -164,3 +168,44 @@ def test_frame_rotation_is_proper_and_its_angle_is_the_tilt():
     assert np.allclose(M @ M.T, np.eye(3), atol=1e-12) and np.linalg.det(M) > 0
     assert np.allclose(M, R.T, atol=1e-12)
     assert tilt_angle(g) == pytest.approx(12.0, abs=1e-9)
+
+
+def _box(extents, centre):
+    b = trimesh.creation.box(extents=extents)
+    b.apply_translation(centre)
+    return np.asarray(b.vertices, float), np.asarray(b.faces, np.int64)
+
+
+def _joined(*meshes):
+    V = np.vstack([v for v, _ in meshes])
+    offsets = np.cumsum([0] + [len(v) for v, _ in meshes[:-1]])
+    return V, np.vstack([f + o for (_, f), o in zip(meshes, offsets, strict=True)])
+
+
+def saw_trout(saw: float):
+    """The trout (head at x = 0) with a vertical caudal fin and, when ``saw`` > 0, a flat
+    horizontal rostrum ``saw`` L long in front of its head, as a sawshark's."""
+    V, F = trout_mesh(triangles=6000)
+    L, H = float(np.ptp(V[:, 0])), float(np.ptp(V[:, 2]))
+    parts = [(V, F), _box((0.10 * L, 0.004 * L, 1.6 * H), (1.03 * L, 0.0, 0.0))]
+    if saw:
+        parts.append(_box((saw * L, 0.08 * L, 0.004 * L), (-saw * L / 2 + 0.02 * L, 0.0, 0.0)))
+    return _joined(*parts)
+
+
+@pytest.mark.parametrize("seed", [None, 0, 1, 2])
+def test_a_tail_fin_at_the_end_called_the_head_leaves_the_head_undecided(seed):
+    """A rostrum half a length long puts the volume centroid behind the middle: the thick
+    end rule alone calls the tail the head (margin above HEAD_OFFSET, wrong); the caudal
+    fin found at the end it calls the head leaves the head undecided instead."""
+    R = np.eye(3) if seed is None else Rotation.random(random_state=seed).as_matrix()
+    scale = 1.0 if seed is None else (100.0, 1000.0, 39.37)[seed]
+    V, F = saw_trout(0.0)
+    g = guess_orientation(V @ R.T * scale, F, kind="fish")
+    assert g.decision("head").decided and _angle(g.axial_vector, R @ [1.0, 0, 0]) < 10
+    V, F = saw_trout(0.5)
+    g = guess_orientation(V @ R.T * scale, F, kind="fish")
+    head = g.decision("head")
+    assert head.margin >= HEAD_OFFSET and _angle(g.axial_vector, R @ [1.0, 0, 0]) > 170
+    assert not head.decided and "carries a tail fin" in head.reason
+    assert not g.confident

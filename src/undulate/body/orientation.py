@@ -47,7 +47,11 @@ depend on the unit, the position or the rotation of the file:
    times more along its span than across).  A thin end alone can be a snout: a low-poly
    toy fish with a blunt tail block and a pointed nose is 10.8 % thick towards its tail,
    and its pointed end, round in section (1.07×), is no blade; the generated fish of the
-   tests has 1.41×, the survey's fish 1.73× (Blub) and more.
+   tests has 1.41×, the survey's fish 1.73× (Blub) and more.  Nor is it decided when
+   the end it calls the head carries a tail fin (a blade spanning the plane of symmetry,
+   within 30° of the dorsal direction, spreading at least 1.5 times along its span and at
+   least as much as the blade at the other end): a sawshark's long flat rostrum makes the
+   tail the thick end and is read as flukes there.
 4. **Back and belly**, along the unsnapped dorsal direction ``n``:
 
    - fish and cetacean (:mod:`undulate.body.back_belly`): within the plane of symmetry
@@ -75,7 +79,10 @@ depend on the unit, the position or the rotation of the file:
 The axis strings are the input axes nearest the unsnapped directions; ``axial_off``
 and ``dorsal_off`` say how far they lie from them.  The thresholds are calibrated on
 public meshes in their own frames and under random rotations in four units: a decided
-decision was never wrong there (the table in docs/prepare.md).
+decision was never wrong there (the table in docs/prepare.md).  On 13 meshes held out
+from that calibration, two decisions were decided wrong: the sawshark's head (the test
+of rule 3's end called the head was made from it) and the Moorish idol's body axis
+(its frame refused by its undecided back).
 """
 
 from __future__ import annotations
@@ -565,6 +572,8 @@ def guess_orientation(
         d_head = replace(d_head, forced=False, reason=d_head.reason + (
             f"; but the other end is no tail blade (it spreads {d_shape.margin:.2f}× along its "
             f"span, less than {TAIL_END_ASPECT:g}×): undecided"))
+    elif d_shape is not None and d_head.decided:
+        d_head = _head_end_fin(P, fit, n, float(np.sign(axial_vector @ e1)), d_head, d_shape)
 
     # Rule 4: back versus belly, along the unsnapped dorsal direction.
     back, dorsal_vector, margin, reason, decided = fish_back(P, mid, fit, n, dor)
@@ -579,6 +588,33 @@ def guess_orientation(
                        dorsal_vector=dorsal_vector, bent=bent,
                        decisions=decisions, axial_off=_off_axis(axial_vector),
                        dorsal_off=_off_axis(dorsal_vector), shape=d_shape)
+
+
+def _head_end_fin(P, fit, n, tail: float, d_head: Decision, d_shape: Decision) -> Decision:
+    """Rule 3, the end called the head: a tail fin there leaves the head undecided.
+
+    A fish's caudal fin is a blade spanning the plane of symmetry.  When the end the
+    thick-end rule calls the head carries such a blade (within :data:`TAIL_ANGLE` of the
+    dorsal direction ``n``, spreading at least :data:`TAIL_ASPECT` times along its span)
+    at least as elongated as the blade at the end called the tail (rule 5's margin), the
+    two ends contradict each other: a sawshark's flat rostrum, long enough to move the
+    volume centroid behind the middle, is read as flukes at the tail (2.61×, across the
+    plane) while its real caudal fin, at the end called the head, spreads 3.19× along it.
+    On the 22 other meshes
+    of the survey and of a held-out set, a blade at the end called the head either lies
+    across the plane (the hammerhead's head, 90°), or spreads less than 1.5× (the orca's
+    head, 1.40×), or at most 0.52 of the tail's blade (the sperm whale's deep head, 1.72×
+    against its flukes' 3.30×).  The rule was made after the sawshark was seen: it is
+    calibrated on it, not tested by it.
+    """
+    f, af, _, _ = tail_shape(P, fit, -tail, TAIL_BLADE, TAIL_STOCK)
+    angle = float(np.degrees(np.arccos(min(1.0, abs(float(f @ n))))))
+    if angle > TAIL_ANGLE or af < TAIL_ASPECT or af < d_shape.margin:
+        return d_head
+    return replace(d_head, forced=False, reason=d_head.reason + (
+        f"; but the end called the head carries a tail fin (a blade spreading {af:.2f}× along "
+        f"its span, {angle:.0f}° from the dorsal direction, against {d_shape.margin:.2f}× at "
+        "the end called the tail): undecided"))
 
 
 def _plane_and_shape(P, c, e1, L, ax, kind, tail) -> tuple:

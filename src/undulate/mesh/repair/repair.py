@@ -12,6 +12,9 @@ Chosen by trying them on public swimmer meshes (docs/prepare.md has the figures)
   topology checks; ``fast-simplification`` is faster but left a non-manifold,
   self-intersecting SMPL body at 4,000 triangles and ruined subdivided meshes.
 - **trimesh** subdivides at edge midpoints (the shape does not change at all).
+- **libigl** samples the distance signed by the winding number and contours it by
+  marching cubes (:func:`resurface`): the boundary of the solid a self-intersecting
+  surface encloses, where MeshFix would cut crossing fins away.
 
 Every function takes and returns plain ``V`` (n, 3) float64 and ``F`` (m, 3) int64
 arrays; the libraries are imported inside them (heavy optional dependencies).
@@ -131,24 +134,23 @@ RESURFACE_FACES = 5000
 
 def resurface(V: np.ndarray, F: np.ndarray, *, cells: int = RESURFACE_CELLS,
               faces: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The boundary of the solid a self-intersecting surface encloses, meshed anew.
+    r"""The boundary of the solid a self-intersecting surface encloses, meshed anew.
 
     The solid is where the generalised winding number is at least 1/2; its boundary is
     the zero set of the distance to the surface signed by the winding number
     (negative inside),
 
-    .. math:: s(p) = -\\operatorname{sign}(w(p) - 1/2)\\, \\min_{q \\in S} |p - q|,
+    .. math:: s(p) = -\operatorname{sign}(w(p) - 1/2)\, \min_{q \in S} |p - q|,
 
     sampled on a regular grid of ``L / cells`` (libigl's ``signed_distance`` with the
     fast winding number), contoured by marching cubes (libigl) and decimated by quadric
-    edge collapse (:func:`decimate`; libigl's ``qslim``, which can refuse collapses that
-    intersect, left 53 needles of quality below 0.02 on the toy fish at 5,000 faces,
-    MeshLab none, and no intersection either).  The caller checks the result for
-    self-intersections.  Faces of the
-    input that lie inside the solid (a fin pushed through a body) have ``s < 0`` on both
-    sides and leave no contour.  The grid is offset from the bounding box by a
-    fraction of a cell that no model coordinate shares, so no sample lies on a face
-    (a zero sample would give zero-area triangles).
+    edge collapse (:func:`decimate`).  libigl's ``qslim``, which can refuse collapses
+    that intersect, left 53 needles of quality below 0.02 on the toy fish at 5,000
+    faces, MeshLab none and no intersection either; the caller checks the result for
+    self-intersections.  Faces of the input that lie inside the solid (a fin pushed
+    through a body) have ``s < 0`` on both sides and leave no contour.  The grid is
+    offset from the bounding box by a fraction of a cell that no model coordinate
+    shares, so no sample lies on a face (a zero sample gives zero-area triangles).
 
     Parameters
     ----------

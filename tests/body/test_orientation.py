@@ -12,6 +12,7 @@ from undulate.body.orientation import (
     HEAD_OFFSET,
     Orientation,
     _midline,
+    _solid_spread,
     axes_from_shape,
     axis_vector,
     candidates,
@@ -209,3 +210,46 @@ def test_a_tail_fin_at_the_end_called_the_head_leaves_the_head_undecided(seed):
     assert head.margin >= HEAD_OFFSET and _angle(g.axial_vector, R @ [1.0, 0, 0]) > 170
     assert not head.decided and "carries a tail fin" in head.reason
     assert not g.confident
+
+
+def streamer_disc():
+    """A deep, short fish body (an ellipsoid 1 long, 0.9 deep, 0.3 wide) with a thin
+    streamer 2 long rising at 45° from its back, as a Moorish idol's: the surface spreads
+    most along the streamer (12.5×), the solid does not (1.29×)."""
+    body = trimesh.creation.icosphere(subdivisions=4)
+    body.apply_scale([0.5, 0.15, 0.45])
+    streamer = trimesh.creation.box(extents=(2.0, 0.002, 0.3))
+    turn = Rotation.from_euler("y", -45, degrees=True).as_matrix()
+    Vs = np.asarray(streamer.vertices) @ turn.T + turn @ [1.0, 0.0, 0.0] + [0.0, 0.0, 0.35]
+    return _joined((np.asarray(body.vertices, float), np.asarray(body.faces, np.int64)),
+                   (Vs, np.asarray(streamer.faces, np.int64)))
+
+
+def test_solid_spread_is_the_second_moment_of_the_solid():
+    """Against trimesh's inertia tensor of the same closed surface (M = tr(I)/2 - I)."""
+    V, F = streamer_disc()
+    R = Rotation.random(random_state=7).as_matrix()
+    W = V @ R.T * 39.37 + [3.0, -1.0, 2.0]
+    m = trimesh.Trimesh(W, F, process=False)
+    c = np.asarray(m.center_mass)
+    M = np.trace(m.moment_inertia) / 2 * np.eye(3) - m.moment_inertia
+    for e in np.eye(3) @ R.T:
+        Q = np.linalg.svd(np.eye(3) - np.outer(e, e))[0][:, :2]
+        expected = (e @ M @ e) / np.linalg.eigvalsh(Q.T @ M @ Q)[-1]
+        assert _solid_spread(W, F, c, e) == pytest.approx(expected, rel=1e-9)
+    assert _solid_spread(W, F[:-1], c, R @ [1.0, 0, 0]) is None  # open: no solid
+
+
+def test_a_streamer_spreads_the_surface_but_not_the_solid():
+    V, F = streamer_disc()
+    for seed in (None, 3):
+        R = np.eye(3) if seed is None else Rotation.random(random_state=seed).as_matrix()
+        g = guess_orientation(V @ R.T * 100.0, F, kind="fish")
+        axis = g.decision("body axis")
+        surface = float(axis.reason.split("spreads ")[1].split("×")[0])
+        assert surface >= 2.0  # the surface alone would decide it, along the streamer
+        assert not axis.decided and axis.margin < 2.0 and "the solid it encloses" in axis.reason
+        assert not g.confident
+    V, F = trout_mesh(triangles=6000)  # a long body: the solid decides as the surface does
+    axis = guess_orientation(V, F, kind="fish").decision("body axis")
+    assert axis.decided and "the solid it encloses" not in axis.reason

@@ -18,7 +18,9 @@ depend on the unit, the position or the rotation of the file:
    eigenvalue of the covariance of ``P``).  For an elongated body it is the longest
    extent; for a human with arms out (a T-pose) the span can be a little longer than
    the height, but most of the surface (legs, trunk) spreads along the height.  Decided
-   when that spread is at least twice the next one.
+   when that spread is at least twice the next one and, for a fish or a cetacean with a
+   closed surface, the solid it encloses spreads at least twice as much along ``e1`` as
+   across it too (a Moorish idol's dorsal streamer adds surface, not volume).
 2. **Plane of symmetry** (which direction across ``e1`` is dorsal rather than lateral):
    the body is mirror symmetric across its plane of symmetry, whose normal is lateral
    and which contains the dorsal direction.  Candidate dorsal directions ``n`` turn
@@ -82,7 +84,7 @@ public meshes in their own frames and under random rotations in four units: a de
 decision was never wrong there (the table in docs/prepare.md).  On 13 meshes held out
 from that calibration, two decisions were decided wrong: the sawshark's head (the test
 of rule 3's end called the head was made from it) and the Moorish idol's body axis
-(its frame refused by its undecided back).
+(its frame refused by its undecided back; the solid's spread of rule 1 was made from it).
 """
 
 from __future__ import annotations
@@ -370,6 +372,41 @@ def _body_axis(P: np.ndarray, c: np.ndarray, ext: np.ndarray) -> tuple:
     return ax, e1, tilt, reason, spread, int(second)
 
 
+def _solid_spread(V: np.ndarray, F: np.ndarray, c: np.ndarray, e1: np.ndarray
+                  ) -> float | None:
+    r"""Rule 1 on the solid: its second moment along ``e1`` over the largest across it.
+
+    The second moment of the solid about ``c``, summed over the signed tetrahedra
+    ``(c, a, b, d)`` of the faces,
+
+    .. math:: M = \sum_T \frac{|T|}{20} \Big(\sum_i v_i v_i^T
+              + \big(\sum_i v_i\big)\big(\sum_i v_i\big)^T\Big),
+
+    with ``v_i`` the three face corners relative to ``c`` and ``|T|`` the signed volume.
+    A thin part (a Moorish idol's dorsal streamer) spreads the surface along itself but
+    holds little volume, so the surface's largest spread can point off the solid's long
+    axis: the Moorish idol's surface spreads 2.63× along a direction 55° off its
+    head-to-tail line, its solid 1.81×.  The survey's fish and cetaceans spread 3.5×
+    (Blub) to 26× along their solid.  ``None`` unless the surface is closed (every edge
+    shared by two faces) and encloses a volume.
+    """
+    E = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    _, uses = np.unique(E, axis=0, return_counts=True)
+    if len(F) < 4 or not (uses == 2).all():
+        return None
+    a, b, d = V[F[:, 0]] - c, V[F[:, 1]] - c, V[F[:, 2]] - c
+    vol = np.einsum("ij,ij->i", a, np.cross(b, d)) / 6.0
+    if abs(vol.sum()) <= 1e-12 * float(np.ptp(V, axis=0).prod()):
+        return None
+    s = a + b + d
+    M = (np.einsum("t,ti,tj->ij", vol, a, a) + np.einsum("t,ti,tj->ij", vol, b, b)
+         + np.einsum("t,ti,tj->ij", vol, d, d) + np.einsum("t,ti,tj->ij", vol, s, s)) / 20.0
+    M = M * np.sign(vol.sum())
+    Q = np.linalg.svd(np.eye(3) - np.outer(e1, e1))[0][:, :2]  # two unit vectors across e1
+    across = float(np.linalg.eigvalsh(Q.T @ M @ Q)[-1])
+    return float(e1 @ M @ e1) / max(across, 1e-300)
+
+
 def _plane_of_symmetry(P, c, e1, L, tree) -> tuple[_Midline, _Midline, np.ndarray, float, float,
                                                    bool, bool]:
     """Rule 2, first part: the dorsal direction ``n`` in the flat or curved plane of symmetry.
@@ -543,6 +580,12 @@ def guess_orientation(
     ax, e1, tilt, reason, spread, second = _body_axis(P, c, ext)
     ta = (P - c) @ e1
     L = float(np.ptp(ta))
+    if kind != HUMAN_SHAPE:
+        solid = _solid_spread(V, F, c, e1)
+        if solid is not None and solid < spread:
+            reason += (f"; the solid it encloses spreads only {solid:.2f}× more along it than "
+                       "across (fins and filaments add surface, not volume)")
+            spread = solid
     d_axis = Decision("body axis", AXES[ax], AXES[second], spread, SPREAD_RATIO, reason)
     if kind == HUMAN_SHAPE:  # rules H1-H3 (undulate.body.orientation_human)
         axial_vector, dorsal_vector, _, dor, (d_plane, d_head, d_back) = human_decisions(

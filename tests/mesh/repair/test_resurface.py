@@ -81,3 +81,34 @@ def test_a_local_repair_within_the_bound_is_kept():
     far = np.hypot(V[:, 0], V[:, 1]) > 0.6
     moved, _ = cKDTree(V2).query(V[far])
     assert moved.max() < 1e-6
+
+
+def _plate_with_a_spike(depth):
+    """A 1 × 1 × 0.1 plate (3,072 faces) with one top vertex pushed to ``z = -depth``:
+    through the bottom face when ``depth`` > 0.05, a crossing of 16 face pairs."""
+    p = trimesh.creation.box(extents=(1.0, 1.0, 0.1))
+    V, F = np.asarray(p.vertices, float), np.asarray(p.faces, np.int64)
+    for _ in range(4):
+        V, F = repair.subdivide(V, F)
+    top = np.flatnonzero((V[:, 2] > 0.04) & (np.abs(V[:, 0]) < 0.2) & (np.abs(V[:, 1]) < 0.2))
+    V = V.copy()
+    V[top[np.argmin(np.abs(V[top, 0]) + np.abs(V[top, 1]))], 2] = -depth
+    return V, F
+
+
+def test_a_straightened_body_keeps_only_a_local_repair(monkeypatch):
+    """After straightening, crossings are repaired when MeshFix leaves the body clean within
+    STRAIGHTENED_REPAIR of its volume, and left (for prepare to fall back) otherwise."""
+    V, F = _plate_with_a_spike(0.08)
+    assert count_self_intersections(V, F)[0] > 0
+    steps = []
+    V2, F2 = P._repaired_again(V, F, steps, "after straightening")
+    assert not surface_defects(V2, F2)
+    assert [s.name for s in steps] == ["self-intersections (after straightening)"]
+    change = volume(V2, F2) / volume(V, F) - 1
+    assert abs(change) <= P.STRAIGHTENED_REPAIR and f"{100 * change:+.3f} %" in steps[0].summary
+    # the same crossing, with the bound below its change: left as it was
+    steps = []
+    monkeypatch.setattr(P, "STRAIGHTENED_REPAIR", abs(change) / 2)
+    V3, F3 = P._repaired_again(V, F, steps, "after straightening")
+    assert V3 is V and F3 is F and not steps

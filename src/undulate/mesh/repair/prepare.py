@@ -26,7 +26,8 @@ passes through unchanged.
    Then :func:`drop_slivers` -- near-degenerate needles and caps (which the repairs'
    refills can leave) collapsed or flipped, the surface moved at most
    :data:`~undulate.mesh.repair.slivers.SLIVER_TOLERANCE` of the length.
-7. a caller's ``transform`` (orientation into the body frame, straightening).
+7. a caller's ``transform`` (orientation into the body frame, straightening); a body
+   it straightened has its self-intersections and winding repaired again.
 8. :func:`resample` -- about ``faces`` triangles (decimate, or refine at edge midpoints
    and decimate), reporting the volume change and the Hausdorff distance.
 
@@ -596,6 +597,52 @@ def _enough_left(V: np.ndarray, F: np.ndarray, V0: np.ndarray, F0: np.ndarray, s
         )
 
 
+#: A straightened body's crossings are repaired when MeshFix's local repair leaves it
+#: clean within this change of volume; a larger change means the straightening broke the
+#: body (a tail folded through it), which is left for the caller to refuse.
+STRAIGHTENED_REPAIR = 0.01
+
+
+def _repaired_again(V: np.ndarray, F: np.ndarray, steps: list, when: str
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Self-intersections and winding repaired again after a step that moved vertices.
+
+    Resampling can make faces cross that did not; they are removed as before.  So can
+    straightening a body bent along its midline (an arched killer whale's straightened
+    flippers: 6 pairs), but there only a local repair within :data:`STRAIGHTENED_REPAIR`
+    of the volume is kept.  Each step is listed ``"<step> (<when>)"`` when it changed
+    something.
+    """
+    V0, F0 = V, F
+    for fn in (remove_self_intersections, orient_outward):
+        if fn is remove_self_intersections and when == "after straightening":
+            V, F, step = _local_repair(V, F)
+        else:
+            V, F, step = fn(V, F)
+        _enough_left(V, F, V0, F0, step)
+        if step.changed:
+            steps.append(Step(f"{step.name} ({when})", True, step.summary))
+    return V, F
+
+
+def _local_repair(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, Step]:
+    """MeshFix's local repair of crossings, kept only if clean within STRAIGHTENED_REPAIR."""
+    before, _ = count_self_intersections(V, F)
+    if before == 0:
+        return _unchanged("self-intersections", V, F, "none")
+    V1, F1, _ = repair.remove_intersections(V, F)
+    if len(F1) < 4 or count_self_intersections(V1, F1)[0]:
+        return _unchanged("self-intersections", V, F, f"{before} pairs left: not repaired")
+    change = volume(V1 - V.mean(axis=0), F1) / volume(V - V.mean(axis=0), F) - 1.0
+    if abs(change) > STRAIGHTENED_REPAIR:
+        return _unchanged("self-intersections", V, F, f"{before} pairs left: repairing them "
+                          f"changes the volume by {100 * change:+.2f} %")
+    return V1, F1, Step("self-intersections", True,
+                        f"{before} intersecting face pairs: intersecting faces removed and "
+                        f"refilled (MeshFix), {len(F1) - len(F):+d} faces, volume "
+                        f"{100 * change:+.3f} %")
+
+
 Transform = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, list[Step]]]
 
 
@@ -661,16 +708,13 @@ def prepare(
     if transform is not None:
         V, F, extra = transform(V, F)
         steps.extend(extra)
+        if any(s.name == "straighten" and s.changed for s in extra):
+            V, F = _repaired_again(V, F, steps, "after straightening")
     if faces is not None:
         V, F, step = resample(V, F, int(faces))
         steps.append(step)
         if step.changed:
-            V_resampled, F_resampled = V, F
-            for fn in (remove_self_intersections, orient_outward):
-                V, F, step = fn(V, F)
-                _enough_left(V, F, V_resampled, F_resampled, step)
-                if step.changed:
-                    steps.append(Step(f"{step.name} (after resampling)", True, step.summary))
+            V, F = _repaired_again(V, F, steps, "after resampling")
     defects = surface_defects(V, F)
     closed = not any(_closed_consistent(F))
     vol_out = volume(V - V.mean(axis=0), F) if closed else float("nan")

@@ -460,7 +460,7 @@ def refine_coarse(V: np.ndarray, F: np.ndarray, *, below: int = REFINE_BELOW
 #: 0.9 % of its volume.  The bound is several times the resurfacing's own error (about a
 #: cell at every sharp edge: 0.9 % on the toy at L/200), so a repair that removes only a
 #: neighbourhood, a few per cent at most (a sphere with its pole pushed through: 1.1 %),
-#: is kept and the rest of its surface stays where it was.
+#: is kept and the rest of its surface stays where it was (to MeshFix's round-off).
 RESURFACE_ABOVE = 0.05
 
 
@@ -470,7 +470,8 @@ def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
     """Remove self-intersecting faces and refill (MeshFix), checked by libigl's predicates.
 
     MeshFix removes each intersecting triangle with a neighbourhood and refills the gap,
-    which leaves the rest of the surface exactly as it was.  Where that changes the
+    which leaves the rest of the surface where it was (to MeshFix's round-off: 7e-7 of
+    the radius on a sphere).  Where that changes the
     enclosed volume by more than :data:`RESURFACE_ABOVE`, the solid's boundary is meshed
     anew instead (:func:`undulate.mesh.repair.repair.resurface`), and the one of the two
     whose volume is nearer the solid's is kept.

@@ -1,8 +1,9 @@
 """The OpenFOAM figures of docs/cfd.md: mesh, layers, mesh motion, a short solver run.
 
 Usage: ``python tools/cfd_figures.py NAME --root DIR [--json FILE] [--parse-only]
-[--end-time T] [-- CASE ARGS…]``.  Writes the case ``DIR/NAME`` with ``undulate case
-fish CASE ARGS --end-time T``, runs ``./Allrun mesh-motion`` (blockMesh, snappyHexMesh,
+[--end-time T] [--body fish|human] [-- CASE ARGS…]``.  Writes the case ``DIR/NAME`` with
+``undulate case BODY CASE ARGS --end-time T`` (the trout unless ``--body human``),
+runs ``./Allrun mesh-motion`` (blockMesh, snappyHexMesh,
 checkMesh, the boundary data, ``moveMesh`` over the ramp and the cycles, ``checkMesh`` at
 every written time) and then ``./Allrun`` (``pimpleFoam`` to ``T``, the mesh steps done
 before), and writes what the logs say as JSON: cells (estimated and made), the prism
@@ -49,11 +50,11 @@ def _wrappers(case: Path) -> Path:
     return bin_dir
 
 
-def run(case: Path, end_time: float, extra: list[str]) -> str:
+def run(case: Path, end_time: float, extra: list[str], body: str = "fish") -> str:
     """Write the case and run both modes of its Allrun; the case's printed summary."""
     env = dict(os.environ, WM_PROJECT_DIR=os.environ.get("WM_PROJECT_DIR",
                                                           "/usr/share/openfoam"))
-    write = subprocess.run([sys.executable, "-m", "undulate.cli", "case", "fish",
+    write = subprocess.run([sys.executable, "-m", "undulate.cli", "case", body,
                             "--out", str(case), "--end-time", str(end_time), *extra],
                            capture_output=True, text=True, env=env, check=True)
     (case / "log.case").write_text(write.stdout + write.stderr)
@@ -255,6 +256,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--root", type=Path, required=True)
     p.add_argument("--json", type=Path)
     p.add_argument("--end-time", type=float, default=0.05)
+    p.add_argument("--body", choices=("fish", "human"), default="fish",
+                   help="the built-in body of the case (default the trout)")
     p.add_argument("--parse-only", action="store_true")
     p.add_argument("--cases", action="store_true", help="only write cases (no OpenFOAM)")
     argv = sys.argv[1:] if argv is None else argv
@@ -267,8 +270,8 @@ def main(argv: list[str] | None = None) -> int:
         (a.json.write_text(text + "\n") if a.json else print(text))
         return 0
     if not a.parse_only:
-        run(case, a.end_time, a.case_args)
-    figures = {"command": f"undulate case fish {' '.join(a.case_args)} "
+        run(case, a.end_time, a.case_args, a.body)
+    figures = {"command": f"undulate case {a.body} {' '.join(a.case_args)} "
                           f"--end-time {a.end_time}".replace("  ", " "), **parse(case)}
     text = json.dumps(figures, indent=1)
     for root in sorted({str(a.root.resolve()), str(a.root)}, key=len, reverse=True):

@@ -10,11 +10,13 @@ import pytest
 
 from undulate.body.frame import BodyFrame
 from undulate.body.pose_check import ARM_ANGLE_MIN, measure_pose
-from undulate.body.standing import standing_landmarks
+from undulate.body.standing import HAND, standing_landmarks
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks, vertex_labels
 from undulate.deform.human.posing import (
     ARM_ANGLE,
     GAP,
+    HAND_GAP,
+    WRIST_MAX,
     Crossings,
     between,
     pose_streamline,
@@ -74,6 +76,17 @@ def test_t_pose_posed(t_posed):
     assert abs(res.volume_after - v0) <= 1e-12 * v0
     assert np.all(res.arm_angle >= ARM_ANGLE - 1e-9)
     assert res.gaps["arm_head"] >= GAP and res.gaps["legs"] >= GAP
+    # each hand turned at its wrist towards the other until it is HAND_GAP from the
+    # mid-plane, or by WRIST_MAX: never through the mid-plane, so never through each other
+    wrists = [j for j in res.joints if j.name == "wrist"]
+    y0 = 0.5 * (lm["hips"][0, 1] + lm["hips"][1, 1])
+    for j in wrists:
+        hand = np.flatnonzero(lm["geodesic"][j.side] < HAND * lm["height"])
+        side = np.sign(lm["shoulders"][j.side, 1] - y0)
+        inner = float((side * (res.V[hand, 1] - y0)).min())
+        assert 0 < np.degrees(j.angle) <= WRIST_MAX + 1e-9
+        assert inner >= HAND_GAP - 1e-6 * lm["height"]  # the volume correction's N moves it
+        assert np.degrees(j.angle) >= WRIST_MAX - 1e-9 or inner <= HAND_GAP + 0.01
     # no face of a fully turned arm crosses a face of the head it did not cross standing
     # (the T-posed body's shoulders, turned rigidly, cross already: those pairs move)
     sh = [j for j in res.joints if j.name == "shoulder"]
@@ -89,3 +102,33 @@ def test_t_pose_posed(t_posed):
     rep = measure_pose(res.V, F)
     assert np.all(rep.arm_angle >= ARM_ANGLE_MIN)
     assert rep.pose == "streamline"
+
+
+def test_the_wrist_bend_is_the_smallest_angle_that_brings_the_hand_to_the_mid_plane():
+    """An arm already over the head (along -x), 0.05 m from the mid-plane y = 0, its hand a
+    cylinder of radius 0.01 and length 0.15: turned rigidly about the wrist, the hand's
+    innermost point is at y(θ) = 0.05 - 0.15 sin θ - 0.01 cos θ (the tip's inner edge), so
+    the angle is the largest grid angle with y(θ) >= HAND_GAP."""
+    from undulate.deform.human.posing import WRIST_STEP, Joint, _bend_wrist
+
+    r, ell, y_arm = 0.01, 0.15, 0.05
+    t = np.linspace(0.0, 0.5, 501)  # distance from the fingertip up the arm
+    phi = np.linspace(0.0, 2 * np.pi, 48, endpoint=False)
+    T, PH = np.meshgrid(t, phi, indexing="ij")
+    V = np.column_stack([-1.15 + T.ravel(), y_arm + r * np.cos(PH.ravel()),
+                         r * np.sin(PH.ravel())])
+    g = T.ravel()
+    H = ell / HAND
+    lm = {"height": H, "geodesic": np.vstack([g, g]),
+          "wrists": np.array([[-1.15 + ell, y_arm, 0.0]] * 2),
+          "shoulders": np.array([[-0.65, 0.1, 0.0]] * 2),
+          "fingertips": np.array([[-1.15, y_arm, 0.0]] * 2)}
+    still = Joint("elbow", 0, np.zeros(3), np.array([0.0, 0.0, 1.0]), 0.0, np.zeros(len(V)),
+                  0.0, np.zeros(len(V)), np.array([-1.0, 0.0, 0.0]))
+    hand = np.flatnonzero(g < HAND * H)
+    wrist = _bend_wrist(V, lm, 0, still, still, 0.0, hand)
+    theta = np.radians(np.arange(0.0, WRIST_MAX + 1e-9, 1e-3))
+    inner = y_arm - ell * np.sin(theta) - r * np.cos(theta)
+    exact = np.degrees(theta[inner >= HAND_GAP].max())
+    assert exact - WRIST_STEP - 0.01 <= np.degrees(wrist.angle) <= exact + 0.01
+    assert np.allclose(wrist.axis, [0.0, 0.0, 1.0], atol=1e-12)  # towards the mid-plane

@@ -58,14 +58,23 @@ FOOT_ANGLE = 11.0
 #: Blend factors ``k_j`` (half-width ``h_j = k_j r_j``) and volume factors ``k2_j``.
 #: Keyed by the joint names of the vocabulary (elbow beside them: no joint of the kick).
 SHOULDER_NAME, HIP_NAME, ANKLE_NAME = (JOINT_NAMES[i] for i in (0, 1, 3))
-K_BLEND = {SHOULDER_NAME: 2.5, "elbow": 1.0, HIP_NAME: 2.0, ANKLE_NAME: 2.0}
-K2 = {SHOULDER_NAME: 1.0, "elbow": 0.0, HIP_NAME: 0.0, ANKLE_NAME: 0.0}
+K_BLEND = {SHOULDER_NAME: 2.5, "elbow": 1.0, "wrist": 1.0, HIP_NAME: 2.0, ANKLE_NAME: 2.0}
+K2 = {SHOULDER_NAME: 1.0, "elbow": 0.0, "wrist": 0.0, HIP_NAME: 0.0, ANKLE_NAME: 0.0}
 #: Least gap kept between an arm and the head, between the hands, between the legs, m.
 GAP = 0.002
 #: Step of the search for the arm and leg angles that keep :data:`GAP`, degrees.
 ANGLE_STEP = 1.0
 #: Widest the legs are left apart (each leg from ``+x``) when closer ones would cross, degrees.
 LEG_APART = 6.0
+#: The wrist bend (M10d): each hand turns at the wrist, towards the other, by the smallest
+#: angle that brings it within :data:`HAND_GAP` of the mid-plane between the hips, at most
+#: :data:`WRIST_MAX` degrees (a wrist's radial deviation is about 20-25°, but the hand's
+#: flexion-extension plane turns with the forearm: the bend is a turn of the whole hand).
+#: The mid-plane lies between the hands, so they cannot pass through each other.
+HAND_GAP = 0.003
+WRIST_MAX = 50.0
+#: Step of the wrist-angle search, degrees.
+WRIST_STEP = 0.25
 
 
 def rotate(P: np.ndarray, axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -101,7 +110,7 @@ class Joint:
     Attributes
     ----------
     name : str
-        ``"shoulder"``, ``"elbow"``, ``"hip"`` or ``"ankle"``.
+        ``"shoulder"``, ``"elbow"``, ``"wrist"``, ``"hip"`` or ``"ankle"``.
     side : int
         0 left, 1 right.
     pivot : ndarray, shape (3,)
@@ -241,6 +250,53 @@ def _arm_joints(V, lm, y0):
                          np.isfinite(g).astype(float), up)
         out.append((elbow, shoulder, side, r_e))
     return out
+
+
+def _posed(V: np.ndarray, idx: np.ndarray, joints: list[Joint]) -> np.ndarray:
+    """Posed positions of the vertices ``idx`` only (``chain_positions`` on a subset)."""
+    P = V[idx].astype(np.float64)
+    for j in joints:
+        w = j.weights()[idx]
+        m = np.flatnonzero(w > 0)
+        P[m] = j.pivot + rotate(P[m] - j.pivot, j.axis, w[m] * j.angle)
+    return P
+
+
+def _bend_wrist(V, lm, s: int, elbow: Joint, shoulder: Joint, y0: float,
+                hand: np.ndarray) -> Joint:
+    """The wrist joint of arm ``s``: its hand turned towards the mid-plane (M10d).
+
+    Once the elbow and the shoulder have turned, the hand turns about the axis across
+    the posed forearm and the lateral direction (so its fingertips move towards the
+    mid-plane ``y = y0``), taken back into standing coordinates through the elbow's and
+    the shoulder's rotations, by the largest angle on a :data:`WRIST_STEP` grid that
+    keeps the hand's innermost vertex :data:`HAND_GAP` or more from the mid-plane (the
+    hand stops there), at most :data:`WRIST_MAX`.
+    """
+    H, g = lm["height"], lm["geodesic"][s]
+    W = lm[WRISTS][s]
+    r_w = ring_radius(V, g, HAND * H, 0.008 * H)
+    side = float(np.sign(lm[SHOULDERS][s, 1] - y0))
+    wrist = Joint("wrist", s, W, np.zeros(3), 0.0, HAND * H - g, K_BLEND["wrist"] * r_w,
+                  np.isfinite(g).astype(float), unit(lm[FINGERTIPS][s] - W))
+    fore = rotate(rotate(elbow.bone[None], elbow.axis, np.array([elbow.angle])),
+                  shoulder.axis, np.array([shoulder.angle]))[0]
+    inward = unit(np.cross(np.array([0.0, side, 0.0]), fore))
+    axis = rotate(rotate(inward[None], shoulder.axis, np.array([-shoulder.angle])),
+                  elbow.axis, np.array([-elbow.angle]))[0]
+
+    def inner(deg: float) -> float:
+        P = _posed(V, hand, [wrist.with_angle(axis, math.radians(deg)), elbow, shoulder])
+        return float((side * (P[:, 1] - y0)).min())
+
+    if len(hand) == 0 or inner(0.0) <= HAND_GAP:
+        return wrist
+    best = 0.0
+    for deg in np.arange(WRIST_STEP, WRIST_MAX + WRIST_STEP / 2, WRIST_STEP):
+        if inner(deg) < HAND_GAP:
+            break
+        best = float(deg)
+    return wrist.with_angle(axis, math.radians(best))
 
 
 def _aim_arm(shoulder: Joint, side: float, alpha: float) -> Joint:
@@ -395,6 +451,7 @@ def pose_streamline(V: np.ndarray, F: np.ndarray, lm: dict) -> PoseResult:
         return cross.between(P, on_arm, on_head) + int(min(arm_gaps(P)) < GAP)
 
     _, shoulders = _search(tries, build_arms, arm_defects)
+    wrists = [_bend_wrist(V, lm, s, elbows[s], shoulders[s], y0, hand_pts[s]) for s in (0, 1)]
     # legs: parallel, then together as far as a gap between them allows; feet pointed
     half_l = [abs(lm[HIPS][s, 1] - y0) for s in (0, 1)]
     Ll = [np.linalg.norm(lm[ANKLES][s] - lm[HIPS][s]) for s in (0, 1)]
@@ -414,7 +471,7 @@ def pose_streamline(V: np.ndarray, F: np.ndarray, lm: dict) -> PoseResult:
                 + int(_gap(P[leg_pts[0]], P[leg_pts[1]]) < GAP))
 
     _, leg_js = _search(tries_l, build_legs, leg_defects)
-    joints = elbows + shoulders + leg_js
+    joints = wrists + elbows + shoulders + leg_js
     P = chain_positions(V, joints)
     pivots = {("shoulder", s): shoulders[s].pivot for s in (0, 1)}
     pivots.update({("hip", s): leg_js[2 + s].pivot for s in (0, 1)})

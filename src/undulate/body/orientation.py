@@ -82,9 +82,8 @@ The axis strings are the input axes nearest the unsnapped directions; ``axial_of
 and ``dorsal_off`` say how far they lie from them.  The thresholds are calibrated on
 public meshes in their own frames and under random rotations in four units: a decided
 decision was never wrong there (the table in docs/prepare.md).  On 13 meshes held out
-from that calibration, two decisions were decided wrong: the sawshark's head (the test
-of rule 3's end called the head was made from it) and the Moorish idol's body axis
-(its frame refused by its undecided back; the solid's spread of rule 1 was made from it).
+from it, the sawshark's head and the Moorish idol's body axis were decided wrong; the
+tail-fin test of rule 3 and the solid's spread of rule 1 were made from them.
 """
 
 from __future__ import annotations
@@ -99,7 +98,7 @@ from undulate.body.orientation_decision import Decision, axis_name
 from undulate.body.orientation_human import human_decisions
 from undulate.body.tail_shape import tail_shape
 from undulate.errors import ConfigError
-from undulate.mesh.measures import face_cross
+from undulate.mesh.measures import face_cross, solid_second_moment
 from undulate.mesh.sampling import sample_surface
 from undulate.vocabulary import CETACEAN_SHAPE, FISH_SHAPE, HUMAN_SHAPE, INPUT_AXES, SHAPE_KINDS
 
@@ -374,34 +373,14 @@ def _body_axis(P: np.ndarray, c: np.ndarray, ext: np.ndarray) -> tuple:
 
 def _solid_spread(V: np.ndarray, F: np.ndarray, c: np.ndarray, e1: np.ndarray
                   ) -> float | None:
-    r"""Rule 1 on the solid: its second moment along ``e1`` over the largest across it.
+    """Rule 1 on the solid: its second moment along ``e1`` over the largest across it.
 
-    The second moment of the solid about ``c``, summed over the signed tetrahedra
-    ``(c, a, b, d)`` of the faces,
-
-    .. math:: M = \sum_T \frac{|T|}{20} \Big(\sum_i v_i v_i^T
-              + \big(\sum_i v_i\big)\big(\sum_i v_i\big)^T\Big),
-
-    with ``v_i`` the three face corners relative to ``c`` and ``|T|`` the signed volume.
-    A thin part (a Moorish idol's dorsal streamer) spreads the surface along itself but
-    holds little volume, so the surface's largest spread can point off the solid's long
-    axis: the Moorish idol's surface spreads 2.63× along a direction 55° off its
-    head-to-tail line, its solid 1.81×.  The survey's fish and cetaceans spread 3.5×
-    (Blub) to 26× along their solid.  ``None`` unless the surface is closed (every edge
-    shared by two faces) and encloses a volume.
+    A thin part (a Moorish idol's dorsal streamer) spreads the surface, not the solid
+    (the figures in docs/prepare.md).  ``None`` for a surface that is not closed.
     """
-    E = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
-    _, uses = np.unique(E, axis=0, return_counts=True)
-    if len(F) < 4 or not (uses == 2).all():
+    M = solid_second_moment(V, F, c)
+    if M is None:
         return None
-    a, b, d = V[F[:, 0]] - c, V[F[:, 1]] - c, V[F[:, 2]] - c
-    vol = np.einsum("ij,ij->i", a, np.cross(b, d)) / 6.0
-    if abs(vol.sum()) <= 1e-12 * float(np.ptp(V, axis=0).prod()):
-        return None
-    s = a + b + d
-    M = (np.einsum("t,ti,tj->ij", vol, a, a) + np.einsum("t,ti,tj->ij", vol, b, b)
-         + np.einsum("t,ti,tj->ij", vol, d, d) + np.einsum("t,ti,tj->ij", vol, s, s)) / 20.0
-    M = M * np.sign(vol.sum())
     Q = np.linalg.svd(np.eye(3) - np.outer(e1, e1))[0][:, :2]  # two unit vectors across e1
     across = float(np.linalg.eigvalsh(Q.T @ M @ Q)[-1])
     return float(e1 @ M @ e1) / max(across, 1e-300)
@@ -640,15 +619,10 @@ def _head_end_fin(P, fit, n, tail: float, d_head: Decision, d_shape: Decision) -
     thick-end rule calls the head carries such a blade (within :data:`TAIL_ANGLE` of the
     dorsal direction ``n``, spreading at least :data:`TAIL_ASPECT` times along its span)
     at least as elongated as the blade at the end called the tail (rule 5's margin), the
-    two ends contradict each other: a sawshark's flat rostrum, long enough to move the
-    volume centroid behind the middle, is read as flukes at the tail (2.61×, across the
-    plane) while its real caudal fin, at the end called the head, spreads 3.19× along it.
-    On the 22 other meshes
-    of the survey and of a held-out set, a blade at the end called the head either lies
-    across the plane (the hammerhead's head, 90°), or spreads less than 1.5× (the orca's
-    head, 1.40×), or at most 0.52 of the tail's blade (the sperm whale's deep head, 1.72×
-    against its flukes' 3.30×).  The rule was made after the sawshark was seen: it is
-    calibrated on it, not tested by it.
+    ends contradict each other: a sawshark's flat rostrum, long enough to put the volume
+    centroid behind the middle, reads as flukes (2.61×) at the tail while its caudal fin
+    spreads 3.19× at the end called the head (figures of the other meshes in
+    docs/prepare.md; the rule was made after the sawshark was seen).
     """
     f, af, _, _ = tail_shape(P, fit, -tail, TAIL_BLADE, TAIL_STOCK)
     angle = float(np.degrees(np.arccos(min(1.0, abs(float(f @ n))))))

@@ -74,6 +74,36 @@ def volume_centroid(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return o + (v[:, None] * (a + b + c)).sum(axis=0) / (4.0 * v.sum())
 
 
+def solid_second_moment(V: np.ndarray, F: np.ndarray, c: np.ndarray) -> np.ndarray | None:
+    r"""Second moment ``∫ (p − c)(p − c)^T dV`` of the solid a closed surface encloses.
+
+    Summed over the signed tetrahedra ``(c, a, b, d)`` of the faces,
+
+    .. math:: M = \sum_T \frac{|T|}{20} \Big(\sum_i v_i v_i^T
+              + \big(\sum_i v_i\big)\big(\sum_i v_i\big)^T\Big),
+
+    with ``v_i`` the three face corners relative to ``c`` and ``|T|`` the signed volume
+    (an inward surface gives the same ``M``).
+
+    Returns
+    -------
+    ndarray, shape (3, 3), or None
+        ``None`` unless every edge is shared by two faces and the volume is not zero.
+    """
+    F = np.asarray(F, dtype=np.int64)
+    E = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    _, uses = np.unique(E, axis=0, return_counts=True)
+    if len(F) < 4 or not (uses == 2).all():
+        return None
+    a, b, d = V[F[:, 0]] - c, V[F[:, 1]] - c, V[F[:, 2]] - c
+    vol = np.einsum("ij,ij->i", a, np.cross(b, d)) / 6.0
+    if abs(vol.sum()) <= 1e-12 * float(np.ptp(V, axis=0).prod()):
+        return None
+    s = a + b + d
+    M = sum(np.einsum("t,ti,tj->ij", vol, x, x) for x in (a, b, d, s)) / 20.0
+    return M * np.sign(vol.sum())
+
+
 def area(V: np.ndarray, F: np.ndarray) -> float:
     """Surface area ``Σ_f |(v2 − v1) × (v3 − v1)| / 2`` (METHODS §1)."""
     F = np.asarray(F)

@@ -96,6 +96,19 @@ def test_t_pose_posed(t_posed):
     head = np.all((W[F, 0] < lm["shoulders"][:, 0].min() - 0.02 * lm["height"]) & ~moved[F],
                   axis=1)
     assert Crossings(W, F).between(res.V, arm, head) == 0
+    # each knee turns the shank onto the thigh in the side view: the shank it turns is
+    # parallel to the thigh in x-z, and the posed leg is at least as straight as standing
+    for j in (j for j in res.joints if j.name == "knee"):
+        K, Hp, A = lm["knees"][j.side], lm["hips"][j.side], lm["ankles"][j.side]
+        A2 = K + rotate((A - K)[None], j.axis, np.array([j.angle]))[0]
+        t, u = (K - Hp)[[0, 2]], (A2 - K)[[0, 2]]
+        assert abs(t[0] * u[1] - t[1] * u[0]) <= 1e-12 * np.linalg.norm(t) * np.linalg.norm(u)
+        assert t @ u > 0
+
+        def bend(L, s=j.side):
+            a, b = L["hips"][s] - L["knees"][s], L["ankles"][s] - L["knees"][s]
+            return np.degrees(np.arccos(a @ b / np.linalg.norm(a) / np.linalg.norm(b)))
+        assert bend(res.landmarks) >= bend(lm) - 1e-9
     tips = lm["tip_vertices"]   # the posed tips are the posed tip vertices
     assert np.array_equal(res.landmarks["fingertips"], res.V[tips[:2]])
     assert np.array_equal(res.landmarks["toes"], res.V[tips[2:]])

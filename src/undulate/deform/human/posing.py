@@ -58,8 +58,10 @@ FOOT_ANGLE = 11.0
 #: Blend factors ``k_j`` (half-width ``h_j = k_j r_j``) and volume factors ``k2_j``.
 #: Keyed by the joint names of the vocabulary (elbow beside them: no joint of the kick).
 SHOULDER_NAME, HIP_NAME, ANKLE_NAME = (JOINT_NAMES[i] for i in (0, 1, 3))
-K_BLEND = {SHOULDER_NAME: 2.5, "elbow": 1.0, "wrist": 1.0, HIP_NAME: 2.0, ANKLE_NAME: 2.0}
-K2 = {SHOULDER_NAME: 1.0, "elbow": 0.0, "wrist": 0.0, HIP_NAME: 0.0, ANKLE_NAME: 0.0}
+K_BLEND = {SHOULDER_NAME: 2.5, "elbow": 1.0, "wrist": 1.0, HIP_NAME: 2.0, "knee": 1.0,
+           ANKLE_NAME: 2.0}
+K2 = {SHOULDER_NAME: 1.0, "elbow": 0.0, "wrist": 0.0, HIP_NAME: 0.0, "knee": 0.0,
+      ANKLE_NAME: 0.0}
 #: Least gap kept between an arm and the head, between the hands, between the legs, m.
 GAP = 0.002
 #: Step of the search for the arm and leg angles that keep :data:`GAP`, degrees.
@@ -75,6 +77,9 @@ HAND_GAP = 0.003
 WRIST_MAX = 50.0
 #: Step of the wrist-angle search, degrees.
 WRIST_STEP = 0.25
+#: Half-width of the fade of each hip's blend towards the mid-plane, in hip radii: the
+#: blend is 0 on the mid-plane and full from ``2 CROTCH_FADE r_h`` beside it.
+CROTCH_FADE = 0.25
 
 
 def rotate(P: np.ndarray, axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -110,7 +115,7 @@ class Joint:
     Attributes
     ----------
     name : str
-        ``"shoulder"``, ``"elbow"``, ``"wrist"``, ``"hip"`` or ``"ankle"``.
+        ``"shoulder"``, ``"elbow"``, ``"wrist"``, ``"hip"``, ``"knee"`` or ``"ankle"``.
     side : int
         0 left, 1 right.
     pivot : ndarray, shape (3,)
@@ -309,7 +314,7 @@ def _aim_arm(shoulder: Joint, side: float, alpha: float) -> Joint:
 
 
 def _leg_joints(V, lm, y0):
-    """Ankle and hip joints of both legs."""
+    """Ankle, knee and hip joints of both legs."""
     H, geo = lm["height"], lm["geodesic"]
     nearest = np.argmin(geo, axis=0)
     out = []
@@ -330,10 +335,33 @@ def _leg_joints(V, lm, y0):
         r_h = float(np.linalg.norm(V[leg & (np.abs(V[:, 0] - c[0]) < 0.008 * H)] - c,
                                    axis=1).mean())
         h_h = K_BLEND["hip"] * r_h
-        hip = Joint("hip", s, Hp, np.zeros(3), 0.0, gH - g, h_h, np.isfinite(g).astype(float),
-                    unit(A - Hp))
-        out.append((ankle, hip, np.sign(Hp[1] - y0), r_a))
+        # the hip's blend fades out towards the mid-plane (zero on it and beyond): the
+        # two hips' zones meet at the crotch, where both would turn the same skin
+        side = float(np.sign(Hp[1] - y0))
+        fade = smoothstep(side * (V[:, 1] - y0) - CROTCH_FADE * r_h, CROTCH_FADE * r_h)
+        knee = _straight_knee(V, leg & (g < gH), s, Hp, K, A, shank, H)
+        A_straight = K + rotate((A - K)[None], knee.axis, np.array([knee.angle]))[0]
+        hip = Joint("hip", s, Hp, np.zeros(3), 0.0, gH - g, h_h,
+                    np.isfinite(g).astype(float) * fade, unit(A_straight - Hp))
+        out.append((ankle, hip, np.sign(Hp[1] - y0), r_a, knee))
     return out
+
+
+def _straight_knee(V, mask, s: int, Hp, K, A, shank, H) -> Joint:
+    """The knee joint that turns the shank onto the thigh in the side view (``x``-``z``).
+
+    A standing knee is bent a few degrees backwards or forwards in the sagittal plane
+    (hyperextended or flexed: 173-175° on the SMPL templates); the knee turns the shank
+    about the lateral axis ``y`` by that side-view angle, blended over the knee's ring
+    (blend factor 1.0), so that the posed leg is straight seen from the side.  Its
+    sideways angle (the legs' spread) is the hip's to correct.
+    """
+    t, u = (K - Hp) * [1.0, 0.0, 1.0], (A - K) * [1.0, 0.0, 1.0]
+    angle = math.atan2(float(np.cross(u, t)[1]), float(u @ t))
+    ring = mask & (np.abs((V - K) @ shank) < 0.008 * H)
+    r_k = float(np.linalg.norm(V[ring] - V[ring].mean(axis=0), axis=1).mean())
+    return Joint("knee", s, K, np.array([0.0, 1.0, 0.0]), angle, (V - K) @ shank,
+                 K_BLEND["knee"] * r_k, mask.astype(float), shank)
 
 
 def _aim_leg(hip: Joint, side: float, beta: float) -> Joint:
@@ -342,11 +370,12 @@ def _aim_leg(hip: Joint, side: float, beta: float) -> Joint:
     return hip.with_angle(axis, angle)
 
 
-def _point_foot(ankle: Joint, hip: Joint) -> Joint:
+def _point_foot(ankle: Joint, knee: Joint, hip: Joint) -> Joint:
     """The ankle turned so that the posed foot points :data:`FOOT_ANGLE` from ``+x``."""
     g = math.radians(FOOT_ANGLE)
     posed = np.array([math.cos(g), 0.0, -math.sin(g)])
-    target = rotate(posed[None], hip.axis, np.array([-hip.angle]))[0]   # in standing axes
+    target = rotate(rotate(posed[None], hip.axis, np.array([-hip.angle])),   # standing axes
+                    knee.axis, np.array([-knee.angle]))[0]
     axis, angle = between(ankle.bone, unit(target), np.array([0.0, 1.0, 0.0]))
     return ankle.with_angle(axis, angle)
 
@@ -458,12 +487,13 @@ def pose_streamline(V: np.ndarray, F: np.ndarray, lm: dict) -> PoseResult:
     reach_l = min(math.asin(min(1.0, max(0.0, (half_l[s] - legs[s][3] - GAP) / Ll[s])))
                   for s in (0, 1))
     tries_l = np.arange(math.degrees(reach_l), -LEG_APART - ANGLE_STEP / 2, -ANGLE_STEP)
-    leg_pts = [np.flatnonzero(h.weights() >= 1.0) for _, h, _, _ in legs]
-    on_leg = [np.any(h.weights()[F] > 0, axis=1) for _, h, _, _ in legs]
+    leg_pts = [np.flatnonzero(leg[1].weights() >= 1.0) for leg in legs]
+    on_leg = [np.any(leg[1].weights()[F] > 0, axis=1) for leg in legs]
+    knees = [legs[s][4] for s in (0, 1)]
 
     def build_legs(b_deg):
         hips = [_aim_leg(legs[s][1], legs[s][2], math.radians(b_deg)) for s in (0, 1)]
-        return [_point_foot(legs[s][0], hips[s]) for s in (0, 1)] + hips
+        return [_point_foot(legs[s][0], knees[s], hips[s]) for s in (0, 1)] + knees + hips
 
     def leg_defects(js):
         P = chain_positions(V, js)
@@ -474,7 +504,7 @@ def pose_streamline(V: np.ndarray, F: np.ndarray, lm: dict) -> PoseResult:
     joints = wrists + elbows + shoulders + leg_js
     P = chain_positions(V, joints)
     pivots = {("shoulder", s): shoulders[s].pivot for s in (0, 1)}
-    pivots.update({("hip", s): leg_js[2 + s].pivot for s in (0, 1)})
+    pivots.update({("hip", s): leg_js[4 + s].pivot for s in (0, 1)})
     V0 = volume(V, F)
     D = correction(P, joints, pivots)
     N = smallest_root(volume_cubic(P, D, F), V0)
@@ -502,10 +532,10 @@ def _moved_landmarks(lm: dict, elbows, shoulders, leg_js) -> dict:
     out = {}
     for s in (0, 1):
         arm = [elbows[s], shoulders[s]]
-        ankle, hip = leg_js[s], leg_js[2 + s]
+        ankle, knee, hip = leg_js[s], leg_js[2 + s], leg_js[4 + s]
         for key, js in ((FINGERTIPS, arm), (WRISTS, arm), (ELBOWS, [shoulders[s]]),
-                        (SHOULDERS, []), (HIPS, []), (KNEES, [hip]), (ANKLES, [hip]),
-                        (TOES, [ankle, hip])):
+                        (SHOULDERS, []), (HIPS, []), (KNEES, [hip]), (ANKLES, [knee, hip]),
+                        (TOES, [ankle, knee, hip])):
             out.setdefault(key, np.zeros((2, 3)))[s] = carried(lm[key][s], js)
     for key, v in lm.items():
         if key not in out and isinstance(v, np.ndarray) and v.shape == (3,):

@@ -176,7 +176,8 @@ def parse(case: Path) -> dict:
     initial = (case / "log.checkMesh.initial").read_text()
     layers = re.search(r"overall thickness.*?\n(?:.*\n)*?\s*(\S+)\s+(\d+)\s+([\d.]+)\s+"
                        r"([\d.e-]+)\s+([\d.]+)\s*\n", snappy)
-    pimple = (case / "log.pimpleFoam").read_text()
+    solved = case / "log.pimpleFoam"   # absent when the mesh motion failed its check
+    pimple = solved.read_text() if solved.is_file() else ""
     steps = [float(x) for x in re.findall(r"^ExecutionTime = ([\d.]+) s", pimple, re.M)]
     courant = [float(x) for x in re.findall(r"^Courant Number mean: \S+ max: (\S+)", pimple,
                                             re.M)]
@@ -202,7 +203,8 @@ def parse(case: Path) -> dict:
             "thickness_m": float(layers.group(4)),
             "thickness_percent": float(layers.group(5))},
         "motion_check": (case / "log.check").read_text().splitlines(),
-        "solve_check": (case / "log.check.solve").read_text().splitlines(),
+        "solve_check": (case / "log.check.solve").read_text().splitlines()
+        if (case / "log.check.solve").is_file() else [],
         "mesh_quality": quality,
         "pimpleFoam_steps": len(steps),
         "pimpleFoam_cpu_s": steps[-1] if steps else None,

@@ -151,7 +151,8 @@ class PoseReport:
         if np.max(self.leg_bend) > LEG_BEND_MAX:
             out.append(
                 f"the knees are bent by {self.leg_bend[0]:.0f}° left, {self.leg_bend[1]:.0f}° "
-                f"right (at most {LEG_BEND_MAX:.0f}°), and posing does not straighten knees; "
+                f"right (at most {LEG_BEND_MAX:.0f}°): posing straightens only the few degrees a "
+                "standing knee is bent; "
                 "give a body standing with straight legs"
             )
         if not self.prone:
@@ -425,8 +426,8 @@ def posable(V: np.ndarray, F: np.ndarray, *, where: str = "mesh") -> PoseReport:
     LandmarkError
         Not a human body (as :func:`check_pose`), or a defect posing does not change:
         the body's axis is not the head → feet axis given, it lies on its back (the
-        toes point to ``+z``), or its knees are bent (posing turns the arms, the legs at
-        the hip and the feet; it does not straighten knees).
+        toes point to ``+z``), or its knees are bent more than :data:`LEG_BEND_MAX` (posing
+        straightens only the few degrees a standing knee is bent, in the side view).
     """
     V = np.asarray(V, np.float64)
     _is_human(V, F, where)

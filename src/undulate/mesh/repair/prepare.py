@@ -471,10 +471,11 @@ def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
 
     MeshFix removes each intersecting triangle with a neighbourhood and refills the gap,
     which leaves the rest of the surface where it was (to MeshFix's round-off: 7e-7 of
-    the radius on a sphere).  Where that changes the
-    enclosed volume by more than :data:`RESURFACE_ABOVE`, the solid's boundary is meshed
-    anew instead (:func:`undulate.mesh.repair.repair.resurface`), and the one of the two
-    whose volume is nearer the solid's is kept.
+    the radius on a sphere).  Where that changes the enclosed volume by more than
+    :data:`RESURFACE_ABOVE` (or leaves crossings), the solid's boundary is meshed anew
+    (:func:`undulate.mesh.repair.repair.resurface`) and kept when it is free of
+    crossings and MeshFix's volume lies more than :data:`RESURFACE_ABOVE` from its own
+    (or MeshFix left crossings); otherwise MeshFix's repair stays.
 
     Parameters
     ----------
@@ -495,7 +496,7 @@ def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
     if before == 0:
         return _unchanged("self-intersections", V, F, "none")
     m0 = len(F)
-    v_in = abs(volume(V - V.mean(axis=0), F))
+    v_in = max(abs(volume(V - V.mean(axis=0), F)), 1e-300)
     V1, F1, _ = repair.remove_intersections(V, F)
     after, _ = count_self_intersections(V1, F1)
     v_fix = abs(volume(V1 - V.mean(axis=0), F1)) if len(F1) >= 4 else 0.0
@@ -505,7 +506,7 @@ def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
         return V1, F1, Step("self-intersections", True, summary)
     V2, F2 = repair.resurface(V, F, cells=cells)
     left2, _ = count_self_intersections(V2, F2)
-    v_solid = abs(volume(V2 - V.mean(axis=0), F2))
+    v_solid = max(abs(volume(V2 - V.mean(axis=0), F2)), 1e-300)
     fix_off = abs(v_fix / v_solid - 1)
     if left2 == 0 and (after > 0 or fix_off > RESURFACE_ABOVE):
         return V2, F2, Step(

@@ -68,7 +68,7 @@ from undulate.vocabulary import (
 #: Volume change (percent, written body against the body as found) beyond which prepare
 #: warns, in its output and its record: the repairs (a refill of crossing faces) or the
 #: straightening changed the body more than its meshing does (the survey's prepared
-#: bodies, the toy apart, changed by at most 0.56 %, the dolphin straightened).
+#: bodies changed by at most 0.86 %, the resurfaced toy; the straightened dolphin 0.56 %).
 VOLUME_TOLERANCE = 1.0
 #: The straightening of a bent body: ``(V, F, *, bend) -> (V, F, report)`` in the body frame.
 STRAIGHTEN = straighten_mesh

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from undulate.mesh.topology import edge_table
+
 #: Faces per block of the per-face arithmetic: the (block, 3) temporaries stay in cache and
 #: a large mesh needs no (m, 3) temporary besides the result.  Every operation in a block is
 #: per face, so the results do not depend on the block size.
@@ -91,9 +93,7 @@ def solid_second_moment(V: np.ndarray, F: np.ndarray, c: np.ndarray) -> np.ndarr
         ``None`` unless every edge is shared by two faces and the volume is not zero.
     """
     F = np.asarray(F, dtype=np.int64)
-    E = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
-    _, uses = np.unique(E, axis=0, return_counts=True)
-    if len(F) < 4 or not (uses == 2).all():
+    if len(F) < 4 or not (edge_table(F)[2] == 2).all():
         return None
     a, b, d = V[F[:, 0]] - c, V[F[:, 1]] - c, V[F[:, 2]] - c
     vol = np.einsum("ij,ij->i", a, np.cross(b, d)) / 6.0

@@ -172,7 +172,8 @@ def resurface(V: np.ndarray, F: np.ndarray, *, cells: int = RESURFACE_CELLS,
     import igl  # heavy optional import
 
     V, F = _arrays(V, F)
-    lo, hi = V[np.unique(F)].min(axis=0), V[np.unique(F)].max(axis=0)
+    used = V[np.unique(F)]
+    lo, hi = used.min(axis=0), used.max(axis=0)
     h = float((hi - lo).max()) / int(cells)
     lo = lo - (2 + 0.3183) * h  # off any model coordinate by a fraction of a cell
     n = np.ceil((hi + 2.5 * h - lo) / h).astype(int) + 1

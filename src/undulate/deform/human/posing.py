@@ -162,11 +162,16 @@ def apply_joint(P: np.ndarray, joint: Joint, w: np.ndarray) -> np.ndarray:
     return out
 
 
-def chain_positions(V: np.ndarray, joints: list[Joint]) -> np.ndarray:
-    """Posed positions: the joints applied in order (distal first), each with its blend."""
-    P = np.asarray(V, np.float64).copy()
+def chain_positions(V: np.ndarray, joints: list[Joint], idx: np.ndarray | None = None
+                    ) -> np.ndarray:
+    """Posed positions: the joints applied in order (distal first), each with its blend.
+
+    With ``idx``, of those vertices only (the joints' zones index all of ``V``).
+    """
+    P = np.asarray(V if idx is None else V[idx], np.float64).copy()
     for j in joints:
-        P = apply_joint(P, j, j.weights())
+        w = j.weights()
+        P = apply_joint(P, j, w if idx is None else w[idx])
     return P
 
 
@@ -257,16 +262,6 @@ def _arm_joints(V, lm, y0):
     return out
 
 
-def _posed(V: np.ndarray, idx: np.ndarray, joints: list[Joint]) -> np.ndarray:
-    """Posed positions of the vertices ``idx`` only (``chain_positions`` on a subset)."""
-    P = V[idx].astype(np.float64)
-    for j in joints:
-        w = j.weights()[idx]
-        m = np.flatnonzero(w > 0)
-        P[m] = j.pivot + rotate(P[m] - j.pivot, j.axis, w[m] * j.angle)
-    return P
-
-
 def _bend_wrist(V, lm, s: int, elbow: Joint, shoulder: Joint, y0: float,
                 hand: np.ndarray) -> Joint:
     """The wrist joint of arm ``s``: its hand turned towards the mid-plane (M10d).
@@ -291,7 +286,8 @@ def _bend_wrist(V, lm, s: int, elbow: Joint, shoulder: Joint, y0: float,
                   elbow.axis, np.array([-elbow.angle]))[0]
 
     def inner(deg: float) -> float:
-        P = _posed(V, hand, [wrist.with_angle(axis, math.radians(deg)), elbow, shoulder])
+        P = chain_positions(V, [wrist.with_angle(axis, math.radians(deg)), elbow, shoulder],
+                            hand)
         return float((side * (P[:, 1] - y0)).min())
 
     if len(hand) == 0 or inner(0.0) <= HAND_GAP:

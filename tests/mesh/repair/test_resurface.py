@@ -112,3 +112,16 @@ def test_a_straightened_body_keeps_only_a_local_repair(monkeypatch):
     monkeypatch.setattr(P, "STRAIGHTENED_REPAIR", abs(change) / 2)
     V3, F3 = P._repaired_again(V, F, steps, "after straightening")
     assert V3 is V and F3 is F and not steps
+
+
+def test_the_grid_of_a_compact_body_is_capped_and_a_long_one_kept():
+    cube = np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
+    G, n, h = repair.resurface_grid(cube, 200)
+    assert len(G) == np.prod(n) <= repair.RESURFACE_SAMPLES
+    assert len(G) > 0.8 * repair.RESURFACE_SAMPLES        # coarsened no more than needed
+    # x fastest, spacing h, the box inside the grid
+    assert np.allclose(G[1] - G[0], [h, 0.0, 0.0])
+    assert np.all(G.min(axis=0) < 0.0) and np.all(G.max(axis=0) > 1.0)
+    fish = np.array([[0.0, 0.0, 0.0], [1.0, 0.2, 0.1]])
+    G, n, h = repair.resurface_grid(fish, 200)
+    assert h == pytest.approx(1.0 / 200)                   # below the cap: the cell asked for

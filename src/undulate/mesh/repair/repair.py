@@ -130,6 +130,8 @@ RESURFACE_CELLS = 200
 #: :func:`resurface` decimates to at least this many faces (the toy fish at 5,000 and at
 #: 20,000: the same volume to 0.04 %).
 RESURFACE_FACES = 5000
+#: :func:`resurface` samples at most this many grid points (a compact body's cells grow).
+RESURFACE_SAMPLES = 4_000_000
 
 
 def resurface(V: np.ndarray, F: np.ndarray, *, cells: int = RESURFACE_CELLS,
@@ -172,14 +174,7 @@ def resurface(V: np.ndarray, F: np.ndarray, *, cells: int = RESURFACE_CELLS,
     import igl  # heavy optional import
 
     V, F = _arrays(V, F)
-    used = V[np.unique(F)]
-    lo, hi = used.min(axis=0), used.max(axis=0)
-    h = float((hi - lo).max()) / int(cells)
-    lo = lo - (2 + 0.3183) * h  # off any model coordinate by a fraction of a cell
-    n = np.ceil((hi + 2.5 * h - lo) / h).astype(int) + 1
-    axes = [lo[k] + h * np.arange(n[k]) for k in range(3)]
-    Z, Y, X = np.meshgrid(axes[2], axes[1], axes[0], indexing="ij")  # x fastest
-    G = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
+    G, n, h = resurface_grid(V[np.unique(F)], cells)
     sign = igl.SignedDistanceType.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER
     s = igl.signed_distance(G, V, F, sign)[0]
     s = np.where(s == 0.0, 1e-9 * h, s)
@@ -189,6 +184,36 @@ def resurface(V: np.ndarray, F: np.ndarray, *, cells: int = RESURFACE_CELLS,
     if len(Fc) > target:
         Vc, Fc = decimate(Vc, Fc, target)
     return Vc, Fc
+
+
+def resurface_grid(P: np.ndarray, cells: int = RESURFACE_CELLS) -> tuple:
+    """The sample points of :func:`resurface` around the points ``P``, x fastest.
+
+    The cell is the longest extent over ``cells``, made larger where the grid would
+    exceed :data:`RESURFACE_SAMPLES` points (a compact body: a body is long and thin,
+    200 × 40 × 20 cells for a fish), by the cube root of the excess.
+
+    Returns
+    -------
+    G : ndarray, shape (n0 * n1 * n2, 3)
+        The points.
+    n : ndarray of int, shape (3,)
+        Points along ``x``, ``y``, ``z``.
+    h : float
+        The cell's edge.
+    """
+    lo0, hi = P.min(axis=0), P.max(axis=0)
+    h = float((hi - lo0).max()) / int(cells)
+    while True:  # each pass divides the count by about the excess: one or two passes
+        lo = lo0 - (2 + 0.3183) * h  # off any model coordinate by a fraction of a cell
+        n = np.ceil((hi + 2.5 * h - lo) / h).astype(int) + 1
+        excess = float(np.prod(n.astype(float))) / RESURFACE_SAMPLES
+        if excess <= 1.0:
+            break
+        h *= excess ** (1.0 / 3.0) * 1.01
+    axes = [lo[k] + h * np.arange(n[k]) for k in range(3)]
+    Z, Y, X = np.meshgrid(axes[2], axes[1], axes[0], indexing="ij")
+    return np.column_stack([X.ravel(), Y.ravel(), Z.ravel()]), n, h
 
 
 def _largest_solid(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

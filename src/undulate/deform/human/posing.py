@@ -80,6 +80,8 @@ WRIST_STEP = 0.25
 #: Half-width of the fade of each hip's blend towards the mid-plane, in hip radii: the
 #: blend is 0 on the mid-plane and full from ``2 CROTCH_FADE r_h`` beside it.
 CROTCH_FADE = 0.25
+#: The fewest vertices a limb's ring is measured on (a coarse limb: its nearest ones).
+RING_LEAST = 8
 
 
 def rotate(P: np.ndarray, axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -354,10 +356,22 @@ def _straight_knee(V, mask, s: int, Hp, K, A, shank, H) -> Joint:
     """
     t, u = (K - Hp) * [1.0, 0.0, 1.0], (A - K) * [1.0, 0.0, 1.0]
     angle = math.atan2(float(np.cross(u, t)[1]), float(u @ t))
-    ring = mask & (np.abs((V - K) @ shank) < 0.008 * H)
-    r_k = float(np.linalg.norm(V[ring] - V[ring].mean(axis=0), axis=1).mean())
+    r_k = _ring_radius(V, mask, np.abs((V - K) @ shank), 0.008 * H)
     return Joint("knee", s, K, np.array([0.0, 1.0, 0.0]), angle, (V - K) @ shank,
                  K_BLEND["knee"] * r_k, mask.astype(float), shank)
+
+
+def _ring_radius(V, mask, d, band: float) -> float:
+    """Mean distance from their centroid of the ``mask`` vertices within ``band`` of a plane.
+
+    ``d`` is each vertex's distance from the plane.  A coarse limb may have fewer than
+    :data:`RING_LEAST` vertices in the band: the ring is then its nearest that many.
+    """
+    idx = np.flatnonzero(mask)
+    ring = idx[d[idx] < band]
+    if len(ring) < RING_LEAST:
+        ring = idx[np.argsort(d[idx])[:RING_LEAST]]
+    return float(np.linalg.norm(V[ring] - V[ring].mean(axis=0), axis=1).mean())
 
 
 def _aim_leg(hip: Joint, side: float, beta: float) -> Joint:

@@ -14,6 +14,7 @@ from undulate.body.standing import HAND, standing_landmarks
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks, vertex_labels
 from undulate.deform.human.posing import (
     ARM_ANGLE,
+    FOOT_ANGLE,
     GAP,
     HAND_GAP,
     WRIST_MAX,
@@ -109,6 +110,14 @@ def test_t_pose_posed(t_posed):
             a, b = L["hips"][s] - L["knees"][s], L["ankles"][s] - L["knees"][s]
             return np.degrees(np.arccos(a @ b / np.linalg.norm(a) / np.linalg.norm(b)))
         assert bend(res.landmarks) >= bend(lm) - 1e-9
+    # each foot turns whole about its ankle (the zone ends at the ankle's plane) and
+    # points FOOT_ANGLE from the axis towards the belly, as the built-in swimmer's
+    for j in (j for j in res.joints if j.name == "ankle"):
+        K, A = lm["knees"][j.side], lm["ankles"][j.side]
+        foot = (j.mask > 0) & ((W - A) @ (A - K) >= 0.0)      # beyond the ankle's plane
+        assert foot.sum() > 50 and np.all(j.weights()[foot] == 1.0)
+        v = res.landmarks["toes"][j.side] - res.landmarks["ankles"][j.side]
+        assert np.degrees(np.arctan2(-v[2], v[0])) == pytest.approx(FOOT_ANGLE, abs=0.5)
     tips = lm["tip_vertices"]   # the posed tips are the posed tip vertices
     assert np.array_equal(res.landmarks["fingertips"], res.V[tips[:2]])
     assert np.array_equal(res.landmarks["toes"], res.V[tips[2:]])

@@ -59,7 +59,7 @@ FOOT_ANGLE = 11.0
 #: Keyed by the joint names of the vocabulary (elbow beside them: no joint of the kick).
 SHOULDER_NAME, HIP_NAME, ANKLE_NAME = (JOINT_NAMES[i] for i in (0, 1, 3))
 K_BLEND = {SHOULDER_NAME: 2.5, "elbow": 1.0, "wrist": 1.0, HIP_NAME: 2.0, "knee": 1.0,
-           ANKLE_NAME: 2.0}
+           ANKLE_NAME: 1.0}
 K2 = {SHOULDER_NAME: 1.0, "elbow": 0.0, "wrist": 0.0, HIP_NAME: 0.0, "knee": 0.0,
       ANKLE_NAME: 0.0}
 #: Least gap kept between an arm and the head, between the hands, between the legs, m.
@@ -325,8 +325,11 @@ def _leg_joints(V, lm, y0):
             V[leg & (np.abs((V - A) @ shank) < 0.008 * H)] - A, axis=1).mean()
         gK = float(np.median(g[leg & (np.abs(V[:, 0] - K[0]) < 0.008 * H)]))
         below = (leg & (g < gK)).astype(float)
-        ankle = Joint("ankle", s, A, np.zeros(3), 0.0, (V - A) @ shank,
-                      K_BLEND["ankle"] * r_a, below, unit(T - A))
+        # the ankle's zone ends at its plane: the foot turns whole, the blend is on the
+        # lower shank (a zone centred on the plane turned the foot in part, unevenly)
+        h_a = K_BLEND["ankle"] * r_a
+        ankle = Joint("ankle", s, A, np.zeros(3), 0.0, (V - A) @ shank + h_a, h_a, below,
+                      unit(T - A))
         ring = leg & (np.abs(V[:, 0] - Hp[0]) < 0.008 * H)
         gH = float(np.median(g[ring]))
         c = slab_centre(V, leg, Hp[0] + 0.1 * H, 0.008 * H)

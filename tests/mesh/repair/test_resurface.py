@@ -125,3 +125,42 @@ def test_the_grid_of_a_compact_body_is_capped_and_a_long_one_kept():
     fish = np.array([[0.0, 0.0, 0.0], [1.0, 0.2, 0.1]])
     G, n, h = repair.resurface_grid(fish, 200)
     assert h == pytest.approx(1.0 / 200)                   # below the cap: the cell asked for
+
+
+def _capsule_with_flukes():
+    """A capsule (length 2.6) with a thin plate (1.2 × 0.03 × 0.4) through its tail end,
+    as a whale's flukes through its tail stock: 185 crossing pairs."""
+    body = trimesh.creation.capsule(height=2.0, radius=0.3, count=[24, 24])
+    plate = trimesh.creation.box(extents=[1.2, 0.03, 0.4])
+    plate.apply_translation([0.0, 0.0, 1.25])
+    plate = plate.subdivide().subdivide().subdivide()
+    V = np.vstack([body.vertices, plate.vertices])
+    F = np.vstack([body.faces, plate.faces + len(body.vertices)]).astype(np.int64)
+    return V, F
+
+
+def test_a_thin_part_cut_away_by_meshfix_is_resurfaced():
+    # MeshFix removes the plate's crossing with its neighbourhood: a volume change under
+    # RESURFACE_ABOVE, but much of the plate's surface gone
+    V, F = _capsule_with_flukes()
+    V1, F1, _ = repair.remove_intersections(V, F)
+    assert abs(volume(V1, F1) / volume(V, F) - 1) < P.RESURFACE_ABOVE
+    assert repair.lost_surface(V, F, V1, F1) > P.RESURFACE_LOST
+    V2, F2, step = P.remove_self_intersections(V, F)
+    assert "cut away" in step.summary and "resurfaced instead" in step.summary
+    assert count_self_intersections(V2, F2)[0] == 0
+    assert repair.lost_surface(V, F, V2, F2) < 0.5 * P.RESURFACE_LOST
+    # the plate's tips are still there
+    tips = V[np.abs(V[:, 0]) > 0.55]
+    assert cKDTree(V2).query(tips)[0].max() < repair.LOST_DISTANCE * np.ptp(V, axis=0).max()
+
+
+def test_lost_surface_counts_only_what_is_outside_and_gone():
+    V, F = _capsule_with_flukes()
+    assert repair.lost_surface(V, F, V, F) == 0.0
+    # the capsule alone: the plate's outer surface is lost, the capsule's is not
+    body = trimesh.creation.capsule(height=2.0, radius=0.3, count=[24, 24])
+    share = repair.lost_surface(V, F, body.vertices, body.faces)
+    a = trimesh.Trimesh(V, F, process=False).area_faces
+    plate = np.arange(len(body.faces), len(F))
+    assert 0.5 * a[plate].sum() / a.sum() < share < a[plate].sum() / a.sum()

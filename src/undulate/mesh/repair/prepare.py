@@ -47,6 +47,7 @@ from scipy.spatial import cKDTree
 
 from undulate.errors import MeshDefectError
 from undulate.mesh.arrays import mesh_arrays
+from undulate.mesh.integrity import self_intersections
 from undulate.mesh.measures import volume
 from undulate.mesh.repair import repair
 from undulate.mesh.repair.repair import repair_surface
@@ -462,6 +463,11 @@ def refine_coarse(V: np.ndarray, F: np.ndarray, *, below: int = REFINE_BELOW
 #: neighbourhood, a few per cent at most (a sphere with its pole pushed through: 1.1 %),
 #: is kept and the rest of its surface stays where it was (to MeshFix's round-off).
 RESURFACE_ABOVE = 0.05
+#: ... or when it cuts away more than this share of the outer surface
+#: (:func:`undulate.mesh.repair.repair.lost_surface`; a thin part such as a whale's
+#: flukes, which hardly changes the volume): the resurfaced body is kept when it loses
+#: less than half as much.
+RESURFACE_LOST = 0.02
 
 
 def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
@@ -472,10 +478,12 @@ def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
     MeshFix removes each intersecting triangle with a neighbourhood and refills the gap,
     which leaves the rest of the surface where it was (to MeshFix's round-off: 7e-7 of
     the radius on a sphere).  Where that changes the enclosed volume by more than
-    :data:`RESURFACE_ABOVE` (or leaves crossings), the solid's boundary is meshed anew
+    :data:`RESURFACE_ABOVE`, cuts away more than :data:`RESURFACE_LOST` of the outer
+    surface, or leaves crossings, the solid's boundary is meshed anew
     (:func:`undulate.mesh.repair.repair.resurface`) and kept when it is free of
-    crossings and MeshFix's volume lies more than :data:`RESURFACE_ABOVE` from its own
-    (or MeshFix left crossings); otherwise MeshFix's repair stays.
+    crossings and MeshFix's volume lies more than :data:`RESURFACE_ABOVE` from its own,
+    or MeshFix cut the surface away and the resurfaced body loses less than half as
+    much, or MeshFix left crossings; otherwise MeshFix's repair stays.
 
     Parameters
     ----------
@@ -502,18 +510,24 @@ def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
     v_fix = abs(volume(V1 - V.mean(axis=0), F1)) if len(F1) >= 4 else 0.0
     summary = (f"{before} intersecting face pairs: intersecting faces removed and refilled "
                f"(MeshFix), {len(F1) - m0:+d} faces")
-    if after == 0 and abs(v_fix / v_in - 1) <= RESURFACE_ABOVE:
+    crossing = np.unique(self_intersections(V, F, include_adjacent=True)[1])
+    lost_fix = repair.lost_surface(V, F, V1, F1, crossing=crossing) if len(F1) else 1.0
+    if after == 0 and abs(v_fix / v_in - 1) <= RESURFACE_ABOVE and lost_fix <= RESURFACE_LOST:
         return V1, F1, Step("self-intersections", True, summary)
     V2, F2 = repair.resurface(V, F, cells=cells)
     left2, _ = count_self_intersections(V2, F2)
     v_solid = max(abs(volume(V2 - V.mean(axis=0), F2)), 1e-300)
     fix_off = abs(v_fix / v_solid - 1)
-    if left2 == 0 and (after > 0 or fix_off > RESURFACE_ABOVE):
+    lost_res = repair.lost_surface(V, F, V2, F2, crossing=crossing)
+    cut = lost_fix > RESURFACE_LOST and lost_res < 0.5 * lost_fix
+    if left2 == 0 and (after > 0 or fix_off > RESURFACE_ABOVE or cut):
         return V2, F2, Step(
             "self-intersections", True,
             f"{before} intersecting face pairs: MeshFix's local repair changed the volume "
             f"by {100 * (v_fix / v_in - 1):+.1f} %"
-            f"{f' and left {after} pairs' if after else ''}; resurfaced instead: the "
+            f"{f' and left {after} pairs' if after else ''}"
+            f"{f' and cut away {100 * lost_fix:.0f} % of the outer surface' if cut else ''}"
+            f"; resurfaced instead (losing {100 * lost_res:.1f} %): the "
             f"boundary of the solid the surface encloses (winding number >= 1/2) on a grid "
             f"of L/{cells} (marching cubes), decimated to {len(F2)} faces "
             f"without new intersections, volume {100 * (v_solid / v_in - 1):+.2f} %",

@@ -216,6 +216,47 @@ def resurface_grid(P: np.ndarray, cells: int = RESURFACE_CELLS) -> tuple:
     return np.column_stack([X.ravel(), Y.ravel(), Z.ravel()]), n, h
 
 
+#: :func:`lost_surface`: a face of the outer surface is lost when its centroid lies farther
+#: than this share of the body's length from the repaired surface.
+LOST_DISTANCE = 0.02
+
+
+def lost_surface(V: np.ndarray, F: np.ndarray, W: np.ndarray, G: np.ndarray, *,
+                 crossing: np.ndarray | None = None) -> float:
+    """Share of the outer surface of ``(V, F)`` that a repaired surface ``(W, G)`` has lost.
+
+    The outer surface is the faces just outside of which (``10⁻³ L`` along the face
+    normal) the winding number of ``(V, F)`` is below 1/2: not buried inside another part
+    of the body, as the part of a fin that pierces the trunk is.  A face is lost when its
+    centroid lies farther than :data:`LOST_DISTANCE` ``L`` from the surface ``(W, G)``.
+    A repair that cuts a thin part away (a whale's flukes, a fin) loses its surface while
+    it hardly changes the volume.  The faces ``crossing`` (those of the intersecting
+    pairs, which a repair is meant to replace) are not counted as lost.
+
+    Returns
+    -------
+    float
+        The lost area over the outer area (0 when nothing is outer).
+    """
+    import igl  # heavy optional import
+
+    V, F = _arrays(V, F)
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    n = np.cross(b - a, c - a)
+    area = 0.5 * np.linalg.norm(n, axis=1)
+    ok = np.flatnonzero(area > 0)
+    centroid = (a + b + c) / 3.0
+    L = float(np.ptp(V[np.unique(F)], axis=0).max())
+    q = centroid[ok] + 1e-3 * L * n[ok] / (2.0 * area[ok])[:, None]
+    outer = ok[igl.fast_winding_number(V, F, np.ascontiguousarray(q)) < 0.5]
+    if len(outer) == 0:
+        return 0.0
+    counted = outer if crossing is None else np.setdiff1d(outer, crossing)
+    W, G = _arrays(W, G)
+    d2 = igl.point_mesh_squared_distance(np.ascontiguousarray(centroid[counted]), W, G)[0]
+    return float(area[counted][d2 > (LOST_DISTANCE * L) ** 2].sum() / area[outer].sum())
+
+
 def _largest_solid(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The face component of the largest enclosed volume, its vertices renumbered."""
     n_comp, labels = face_components(F)

@@ -98,7 +98,7 @@ SAMPLE = {
     "motion.expression": "0.1*X*sin(2*pi*(X - t))", "motion.parameters": {"a": 0.02},
     "motion.frequency": 2.0, "motion.table": "wave.csv", "motion.degree": 4,
     "motion.harmonics": 1, "motion.preset": "carangiform", "motion.units": "body",
-    "motion.speed": 1.0,
+    "motion.speed": 1.0, "motion.amplitude": 0.5,
     "kick.frequency": 1.5, "kick.shoulder_heave": {"amplitude": 0.01},
     **{f"kick.{a}": {"amplitude": 10.0} for a in ANGLE_NAMES},
     **{f"kick.{v}": {"amplitude": 1.0} for v in VERTEBRAE},

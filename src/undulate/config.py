@@ -64,7 +64,8 @@ SCHEMA: dict[str, dict[str, Any]] = {
         "bend": str, "straighten": bool, "skeleton": list, "pose": str,
     },
     "motion": {"expression": str, "parameters": dict, "frequency": _NUM, "table": str,
-               "degree": int, "harmonics": int, "preset": str, "units": str, "speed": _NUM},
+               "degree": int, "harmonics": int, "preset": str, "units": str, "speed": _NUM,
+               "amplitude": _NUM},
     "kick": {
         "frequency": _NUM,
         "shoulder_heave": {"amplitude": _HARMONICS, "phase": _HARMONICS},
@@ -244,6 +245,9 @@ def validate(data: dict, *, where: str = "configuration", base: Path | None = No
     if "preset" in motion and ("expression" in motion or "table" in motion):
         raise ConfigError(f"{where}: give either 'motion.preset' or 'motion.expression' "
                           "(or 'motion.table'), not both")
+    if "amplitude" in motion and not 0 < motion["amplitude"] < math.inf:
+        raise ConfigError(f"{where}: 'motion.amplitude' = {motion['amplitude']!r} must be a "
+                          "positive factor on the wave's lateral offset (1: as given)")
     if "speed" in motion and not motion["speed"] > 0:
         raise ConfigError(f"{where}: 'motion.speed' = {motion['speed']!r} must be a positive "
                           "speed in m/s")
@@ -332,6 +336,9 @@ def unused_keys(sections: dict) -> list[tuple[str, str]]:
     if kind == "fish" and "units" in motion and not {"expression", "parameters"} & set(motion):
         out.append(("motion.units", "says how motion.expression or motion.parameters are "
                     "written; a preset and a table carry their own; remove it"))
+    if kind == "fish" and "amplitude" in motion and "table" in motion:
+        out.append(("motion.amplitude", "scales an expression or a preset and a table's "
+                    "offsets are its own; scale the table instead, or remove it"))
     if kind == "fish" and "preset" in motion and "parameters" in motion \
             and "expression" not in motion:
         out.append(("motion.preset", "is not used with motion.parameters alone (they change "

@@ -288,7 +288,8 @@ def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = 
         fixes.append("resample the mesh finer (undulate prepare --faces with more faces), "
                      "or reduce the amplitude")
     else:
-        fixes.append(f"reduce the amplitude to about {1.0 / worst.kw:.2g} of the present one")
+        fixes.append(f"reduce the amplitude to about {1.0 / worst.kw:.2g} of the present one "
+                     f"(motion.amplitude = {1.0 / worst.kw:.2g}, times any already set)")
     other = PLANES[3 - w]
     if other_reach is not None:
         r = float(other_reach[i_worst])

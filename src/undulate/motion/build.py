@@ -41,6 +41,12 @@ def fish_wave(settings: Settings, body: Body | None = None):
     if table is not None:  # a tabulated wave (M14), in its own units
         return read_wave_table(table, degree=settings.motion["degree"],
                                harmonics=settings.motion["harmonics"])
+    wave = _expression_wave(settings, L, xf)
+    amplitude = settings.get("motion", "amplitude")
+    return wave if amplitude is None else scaled(wave, float(amplitude))
+
+
+def _expression_wave(settings: Settings, L: float, xf: float) -> Wave:
     expr = settings.get("motion", "expression")
     params = dict(settings.get("motion", "parameters", {}))
     units = settings.get("motion", "units", "stated")
@@ -62,6 +68,18 @@ def fish_wave(settings: Settings, body: Body | None = None):
                               "motion.units = \"body\"; rename it")
         return Wave.from_string(text, **params, **extra)
     return Wave.from_string(expr, **params)
+
+
+def scaled(wave: Wave, amplitude: float) -> Wave:
+    """The wave with its lateral offset multiplied by ``amplitude`` (``motion.amplitude``).
+
+    ``f(X, t) -> A f(X, t)``: the same wavelength, frequency and envelope shape, every
+    offset ``A`` times as large (the length-keeping methods then keep the length at that
+    amplitude).
+    """
+    if amplitude == 1.0:
+        return wave
+    return Wave.from_string(f"{amplitude!r}*({wave.text})", **dict(wave.parameters))
 
 
 def body_relative(expression: str, length: float) -> tuple[str, dict]:

@@ -466,3 +466,11 @@ def test_the_guard_catches_an_evaluating_parser(nothing_runs):
         sympy.sympify("X + 1")
     assert nothing_runs.calls
     nothing_runs.calls.clear()
+
+
+@pytest.mark.parametrize("text", ["\U00011730", "\u0663*X", "X*\uff11", "X**\u0662"])
+def test_digits_of_other_scripts_are_refused(text):
+    # a regular expression's \d matches every Unicode digit (an Ahom zero, an
+    # Arabic-Indic three, a fullwidth one): the grammar's numbers are ASCII only
+    err = _refused(text)
+    assert "\n" not in str(err)

@@ -79,7 +79,7 @@ MAX_EXPONENT = 64
 #: log10 of the largest constant an expression may compute (float64 range).
 _MAX_LOG10 = 308.0
 
-_NUMBER = re.compile(r"(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_NUMBER = re.compile(r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")  # ASCII digits only
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _OPERATORS = ("**", "+", "-", "*", "/", "^", "(", ")")
 _SPACE = " \t\r\n"
@@ -359,7 +359,7 @@ class _Parser:
         raise self.fail(tok, "expected a number, a name or '(' here")
 
     def number(self, tok: Token) -> sympy.Expr:
-        if re.fullmatch(r"\d+", tok.text):
+        if re.fullmatch(r"[0-9]+", tok.text):
             return sympy.Integer(int(tok.text))
         value = float(tok.text)
         if not math.isfinite(value):

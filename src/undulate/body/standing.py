@@ -110,8 +110,21 @@ def slab_centre(V: np.ndarray, mask: np.ndarray, x0: float, band: float) -> np.n
 
 def ring_radius(V: np.ndarray, g: np.ndarray, s: float, band: float) -> float:
     """Mean distance of the ring's vertices (:func:`ring_centre`) from their mean, or nan."""
-    m = np.abs(g - s) < band
-    if not m.any():
+    return band_radius(V, np.abs(g - s), band)
+
+
+def band_radius(V: np.ndarray, d: np.ndarray, band: float, *, least: int = 0) -> float:
+    """Mean distance from their mean of the vertices within ``band`` of a level, or nan.
+
+    ``d`` is each vertex's distance from the level (``inf`` for a vertex of another
+    limb).  With ``least``, a band holding fewer vertices (a coarse limb) is taken as the
+    ``least`` vertices nearest the level instead.
+    """
+    m = np.flatnonzero(d < band)
+    if len(m) < least:
+        m = np.argsort(d)[:least]
+        m = m[np.isfinite(d[m])]
+    if len(m) == 0:
         return float("nan")
     return float(np.linalg.norm(V[m] - V[m].mean(axis=0), axis=1).mean())
 

@@ -157,20 +157,22 @@ def test_the_wrist_bend_is_the_smallest_angle_that_brings_the_hand_to_the_mid_pl
 
 
 def test_a_coarse_limbs_ring_falls_back_to_its_nearest_vertices():
-    from undulate.deform.human.posing import RING_LEAST, _ring_radius
+    from undulate.body.standing import band_radius
+    from undulate.deform.human.posing import RING_LEAST
 
     # a square prism of 4 vertices per level, levels 0.1 apart: no vertex within the
     # 0.01 band of the plane at 0.05, so the ring is the nearest RING_LEAST (2 levels)
     levels = np.arange(0.0, 1.01, 0.1)
     sq = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]) * 0.05
     V = np.array([[x, a, b] for x in levels for a, b in sq])
-    mask = np.ones(len(V), bool)
     d = np.abs(V[:, 0] - 0.05)
-    r = _ring_radius(V, mask, d, 0.01)
-    assert RING_LEAST == 8 and np.isfinite(r)
-    assert r == pytest.approx(np.hypot(0.05, 0.05))     # 4 corners at 0 and 4 at 0.1
+    assert np.isnan(band_radius(V, d, 0.01))                      # the ring as it was
+    r = band_radius(V, d, 0.01, least=RING_LEAST)
+    assert RING_LEAST == 8 and r == pytest.approx(np.hypot(0.05, 0.05))
+    # vertices of another limb (inf) are never taken: a limb of 4 vertices is its 4
+    limb = np.where(np.abs(V[:, 0] - 0.3) < 1e-9, d, np.inf)
+    assert band_radius(V, limb, 0.01, least=RING_LEAST) == pytest.approx(0.05)
     # eight vertices a level (an octagon): the band's own ring
     phi = np.arange(8) * np.pi / 4
     W = np.array([[x, 0.05 * np.cos(p), 0.05 * np.sin(p)] for x in levels for p in phi])
-    r = _ring_radius(W, np.ones(len(W), bool), np.abs(W[:, 0] - 0.5), 0.01)
-    assert r == pytest.approx(0.05)
+    assert band_radius(W, np.abs(W[:, 0] - 0.5), 0.01, least=RING_LEAST) == pytest.approx(0.05)

@@ -40,6 +40,7 @@ from undulate.body.standing import (
     TOES,
     UPPER_ARM,
     WRISTS,
+    band_radius,
     ring_radius,
     slab_centre,
     standing_landmarks,
@@ -344,7 +345,7 @@ def _leg_joints(V, lm, y0):
         A_straight = K + rotate((A - K)[None], knee.axis, np.array([knee.angle]))[0]
         hip = Joint("hip", s, Hp, np.zeros(3), 0.0, gH - g, h_h,
                     np.isfinite(g).astype(float) * fade, unit(A_straight - Hp))
-        out.append((ankle, hip, np.sign(Hp[1] - y0), r_a, knee))
+        out.append((ankle, hip, side, r_a, knee))
     return out
 
 
@@ -359,22 +360,10 @@ def _straight_knee(V, mask, s: int, Hp, K, A, shank, H) -> Joint:
     """
     t, u = (K - Hp) * [1.0, 0.0, 1.0], (A - K) * [1.0, 0.0, 1.0]
     angle = math.atan2(float(np.cross(u, t)[1]), float(u @ t))
-    r_k = _ring_radius(V, mask, np.abs((V - K) @ shank), 0.008 * H)
+    r_k = band_radius(V, np.where(mask, np.abs((V - K) @ shank), np.inf), 0.008 * H,
+                      least=RING_LEAST)
     return Joint("knee", s, K, np.array([0.0, 1.0, 0.0]), angle, (V - K) @ shank,
                  K_BLEND["knee"] * r_k, mask.astype(float), shank)
-
-
-def _ring_radius(V, mask, d, band: float) -> float:
-    """Mean distance from their centroid of the ``mask`` vertices within ``band`` of a plane.
-
-    ``d`` is each vertex's distance from the plane.  A coarse limb may have fewer than
-    :data:`RING_LEAST` vertices in the band: the ring is then its nearest that many.
-    """
-    idx = np.flatnonzero(mask)
-    ring = idx[d[idx] < band]
-    if len(ring) < RING_LEAST:
-        ring = idx[np.argsort(d[idx])[:RING_LEAST]]
-    return float(np.linalg.norm(V[ring] - V[ring].mean(axis=0), axis=1).mean())
 
 
 def _aim_leg(hip: Joint, side: float, beta: float) -> Joint:

@@ -47,7 +47,6 @@ from scipy.spatial import cKDTree
 
 from undulate.errors import MeshDefectError
 from undulate.mesh.arrays import mesh_arrays
-from undulate.mesh.integrity import self_intersections
 from undulate.mesh.measures import volume
 from undulate.mesh.repair import repair
 from undulate.mesh.repair.repair import repair_surface
@@ -56,6 +55,7 @@ from undulate.mesh.repair.verdict import (
     Defect,
     count_self_intersections,
     degenerate_faces,
+    intersecting_pairs,
     surface_defects,
 )
 from undulate.mesh.sampling import hausdorff
@@ -500,7 +500,8 @@ def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
         The surface; unchanged when libigl finds no intersecting pair.
     step : Step
     """
-    before, _ = count_self_intersections(V, F)
+    pairs = intersecting_pairs(V, F)
+    before = len(pairs)
     if before == 0:
         return _unchanged("self-intersections", V, F, "none")
     m0 = len(F)
@@ -510,15 +511,15 @@ def remove_self_intersections(V: np.ndarray, F: np.ndarray, *,
     v_fix = abs(volume(V1 - V.mean(axis=0), F1)) if len(F1) >= 4 else 0.0
     summary = (f"{before} intersecting face pairs: intersecting faces removed and refilled "
                f"(MeshFix), {len(F1) - m0:+d} faces")
-    crossing = np.unique(self_intersections(V, F, include_adjacent=True)[1])
-    lost_fix = repair.lost_surface(V, F, V1, F1, crossing=crossing) if len(F1) else 1.0
+    outer = repair.outer_surface(V, F, crossing=np.unique(pairs))
+    lost_fix = repair.lost_share(outer, V1, F1) if len(F1) else 1.0
     if after == 0 and abs(v_fix / v_in - 1) <= RESURFACE_ABOVE and lost_fix <= RESURFACE_LOST:
         return V1, F1, Step("self-intersections", True, summary)
     V2, F2 = repair.resurface(V, F, cells=cells)
     left2, _ = count_self_intersections(V2, F2)
     v_solid = max(abs(volume(V2 - V.mean(axis=0), F2)), 1e-300)
     fix_off = abs(v_fix / v_solid - 1)
-    lost_res = repair.lost_surface(V, F, V2, F2, crossing=crossing)
+    lost_res = repair.lost_share(outer, V2, F2)
     cut = lost_fix > RESURFACE_LOST and lost_res < 0.5 * lost_fix
     if left2 == 0 and (after > 0 or fix_off > RESURFACE_ABOVE or cut):
         return V2, F2, Step(
@@ -643,7 +644,8 @@ def _repaired_again(V: np.ndarray, F: np.ndarray, steps: list, when: str
 
 def _local_repair(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, Step]:
     """MeshFix's local repair of crossings, kept only if clean within STRAIGHTENED_REPAIR."""
-    before, _ = count_self_intersections(V, F)
+    pairs = intersecting_pairs(V, F)
+    before = len(pairs)
     if before == 0:
         return _unchanged("self-intersections", V, F, "none")
     V1, F1, _ = repair.remove_intersections(V, F)

@@ -238,6 +238,22 @@ def lost_surface(V: np.ndarray, F: np.ndarray, W: np.ndarray, G: np.ndarray, *,
     float
         The lost area over the outer area (0 when nothing is outer).
     """
+    return lost_share(outer_surface(V, F, crossing=crossing), W, G)
+
+
+def outer_surface(V: np.ndarray, F: np.ndarray, *, crossing: np.ndarray | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """What :func:`lost_surface` measures a repair against, found once per surface.
+
+    Returns
+    -------
+    centroids, areas : ndarray, shapes (k, 3), (k,)
+        Of the outer faces, ``crossing`` left out.
+    outer_area : float
+        Area of all the outer faces.
+    length : float
+        The longest extent ``L``.
+    """
     import igl  # heavy optional import
 
     V, F = _arrays(V, F)
@@ -249,12 +265,20 @@ def lost_surface(V: np.ndarray, F: np.ndarray, W: np.ndarray, G: np.ndarray, *,
     L = float(np.ptp(V[np.unique(F)], axis=0).max())
     q = centroid[ok] + 1e-3 * L * n[ok] / (2.0 * area[ok])[:, None]
     outer = ok[igl.fast_winding_number(V, F, np.ascontiguousarray(q)) < 0.5]
-    if len(outer) == 0:
-        return 0.0
     counted = outer if crossing is None else np.setdiff1d(outer, crossing)
+    return centroid[counted], area[counted], float(area[outer].sum()), L
+
+
+def lost_share(outer: tuple, W: np.ndarray, G: np.ndarray) -> float:
+    """:func:`lost_surface` of the repair ``(W, G)`` against :func:`outer_surface`."""
+    import igl  # heavy optional import
+
+    centroid, area, total, L = outer
+    if total <= 0.0:
+        return 0.0
     W, G = _arrays(W, G)
-    d2 = igl.point_mesh_squared_distance(np.ascontiguousarray(centroid[counted]), W, G)[0]
-    return float(area[counted][d2 > (LOST_DISTANCE * L) ** 2].sum() / area[outer].sum())
+    d2 = igl.point_mesh_squared_distance(np.ascontiguousarray(centroid), W, G)[0]
+    return float(area[d2 > (LOST_DISTANCE * L) ** 2].sum() / total)
 
 
 def _largest_solid(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -226,9 +226,15 @@ def count_self_intersections(V: np.ndarray, F: np.ndarray) -> tuple[int, int]:
     adjacent : int
         Of these, the pairs that share a vertex and also cross elsewhere.
     """
-    count = self_intersections if np.isfinite(V).all() else libigl_self_intersections
-    n, pairs = count(V, F, include_adjacent=True)
+    pairs = intersecting_pairs(V, F)
+    n = len(pairs)
     return n, int(pairs_share_vertex(np.asarray(F), pairs).sum()) if n else 0
+
+
+def intersecting_pairs(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """The face pairs :func:`count_self_intersections` counts, shape (count, 2)."""
+    count = self_intersections if np.isfinite(V).all() else libigl_self_intersections
+    return count(V, F, include_adjacent=True)[1]
 
 
 def is_clean(defects) -> bool:

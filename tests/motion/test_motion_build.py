@@ -34,3 +34,17 @@ def test_motion_amplitude_with_a_table_is_refused():
     with pytest.raises(ConfigError, match="'motion.amplitude' scales an expression or a preset"):
         validate({"motion": {"table": "wave.csv", "degree": 4, "harmonics": 1,
                              "amplitude": 0.5}})
+
+
+def test_an_amplitude_that_takes_the_wave_out_of_bounds_names_the_key():
+    from undulate.errors import MotionError
+    from undulate.motion.build import wave_source
+    from undulate.motion.wave import check_on_body
+
+    settings = validate({"motion": {"preset": "trout", "amplitude": 1e300}})
+    with pytest.raises(MotionError, match=r"^motion.preset = 'trout' with motion.amplitude = "
+                                          r"1e\+300 '1e\+300\*.*not a finite, bounded"):
+        check_on_body(fish_wave(settings), X[:, 0] - 0.08, 0.4, source=wave_source(settings))
+    assert wave_source(validate({"motion": {"parameters": {"a": 0.02}}})).startswith(
+        "motion.parameters")
+    assert wave_source(validate({})) == "motion.preset = 'trout'"

@@ -17,7 +17,7 @@ from undulate.deform.human.hybrid import hybrid_deformation
 from undulate.deform.human.skin import skin_stretched_deformation
 from undulate.deform.human.volume import volume_corrected_deformation
 from undulate.errors import ConfigError
-from undulate.motion.build import fish_wave
+from undulate.motion.build import fish_wave, wave_source
 from undulate.motion.kick import kick_from_table
 from undulate.motion.wave import check_on_body
 from undulate.vocabulary import CARRIED, DEFAULT_METHOD, HUMAN_METHODS
@@ -35,7 +35,8 @@ def build_deformation(body: Body, settings: Settings):
     if body.kind == "fish":
         wave = fish_wave(settings, body)
         x_fix = float(np.asarray(body.landmarks["fix_point"]).ravel()[0])
-        check_on_body(wave, body.V[:, 0] - x_fix, float(np.ptp(body.V[:, 0])))
+        check_on_body(wave, body.V[:, 0] - x_fix, float(np.ptp(body.V[:, 0])),
+                      source=wave_source(settings))
         return fish_deformation(
             body, wave, method=method,
             solver=settings.get("method", "solver", "quadrature"),

@@ -82,6 +82,22 @@ def scaled(wave: Wave, amplitude: float) -> Wave:
     return Wave.from_string(f"{amplitude!r}*({wave.text})", **dict(wave.parameters))
 
 
+def wave_source(settings: Settings) -> str:
+    """The ``[motion]`` keys :func:`fish_wave` built the wave from, for messages."""
+    motion = settings.motion
+    if "table" in motion:
+        source = "motion.table"
+    elif "expression" in motion:
+        source = "motion.expression"
+    elif "parameters" in motion:
+        source = "motion.parameters (on the trout's wave)"
+    else:
+        source = f"motion.preset = {settings.get('motion', 'preset', 'trout')!r}"
+    if "amplitude" in motion:
+        source += f" with motion.amplitude = {motion['amplitude']!r}"
+    return source
+
+
 def body_relative(expression: str, length: float) -> tuple[str, dict]:
     """Rewrite a motion in body lengths (``f/L`` of ``X/L``) as one in metres.
 

@@ -235,7 +235,8 @@ MAX_AMPLITUDE_LENGTHS = 10.0
 MAX_SLOPE = 1000.0
 
 
-def check_on_body(wave, X: np.ndarray, length: float, *, times: int = 24) -> None:
+def check_on_body(wave, X: np.ndarray, length: float, *, times: int = 24,
+                  source: str = "motion.expression") -> None:
     """Refuse a motion that is not finite and bounded on the body (a pole, an overflow).
 
     Parameters
@@ -248,6 +249,9 @@ def check_on_body(wave, X: np.ndarray, length: float, *, times: int = 24) -> Non
         Body length, metres.
     times : int
         Cycle times sampled, ``t = k / times``.
+    source : str
+        The configuration keys the motion came from, for the message
+        (:func:`undulate.motion.build.wave_source`).
 
     Raises
     ------
@@ -277,7 +281,7 @@ def check_on_body(wave, X: np.ndarray, length: float, *, times: int = 24) -> Non
             if bad.any():
                 i, k = np.unravel_index(int(np.flatnonzero(bad)[0]), bad.shape)
                 raise MotionError(
-                    f"motion.expression {text!r}: not a finite, bounded motion on the body: "
+                    f"{source} {text!r}: not a finite, bounded motion on the body: "
                     f"{name} = {v[i, k]:.3g}{unit} at X = {grid[i, 0]:.4g} m, t = {ts[0, k]:.3g} "
                     f"(limit {limit:.3g}{unit}); a pole or an overflow inside the body: "
                     "check the expression and its parameters"

@@ -51,3 +51,28 @@ def shuffled_trout():
     tr = trout_body(triangles=6000)
     V, F, _ = permute_vertices(tr.V, tr.F, seed=3)
     return Body(kind="fish", V=V, F=F, landmarks=tr.landmarks, name="trout")
+
+
+@pytest.fixture(scope="session")
+def makehuman():
+    """MakeHuman's CC0 base body standing (A-pose) and its rig's joints, in the body frame.
+
+    Returns ``(V, F, joints)``: vertices (m, ``x`` head → feet, ``z`` to the back), faces,
+    and each landmark pair of ``tests/data/makehuman/joints.json`` as (2, 3) ``[left,
+    right]`` (left at the smaller ``y``).
+    """
+    import json
+
+    import numpy as np
+
+    from undulate.body.frame import BodyFrame
+
+    data = Path(__file__).resolve().parent / "data" / "makehuman"
+    frame = BodyFrame.from_axes("-y", "-z")          # the file: +y up, facing +z
+    with np.load(data / "standing.npz") as z:
+        V, F = frame.to_body(z["V"].astype(np.float64)), z["F"].astype(np.int64)
+    joints = {}
+    for name, pair in json.loads((data / "joints.json").read_text())["joints"].items():
+        P = frame.to_body(np.asarray(pair, np.float64))
+        joints[name] = P[np.argsort(P[:, 1])]
+    return V, F, joints

@@ -186,3 +186,20 @@ def test_too_few_vertices_and_sizes_out_of_range(swimmer):
     for scale, shown in ((1e300, "2.2e+300 m long"), (1e-6, "2.2e-06 m long")):
         with pytest.raises(LandmarkError, match=shown.replace("+", r"\+")):
             check_pose(V * scale, F)
+
+
+def test_a_body_sampled_in_rings_is_measured_whole(makehuman):
+    """MakeHuman's shanks and feet: rings far closer within than apart (tests/data/makehuman).
+
+    Each vertex's nearest neighbours lie in its own ring there, so the neighbour graph
+    alone fell apart into the trunk and the two lower legs, and the tips found were the
+    head (as fingertips) and the hands (as toes); the mesh's edges keep it whole.
+    """
+    V, F, joints = makehuman
+    rep = measure_pose(V, F)
+    assert rep.pose == "A-pose"
+    assert np.all(np.abs(rep.arm_angle - 48.0) < 6.0)     # the rig: shoulder → wrist 48°
+    assert np.all(rep.tips["toes"][:, 0] > joints["ankles"][:, 0])       # beyond the ankles
+    hand = np.linalg.norm(rep.tips["fingertips"] - joints["wrists"], axis=1)
+    assert np.all(hand < 0.25)                                            # on the hands
+    assert rep.prone and rep.axis_angle < 10 and np.all(rep.leg_bend < 35)

@@ -15,7 +15,9 @@ refused as not a human body before any pose is named.
 The measures need no landmarks: the four limb tips are the two vertices of each side
 of the mid-plane that lie farthest, along the surface, from the trunk (farthest-point
 sampling of graph geodesics on the vertices' nearest-neighbour graph, so an open or
-clothed mesh of several pieces can be checked too).  The arm's direction is the
+clothed mesh of several pieces can be checked too; when that graph falls apart, as on a
+limb sampled in rings, the mesh's own edges join it, the faces being given and every
+vertex measured).  The arm's direction is the
 principal axis of the vertices geodesically near the fingertip (the share
 :data:`LIMB_SHARE` of the fingertip's distance to the trunk centre); the arm angle at
 the shoulder is its angle to the body axis ``+x``.
@@ -68,6 +70,10 @@ MIN_POINTS = 50
 MAX_POINTS = 60_000
 #: Neighbours per vertex in the geodesic graph.
 NEIGHBOURS = 8
+#: The neighbour graph is whole when its largest piece holds this share of the vertices;
+#: otherwise (a limb sampled in rings far closer within a ring than apart) the mesh's
+#: edges are added to it.
+WHOLE = 0.99
 
 
 @dataclass(frozen=True)
@@ -185,15 +191,27 @@ def name_pose(arm_angle: float) -> str:
     return "arms down"
 
 
-def _graph(V: np.ndarray, k: int):
-    """Symmetric nearest-neighbour graph of the points, edge weights their distances."""
+def _graph(V: np.ndarray, k: int, F: np.ndarray | None = None):
+    """Symmetric nearest-neighbour graph of the points, edge weights their distances.
+
+    With faces ``F`` (indices into ``V``) the mesh's edges are added: where a limb's
+    vertices lie in rings much closer to each other than to the next ring (the MakeHuman
+    base mesh's shanks and feet), the ``k`` nearest neighbours of every vertex lie in its
+    own ring and the graph falls apart into rings; the surface's edges keep it whole.
+    """
     tree = cKDTree(V)
     d, j = tree.query(V, k=k + 1)
     i = np.repeat(np.arange(len(V)), k)
     d, j = d[:, 1:].ravel(), j[:, 1:].ravel()
-    ok = d > 0
     n = len(V)
-    return coo_matrix((d[ok], (i[ok], j[ok])), shape=(n, n)).tocsr()
+    if F is None:
+        ok = d > 0
+        return coo_matrix((d[ok], (i[ok], j[ok])), shape=(n, n)).tocsr()
+    E = np.concatenate([np.stack([i, j], 1), F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    E = np.unique(np.sort(E, axis=1), axis=0)      # each edge once: a csr sums repeats
+    w = np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1)
+    ok = w > 0
+    return coo_matrix((w[ok], (E[ok, 0], E[ok, 1])), shape=(n, n)).tocsr()
 
 
 def _angle(u: np.ndarray, v: np.ndarray) -> float:
@@ -255,6 +273,9 @@ def measure_pose(V: np.ndarray, F: np.ndarray | None = None) -> PoseReport:
     V = V[::stride]          # every stride-th vertex: the pose, not the detail, is measured
     G = _graph(V, NEIGHBOURS)
     _, comp = connected_components(G, directed=False)
+    if F is not None and stride == 1 and np.bincount(comp).max() < WHOLE * len(V):
+        G = _graph(V, NEIGHBOURS, F)       # fallen apart into rings: join by the mesh's edges
+        _, comp = connected_components(G, directed=False)
     main = comp == np.argmax(np.bincount(comp))
     idx = np.flatnonzero(main)
     root = int(idx[np.argmin(np.linalg.norm(V[idx] - c, axis=1))])

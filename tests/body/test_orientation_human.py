@@ -78,3 +78,18 @@ def test_the_head_between_the_arms_is_at_one_end_only(swimmer):
     hands, feet = head_between_arms(pc, 0), head_between_arms(pc, 1)
     # the head top to the shoulders: 13 % of the 2.2 m body; none at the feet
     assert hands == pytest.approx(0.13, abs=0.01) and feet == 0.0
+
+
+def test_standing_makehuman_in_every_unit_and_rotation(makehuman):
+    """A standing body's back from its toes: the heel's bump is read on pointed feet only.
+
+    MakeHuman's base body (tests/data/makehuman) stands with its feet flat; with the
+    heel's bump read, the instep's rise on the front outvoted the toes whenever the
+    axis was found 1-2° off the file's (undecided, 3.88× on the front).
+    """
+    V, F, _ = makehuman
+    L = np.ptp(V[:, 0])
+    for s, R in _cases():
+        g = guess_orientation(s * (V @ R.T + L * np.array([0.7, -1.3, 0.4])), F, kind="human",
+                              samples=SAMPLES)
+        assert _wrong(g, R) == [], (s, _wrong(g, R))

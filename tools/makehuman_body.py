@@ -15,9 +15,12 @@ drops the vertices no skin face uses, scales to metres and writes
 - ``joints.json``: the joint centres of the six landmarks (``[left, right]``, the body's
   left at ``+x`` in the file), the bone each is the head of, and the source.
 
+With a fourth argument it also writes the skin as a binary STL there (metres, the
+file's axes), the mesh ``undulate pose`` is given in docs/your-swimmer.md.
+
 Usage::
 
-    python tools/makehuman_body.py BASE.obj DEFAULT.mhskel OUT_DIR
+    python tools/makehuman_body.py BASE.obj DEFAULT.mhskel OUT_DIR [STANDING.stl]
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+from undulate.mesh.io.stl import write_stl
 
 #: Landmark → the bone of the default skeleton whose head is that joint.
 BONES = {"shoulders": "upperarm01", "elbows": "lowerarm01", "wrists": "wrist",
@@ -56,7 +61,8 @@ def triangles(polygons: list[list[int]]) -> np.ndarray:
 
 def main(argv=None) -> int:
     """Write ``standing.npz`` and ``joints.json`` into the output folder."""
-    obj, skel, out = (Path(a) for a in (argv or sys.argv[1:]))
+    args = [Path(a) for a in (argv or sys.argv[1:])]
+    obj, skel, out = args[:3]
     V, groups = read_obj(obj)
     F = triangles(groups["body"])
     used, F = np.unique(F, return_inverse=True)
@@ -78,6 +84,8 @@ def main(argv=None) -> int:
         "bones": BONES,
         "joints": joints,
     }, indent=1) + "\n")
+    if len(args) > 3:
+        write_stl(args[3], V[used] * UNIT, F)
     print(f"{len(V[used])} vertices, {len(F)} triangles -> {out}")
     return 0
 

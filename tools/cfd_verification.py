@@ -1,7 +1,7 @@
 """Figures of docs/cfd.md "Verification and validation": the sphere's study, Re 300, the box.
 
     PYTHONPATH=src .venv/bin/python tools/cfd_verification.py [--study STUDY] \
-        [--study300 STUDY] [--re300 CASE] [--far-field CASE] \
+        [--study300 STUDY] [--re300 CASE] [--far-field CASE] [--trout-study STUDY] \
         [--out docs/figures/data/cfd_verification.json]
 
 Each option replaces its own keys of ``--out`` and keeps the others, so the studies can
@@ -20,6 +20,12 @@ be run (and read) one at a time.
 - ``--re300``: ``undulate case sphere --reynolds 300 --levels 4 --cycles 20`` after its run.
 - ``--far-field``: the grid3-dt case written with ``--far-field 2`` (every side of the box
   twice as far from the sphere), its Cd against grid3-dt's.
+- ``--trout-study``: the folder of ``undulate case fish --study --cell 0.008889`` (the
+  default trout's k-omega SST case at Re 1.2e5 with its wall-function layers; grid1 is
+  the default 5 mm cell) after each case's ``Allrun``: the study as for the sphere (mean
+  drag and lateral-force amplitude over the last cycle), each case's cost, and the body's
+  y+ over that cycle from the ``yPlus`` function object (the smallest face value, the
+  time mean of the face average, the largest face value).
 
 The reference drag coefficients are Johnson and Patel (1999), J. Fluid Mech. 378, 19–70:
 1.08 at Re 100 and 0.656 at Re 300.  Writes one JSON file (the figures the page quotes).
@@ -32,7 +38,10 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
+
 from undulate.commands.study import case_result, summarise_study
+from undulate.outputs.cfd.preflight import read_y_plus
 from undulate.outputs.cfd.sphere import JOHNSON_PATEL_CD
 
 #: The published swimming result to compare with, and the cost of the comparison on this
@@ -84,6 +93,22 @@ def validation(result: dict, reynolds: int) -> dict:
             "relative_difference": result["cd"] / ref - 1.0}
 
 
+def y_plus_over(case: Path, start: float, end: float) -> dict | None:
+    """The body patch's y+ over ``[start, end]``: min, time mean of the average, max."""
+    info = json.loads((case / "undulate-case.json").read_text())
+    files = sorted((case / "postProcessing" / "yPlus").glob("*/yPlus.dat"))
+    if not files:
+        return None
+    rows = np.concatenate([read_y_plus(f.read_text(errors="replace"), info["patch"])
+                           for f in files])
+    sel = rows[(rows[:, 0] >= start - 1e-9) & (rows[:, 0] <= end + 1e-9)]
+    if len(sel) < 2:
+        return None
+    mean = float(np.trapezoid(sel[:, 3], sel[:, 0]) / (sel[-1, 0] - sel[0, 0]))
+    return {"min": float(sel[:, 1].min()), "mean": mean, "max": float(sel[:, 2].max()),
+            "steps": len(sel)}
+
+
 def _study(folder: Path) -> tuple[dict, dict]:
     """A study's summary with each case's cost, and its cases by name."""
     summary = summarise_study(folder)
@@ -98,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--study300", type=Path)
     ap.add_argument("--re300", type=Path)
     ap.add_argument("--far-field", dest="far_field", type=Path)
+    ap.add_argument("--trout-study", dest="trout_study", type=Path)
     ap.add_argument("--out", type=Path, default=Path("docs/figures/data/cfd_verification.json"))
     args = ap.parse_args(argv)
     out = json.loads(args.out.read_text()) if args.out.is_file() else {}
@@ -142,6 +168,12 @@ def main(argv: list[str] | None = None) -> int:
         base = {c["case"]: c for c in out["study_re100"]["cases"]}["grid3-dt"]
         out["far_field"] = {"doubled": far, "base_cd": base["cd"],
                             "relative_change": far["cd"] / base["cd"] - 1.0}
+    if args.trout_study is not None:
+        summary, _ = _study(args.trout_study)
+        for c in summary["cases"]:
+            c["y_plus_last_cycle"] = y_plus_over(args.trout_study / c["case"], c["start"],
+                                                 c["end"])
+        out["study_trout"] = summary
     out["validation"] = [validations[r] for r in sorted(validations) if r == 100] + \
         extrapolated + [validations[r] for r in sorted(validations) if r != 100]
     tmp = args.out.with_suffix(".json.tmp")

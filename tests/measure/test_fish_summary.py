@@ -78,3 +78,21 @@ def test_fold_places_are_where_kappa_w0_reaches_one():
         assert set(p["times"]) <= set(frame_times(4))
     worst = max(float(np.max(d.fold_kw(t))) for t in frame_times(4))
     assert max(p["kappa_w0"] for p in places) == worst
+
+
+def test_a_place_behind_the_fix_point_is_on_the_body_at_any_length():
+    """The part of a place from its ``x/L`` and the fix point's ``x_f / L``, for L != 1 m.
+
+    ``x_f / L`` was divided by ``L`` once more: on the 0.40 m trout (fix point at
+    0.21 L) everything ahead of 0.52 L was named the head; on a 0.06 m fish, every place.
+    """
+    from undulate.body.build import body_length
+    from undulate.measure.defects import _fish_side_part
+
+    s, body, d = _run({})
+    L, xf = body_length(body)
+    assert L == pytest.approx(0.40) and xf == pytest.approx(0.083 / 0.40)
+    c = (body.V[body.F].mean(axis=1)[:, 0] - body.landmarks["nose"][0]) / L
+    for lo, hi, part in ((0.30, 0.45, "body"), (0.05, 0.15, "head"), (0.90, 0.97, "tail")):
+        faces = np.flatnonzero((c > lo) & (c < hi) & (body.V[body.F].mean(axis=1)[:, 1] > 0))
+        assert _fish_side_part(body, faces, d.fins).endswith(f"on the {part}"), (lo, part)

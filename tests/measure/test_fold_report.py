@@ -123,6 +123,9 @@ def test_a_place_is_named_by_its_part_and_a_fold_of_triangles_only_says_so():
     assert lines[1].startswith('to avoid it: carry the fin with the backbone\'s frame at its '
                                'root (method.fins = "carried"')
     assert "resample the mesh finer" in lines[1] and "of the present one" not in lines[1]
+    # with the body's triangles, the count that splits each in four and keeps the shape
+    assert ("undulate prepare --faces 72432: each triangle split in four, the shape kept"
+            in fold_guidance(places, w=1, fins="carried", faces=18108)[1])
     # carried already: no carriage proposed; merged over frames the part is kept
     assert "method.fins" not in fold_guidance(places, w=1, fins="carried")[1]
     merged = merge_places(places + fold_places([0.32], [1], [1.2], part=[0]))

@@ -50,7 +50,7 @@ def _fish_side_part(body: Body, faces: np.ndarray, fins) -> str:
     L, xf = body_length(body)
     vi = body.F[faces].ravel()
     xl = (body.V[vi, 0] - float(body.landmarks["nose"][0])) / L
-    part = part_codes(xl, fins.mask(len(body.V))[vi], x_fix=xf / L, bend_axis=w).max()
+    part = part_codes(xl, fins.mask(len(body.V))[vi], x_fix=xf, bend_axis=w).max()
     return f"{side}, on the {FISH_PARTS[int(part)]}"
 
 

@@ -165,7 +165,7 @@ def fold_summary(body: Body, deformation: FishDeformation, metrics: Sequence[Fra
     w0 = V0[:, w]
     fins = deformation.fins
     on_fin = fins.mask(len(V0)) if fins is not None else np.zeros(len(V0), dtype=bool)
-    part = part_codes(xl, on_fin, x_fix=xf / L, bend_axis=w)
+    part = part_codes(xl, on_fin, x_fix=xf, bend_axis=w)        # xf is x_f / L already
     found = []
     for m in metrics:
         kw = deformation.fold_kw(m.t)
@@ -183,7 +183,8 @@ def fold_summary(body: Body, deformation: FishDeformation, metrics: Sequence[Fra
     came_bent = False if any(n.startswith("midline curvature") for n in body.notes) else None
     mode = (CARRIED if deformation.fins_carried else BENT) if fins is not None and fins.count \
         else None
-    lines = fold_guidance(places, w=w, other_reach=reach, came_bent=came_bent, fins=mode)
+    lines = fold_guidance(places, w=w, other_reach=reach, came_bent=came_bent, fins=mode,
+                          faces=len(body.F))
     table = [{"x_lo": p.x_lo, "x_hi": p.x_hi, "side": side_name(w, p.side), "part": p.part,
               "mesh_only": p.mesh_only, "kappa_w0": p.kw, "vertices": p.count,
               "times": list(p.times)} for p in places]

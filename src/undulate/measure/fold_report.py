@@ -220,7 +220,7 @@ def _times_text(times) -> str:
 
 
 def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = None,
-                  fins: str | None = None) -> list[str]:
+                  fins: str | None = None, faces: int | None = None) -> list[str]:
     """The terminal lines for folds: where, why, and what would avoid them.
 
     Parameters
@@ -240,6 +240,10 @@ def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = 
     fins : {"carried", "bent"}, optional
         How the method moved the fins (``method.fins``): a fold on a fin that was bent
         is sent to ``method.fins = "carried"`` first (METHODS §2.7).
+    faces : int, optional
+        Triangles of the body as run: a fold of triangles alone names ``--faces`` four
+        times as many, the count at which ``prepare`` splits every triangle in four at
+        its edges' midpoints and keeps the shape (no decimation after the split).
 
     Returns
     -------
@@ -285,8 +289,10 @@ def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = 
         fixes.append(f"carry the fin with the backbone's frame at its root (method.fins = "
                      f"\"{CARRIED}\", the default)")
     if worst.mesh_only:
-        fixes.append("resample the mesh finer (undulate prepare --faces with more faces), "
-                     "or reduce the amplitude")
+        finer = (f"--faces {4 * faces}: each triangle split in four, the shape kept"
+                 if faces else "--faces with more faces")
+        fixes.append(f"resample the mesh finer (undulate prepare {finer}), or reduce the "
+                     "amplitude")
     else:
         fixes.append(f"reduce the amplitude to about {1.0 / worst.kw:.2g} of the present one "
                      f"(motion.amplitude = {1.0 / worst.kw:.2g}, times any already set)")

@@ -440,6 +440,31 @@ def test_a_tilted_body_is_rotated_onto_its_own_axes(tmp_path, capsys):
     assert (g.axial, g.dorsal) == ("+x", "+z") and max(g.axial_off, g.dorsal_off) < 1.0
 
 
+def test_a_slightly_bent_tilted_body_is_rotated_onto_its_own_axes(tmp_path, capsys):
+    # Bent 1 % of its length sideways (below the straightening's bound, so not
+    # straightened) and turned 30° about its back: the guess calls it bent, and a bent
+    # body was left unrotated, its length then measured across the tilt (a public tuna
+    # 39° off ran with its tail 0.99 m to the side: 84 folds).
+    from scipy.spatial.transform import Rotation
+
+    V0, F0 = deduplicate(read_stl(fish_in(tmp_path, defects=False)).triangles)
+    t = (V0[:, 2] - V0[:, 2].min()) / np.ptp(V0[:, 2])
+    V0[:, 0] += 0.01 * np.ptp(V0[:, 2]) * 4 * t * (1 - t)
+    R = Rotation.from_rotvec(np.radians(30.0) * np.array([0.0, 1.0, 0.0])).as_matrix()
+    src = write_stl(tmp_path / "tilted.stl", V0 @ R.T, F0)
+    assert guess_orientation(V0 @ R.T, F0).bent
+    code, text, err = prepare(src, "--out", tmp_path / "o.stl", "--length", "2",
+                              capsys=capsys)
+    assert code == 0, err
+    m = re.search(r"body frame: rotated ([\d.]+)° beyond the input axes", text)
+    assert m and abs(float(m.group(1)) - 30.0) < 2.0, text
+    assert "straighten: not needed" in text
+    V, F = deduplicate(read_stl(tmp_path / "o.stl").triangles)
+    g = guess_orientation(V, F)
+    assert (g.axial, g.dorsal) == ("+x", "+z") and max(g.axial_off, g.dorsal_off) < 1.0
+    assert np.ptp(V[:, 0]) == pytest.approx(2.0, rel=1e-9)
+
+
 def test_an_undecided_axis_is_refused_with_its_candidates(tmp_path, capsys):
     # The built-in trout is top-bottom symmetric: its back is undecided, prepare refuses
     # (nothing written) and names the axis, the candidates and the options.

@@ -411,7 +411,7 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
                               f"found from the shape: axial = {axial!r}, dorsal = {dorsal!r} "
                               "(every decision decided; give --axial and --dorsal to "
                               "override)", g.reasons))
-            if max(g.axial_off, g.dorsal_off) > TILT_BOUND and not g.bent:
+            if max(g.axial_off, g.dorsal_off) > TILT_BOUND:
                 tilt, R = tilt_angle(g), frame_rotation(g)
         else:
             axial, dorsal = args.axial, args.dorsal

@@ -81,7 +81,7 @@ def test_the_head_between_the_arms_is_at_one_end_only(swimmer):
 
 
 def test_standing_makehuman_in_every_unit_and_rotation(makehuman):
-    """A standing body's back from its toes: the heel's bump is read on pointed feet only.
+    """A standing body's back from its toes: where they decide, the heel's bump is not read.
 
     MakeHuman's base body (tests/data/makehuman) stands with its feet flat; with the
     heel's bump read, the instep's rise on the front outvoted the toes whenever the

@@ -35,12 +35,14 @@ H3. **Back and front**, along ``n``: the feet point forward.  Standing, the toes
     bump (the largest height of the foot's outline above the chord of its ends, on
     each side of ``n``; the logarithm of the ratio of the two, ``HEEL_RATIO`` counting
     1) add up to the evidence; decided when it reaches ``BACK_EVIDENCE`` and neither
-    points the other way by a half or more.  The heel's bump is read only on pointed
-    feet, i.e. when H1 found the head between the arms (streamline): on a standing foot
-    the instep rises on the front above the chord from the toes to the shank, and that
-    chord turns with a tilt of the axis of a degree or two (MakeHuman's base body: the
-    front's bump 1.04× the back's with the axis along the file's, 3.88× with the axis
-    of its surface, 1.4° off), so there the toes alone decide.
+    points the other way by a half or more.  When the toes alone reach
+    ``BACK_EVIDENCE`` (at least 3 % of the length in front of the shanks) the foot is a
+    flat, standing one, and the heel's bump is not read: on such a foot the instep
+    rises on the front above the chord from the toes to the shank, and that chord turns
+    with a tilt of the axis of a degree or two (MakeHuman's base body: the front's bump
+    1.04× the back's with the axis along the file's, 3.88× with the axis of its
+    surface, 1.4° off), so there the toes alone decide.  A pointed foot's toes lie along
+    the shank (the built-in swimmer's 1.2 % of the length), and both cues count.
 """
 
 from __future__ import annotations
@@ -282,12 +284,8 @@ def heel_bumps(pc: Pieces, feet: int, n2: np.ndarray) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def _head(pc: Pieces) -> tuple[int, Decision, bool]:
-    """Rule H1: the end (0 low, 1 high along the axis) of the head, its decision, streamline.
-
-    The last is whether the head was found between the arms (a streamline body, its feet
-    pointed), not on a neck with two feet at the other end (standing).
-    """
+def _head(pc: Pieces) -> tuple[int, Decision]:
+    """Rule H1: the end (0 low, 1 high along the axis) of the head, and its decision."""
     run = [head_between_arms(pc, e) for e in (0, 1)]
     if max(run) > 0:
         e = int(np.argmax(run))
@@ -296,27 +294,28 @@ def _head(pc: Pieces) -> tuple[int, Decision, bool]:
             f"the head between the arms for {run[e]:.1%} of the length at that end, the hands "
             f"beyond it (streamline)" + ("" if run[1 - e] == 0 else
                                          f"; but {run[1 - e]:.1%} at the other: undecided")),
-            forced=bool(decided)), True
+            forced=bool(decided))
     st = [standing_ends(pc, e) for e in (0, 1)]
     score = [min(st[e][0], st[1 - e][1]) for e in (0, 1)]
     e = int(np.argmax(score))
     return e, Decision("head", "", "", score[e], SHARE, (
         f"one round piece (a head) in {st[e][0]:.0%} of the cuts near that end, two like "
         f"pieces (the legs) in {st[1 - e][1]:.0%} near the other"),
-        forced=bool(score[e] >= SHARE and score[1 - e] < SHARE)), False
+        forced=bool(score[e] >= SHARE and score[1 - e] < SHARE))
 
 
-def _back(pc: Pieces, feet: int, n2: np.ndarray, pointed: bool = True
-          ) -> tuple[float, float, bool, str]:
+def _back(pc: Pieces, feet: int, n2: np.ndarray) -> tuple[float, float, bool, str]:
     """Rule H3: the sign of the back along ``n2``, the evidence, decided, the reason.
 
     Each cue's strength is 1 at its own threshold: the toe offset over ``TOE_OFFSET``,
     the logarithm of the heel ratio over that of ``HEEL_RATIO``.  The evidence is the
     sum of the strengths for the back chosen less those against it; decided when it
     reaches ``BACK_EVIDENCE`` and no cue points the other way with a strength of a half
-    or more.  With ``pointed`` false (a standing body) the heel's bump is not read.
+    or more.  When the toes' strength alone reaches ``BACK_EVIDENCE`` (a flat, standing
+    foot) the heel's bump is not read (module notes).
     """
     toe = toe_offset(pc, feet, n2)
+    pointed = abs(toe) / TOE_OFFSET < BACK_EVIDENCE
     bp, bm = heel_bumps(pc, feet, n2)
     ratio = (bp + HEEL_FLOOR) / (bm + HEEL_FLOOR)
     votes = np.array([-np.sign(toe) * abs(toe) / TOE_OFFSET,  # + : the back at +n2
@@ -329,7 +328,7 @@ def _back(pc: Pieces, feet: int, n2: np.ndarray, pointed: bool = True
             f"{'front' if -np.sign(toe) == back else 'back'} of the shanks")
     reason = (toes + (f", the heel's bump {heel:.2f}× larger on the "
                       f"{'back' if (ratio > 1) == (back > 0) else 'front'}" if pointed else
-                      " (standing: the heel's bump is not read)")
+                      " (a standing foot: the heel's bump is not read)")
               + ("" if decided else ": the feet disagree or are too flat to tell"))
     return back, evidence, decided, reason
 
@@ -360,7 +359,7 @@ def human_decisions(V, F, c, e1, L) -> tuple:
     u /= np.linalg.norm(u)
     basis = np.stack([e1, u, np.cross(e1, u)])
     pc = body_pieces(V, F, c, basis, L)
-    end, d_head, pointed = _head(pc)
+    end, d_head = _head(pc)
     axial_vector = e1 if end == 0 else -e1
     ax = int(np.argmax(np.abs(e1)))
     lat2, aspect, spread = leg_direction(pc, 1 - end)
@@ -374,7 +373,7 @@ def human_decisions(V, F, c, e1, L) -> tuple:
         f"lateral axis {AXES[lat]}: the legs spread {aspect:.2f}× more along it than across "
         f"(their cuts within {spread:.0f}° of one direction)"),
         forced=bool(aspect >= LEG_ASPECT and spread <= LEG_SPREAD))
-    back, margin, decided, why = _back(pc, 1 - end, n @ basis[1:].T, pointed)
+    back, margin, decided, why = _back(pc, 1 - end, n @ basis[1:].T)
     dorsal_vector = back * n
     sb = float(np.sign(dorsal_vector[dor]))
     d_back = Decision("back", axis_name(dor, sb), axis_name(dor, -sb), margin, BACK_EVIDENCE,

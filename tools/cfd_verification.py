@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 from pathlib import Path
 
@@ -109,11 +110,72 @@ def y_plus_over(case: Path, start: float, end: float) -> dict | None:
             "steps": len(sel)}
 
 
+def drag_parts(case: Path, start: float, end: float) -> dict:
+    """Time means over ``[start, end]`` of the drag's pressure and viscous parts (N).
+
+    From ``postProcessing/forces/0/force.dat`` (v1912: time, then the total, pressure
+    and viscous force vectors), along the flow as ``undulate forces`` takes the drag.
+    """
+    info = json.loads((case / "undulate-case.json").read_text())
+    axis, sign = int(info["flow_axis"]), int(info["flow_sign"])
+    rows = []
+    for line in (case / "postProcessing" / "forces" / "0" / "force.dat").read_text().splitlines():
+        if not line.startswith("#"):
+            nums = [float(v) for v in re.findall(r"[-+0-9.eE]+", line)]
+            if len(nums) == 10:
+                rows.append(nums)
+    a = np.array(rows)
+    sel = (a[:, 0] >= start - 1e-9) & (a[:, 0] <= end + 1e-9)
+    t = a[sel, 0]
+
+    def mean(col):
+        return float(sign * np.trapezoid(a[sel, col], t) / (t[-1] - t[0]))
+    return {"pressure": mean(4 + axis), "viscous": mean(7 + axis)}
+
+
 def _study(folder: Path) -> tuple[dict, dict]:
     """A study's summary with each case's cost, and its cases by name."""
     summary = summarise_study(folder)
     summary["cases"] = [with_cost(c, folder / c["case"]) for c in summary["cases"]]
     return summary, {c["case"]: c for c in summary["cases"]}
+
+
+def _quoted(summary: dict) -> dict:
+    """The trout study's figures as docs/cfd.md quotes them (rounded)."""
+    def r(v, n=3):
+        return float(f"{v:.{n}g}")
+    cases = {c["case"]: {"cells": c["cells"], "cell_mm": r(1000 * c["cell"]),
+                         "delta_t_ms": r(1000 * c["delta_t"]), "steps": c["steps"],
+                         "cpu_s": round(c["cpu_s"]), "drag_mean_mN": r(1000 * c["drag_mean"]),
+                         "pressure_mN": r(1000 * c["drag_parts"]["pressure"]),
+                         "viscous_mN": r(1000 * c["drag_parts"]["viscous"]),
+                         "lateral_amplitude_N": r(c["lateral_amplitude"], 4),
+                         "y_plus": {k: r(v) for k, v in c["y_plus_last_cycle"].items()
+                                    if k != "steps"}}
+             for c in summary["cases"]}
+    q = summary["quantities"]
+    lat, drag = q["lateral_amplitude"], q["drag_mean"]
+    # flat-plate friction at the trout's Re = U L / nu on its wetted area (forceCoeffs' Aref)
+    info = summary["flat_plate_inputs"]
+    re_l = info["speed"] * info["length"] / info["viscosity"]
+    qa = 0.5 * 1000.0 * info["speed"] ** 2 * info["area"]
+    plate = {"reynolds": r(re_l), "area_m2": r(info["area"]),
+             "laminar_mN": r(1000 * qa * 1.328 / math.sqrt(re_l)),
+             "ittc_mN": r(1000 * qa * 0.075 / (math.log10(re_l) - 2.0) ** 2)}
+    parts = [c["drag_parts"] for c in summary["cases"] if c["case"] != "grid3-dt"]
+    thrust = [-p["pressure"] for p in parts]
+    viscous = [p["viscous"] for p in parts]
+    by = {c["case"]: c["drag_parts"]["viscous"] for c in summary["cases"]}
+    spread = {"pressure_thrust_mN": [r(1000 * min(thrust), 2), r(1000 * max(thrust), 2)],
+              "viscous_mN": [r(1000 * min(viscous), 2), r(1000 * max(viscous))],
+              "viscous_growth_grid3_to_grid1_pct": r(100 * (by["grid1"] / by["grid3"] - 1), 2)}
+    return {"cases": cases, "flat_plate": plate, "spread": spread,
+            "lateral": {"order": r(lat["order"]), "extrapolated_N": r(lat["extrapolated"], 4),
+                        "gci_fine_pct": r(100 * lat["gci_fine"], 2),
+                        "time_index_pct": r(100 * lat["time_index"], 2)},
+            "drag": {"convergence": drag["convergence"],
+                     "ratio_R": r(drag["ratio"]),
+                     "time_index_pct": r(100 * drag["time_index"], 2)}}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -171,9 +233,18 @@ def main(argv: list[str] | None = None) -> int:
     if args.trout_study is not None:
         summary, _ = _study(args.trout_study)
         for c in summary["cases"]:
-            c["y_plus_last_cycle"] = y_plus_over(args.trout_study / c["case"], c["start"],
-                                                 c["end"])
+            case = args.trout_study / c["case"]
+            c["y_plus_last_cycle"] = y_plus_over(case, c["start"], c["end"])
+            c["drag_parts"] = drag_parts(case, c["start"], c["end"])
+        g1 = args.trout_study / "grid1"
+        info = json.loads((g1 / "undulate-case.json").read_text())
+        area = float(re.search(r"Aref\s+([0-9.eE+-]+);",
+                               (g1 / "system" / "controlDict").read_text()).group(1))
+        summary["flat_plate_inputs"] = {"speed": float(info["speed"]),
+                                        "length": float(info["length"]),
+                                        "viscosity": float(info["viscosity"]), "area": area}
         out["study_trout"] = summary
+        out["study_trout_quoted"] = _quoted(summary)
     out["validation"] = [validations[r] for r in sorted(validations) if r == 100] + \
         extrapolated + [validations[r] for r in sorted(validations) if r != 100]
     tmp = args.out.with_suffix(".json.tmp")

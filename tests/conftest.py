@@ -76,3 +76,14 @@ def makehuman():
         P = frame.to_body(np.asarray(pair, np.float64))
         joints[name] = P[np.argsort(P[:, 1])]
     return V, F, joints
+
+
+def load_tool(name: str):
+    """The module ``tools/<name>.py`` (the developer tools are scripts, not a package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        name, Path(__file__).resolve().parents[1] / "tools" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

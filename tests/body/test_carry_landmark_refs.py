@@ -1,6 +1,5 @@
 """tools/carry_landmark_refs.py: references carried from one pose of a mesh to another."""
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -8,16 +7,14 @@ import numpy as np
 import pytest
 import trimesh
 
+from conftest import load_tool
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
 def carry():
-    spec = importlib.util.spec_from_file_location("carry_landmark_refs",
-                                                  ROOT / "tools" / "carry_landmark_refs.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("carry_landmark_refs")
 
 
 def _rotation(rng):

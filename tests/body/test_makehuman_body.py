@@ -1,24 +1,14 @@
 """tools/makehuman_body.py: the skin and the rig's joint centres of a MakeHuman-style OBJ."""
 
-import importlib.util
 import json
-from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _tool():
-    spec = importlib.util.spec_from_file_location("makehuman_body",
-                                                  ROOT / "tools" / "makehuman_body.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+from conftest import load_tool
 
 
 def test_the_skin_is_kept_in_metres_and_each_joint_is_its_cubes_mean(tmp_path):
-    tool = _tool()
+    tool = load_tool("makehuman_body")
     cube = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
     quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]]
     helper = cube * 0.1 + 5.0                     # a joint cube, vertices 8..15, no skin face

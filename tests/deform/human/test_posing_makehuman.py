@@ -6,29 +6,22 @@ motion of the vertices around the joint), and the automatic landmarks of the pos
 are measured against them.
 """
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from conftest import load_tool
 from undulate.body.landmarks_auto import find_landmarks
 from undulate.body.pose_check import measure_pose
 from undulate.body.standing import standing_landmarks
 from undulate.deform.human.posing import ARM_ANGLE, GAP, Crossings, pose_streamline
 from undulate.mesh.measures import volume
 
-ROOT = Path(__file__).resolve().parents[3]
-
 
 @pytest.fixture(scope="module")
 def posed(makehuman):
     V, F, joints = makehuman
     res = pose_streamline(V, F, standing_landmarks(V, F, where="makehuman"))
-    spec = importlib.util.spec_from_file_location("carry_landmark_refs",
-                                                  ROOT / "tools" / "carry_landmark_refs.py")
-    carry = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(carry)
+    carry = load_tool("carry_landmark_refs")
     rig = {k: np.array([carry.carry_point(p, V, res.V, False)[0] for p in P])
            for k, P in joints.items()}
     return V, F, res, rig

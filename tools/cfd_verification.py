@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from undulate.commands.study import case_result, summarise_study
+from undulate.outputs.cfd.forces import cycle_forces, read_forces
 from undulate.outputs.cfd.preflight import read_y_plus
 from undulate.outputs.cfd.sphere import JOHNSON_PATEL_CD
 
@@ -110,27 +111,21 @@ def y_plus_over(case: Path, start: float, end: float) -> dict | None:
             "steps": len(sel)}
 
 
-def drag_parts(case: Path, start: float, end: float) -> dict:
-    """Time means over ``[start, end]`` of the drag's pressure and viscous parts (N).
+def drag_parts(case: Path) -> dict:
+    """The drag's pressure and viscous parts (N) over the case's last whole cycle.
 
-    From ``postProcessing/forces/0/force.dat`` (v1912: time, then the total, pressure
-    and viscous force vectors), along the flow as ``undulate forces`` takes the drag.
+    :func:`undulate.outputs.cfd.forces.read_forces` and its cycle means
+    (:func:`~undulate.outputs.cfd.forces.cycle_forces`), as ``undulate forces`` takes the
+    total's, along the flow.
     """
     info = json.loads((case / "undulate-case.json").read_text())
     axis, sign = int(info["flow_axis"]), int(info["flow_sign"])
-    rows = []
-    for line in (case / "postProcessing" / "forces" / "0" / "force.dat").read_text().splitlines():
-        if not line.startswith("#"):
-            nums = [float(v) for v in re.findall(r"[-+0-9.eE]+", line)]
-            if len(nums) == 10:
-                rows.append(nums)
-    a = np.array(rows)
-    sel = (a[:, 0] >= start - 1e-9) & (a[:, 0] <= end + 1e-9)
-    t = a[sel, 0]
+    h = read_forces(case)
 
-    def mean(col):
-        return float(sign * np.trapezoid(a[sel, col], t) / (t[-1] - t[0]))
-    return {"pressure": mean(4 + axis), "viscous": mean(7 + axis)}
+    def last_mean(part):
+        return cycle_forces(h.t, sign * part[:, axis], h.total[:, 0], f_hz=float(info["f_hz"]),
+                            start=float(info.get("ramp_time") or 0.0))[-1].drag_mean
+    return {"pressure": last_mean(h.pressure), "viscous": last_mean(h.viscous)}
 
 
 def _study(folder: Path) -> tuple[dict, dict]:
@@ -235,7 +230,7 @@ def main(argv: list[str] | None = None) -> int:
         for c in summary["cases"]:
             case = args.trout_study / c["case"]
             c["y_plus_last_cycle"] = y_plus_over(case, c["start"], c["end"])
-            c["drag_parts"] = drag_parts(case, c["start"], c["end"])
+            c["drag_parts"] = drag_parts(case)
         g1 = args.trout_study / "grid1"
         info = json.loads((g1 / "undulate-case.json").read_text())
         area = float(re.search(r"Aref\s+([0-9.eE+-]+);",

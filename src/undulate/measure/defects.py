@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from undulate.body.body import Body
-from undulate.body.build import body_length
 from undulate.deform.pose import Deformation
-from undulate.measure.fold_report import part_codes, side_name
+from undulate.measure.fold_report import body_parts, side_name
 from undulate.measure.metrics import FrameMetrics
 from undulate.vocabulary import FISH_PARTS, JOINT_NAMES, PART_NAMES
 
@@ -47,10 +46,8 @@ def _fish_side_part(body: Body, faces: np.ndarray, fins) -> str:
     c = body.V[body.F[faces]].mean(axis=1)
     signs = set(np.sign(c[:, w]).astype(int).tolist()) - {0}
     side = (side_name(w, signs.pop()) + " side") if len(signs) == 1 else "both sides"
-    L, xf = body_length(body)
     vi = body.F[faces].ravel()
-    xl = (body.V[vi, 0] - float(body.landmarks["nose"][0])) / L
-    part = part_codes(xl, fins.mask(len(body.V))[vi], x_fix=xf, bend_axis=w).max()
+    part = body_parts(body, body.V[vi, 0], fins.mask(len(body.V))[vi])[1].max()
     return f"{side}, on the {FISH_PARTS[int(part)]}"
 
 

@@ -17,10 +17,10 @@ from undulate.body.build import body_length
 from undulate.config import Settings
 from undulate.deform.fish.fish import FishDeformation
 from undulate.measure.fold_report import (
+    body_parts,
     fold_guidance,
     fold_places,
     merge_places,
-    part_codes,
     side_name,
 )
 from undulate.measure.metrics import FrameMetrics
@@ -158,14 +158,12 @@ def fold_summary(body: Body, deformation: FishDeformation, metrics: Sequence[Fra
     lines : list of str
         The terminal lines of :func:`undulate.measure.fold_report.fold_guidance`.
     """
-    L, xf = body_length(body)
     w = body.bend_axis
     V0 = deformation.V0
-    xl = (V0[:, 0] - float(body.landmarks["nose"][0])) / L
     w0 = V0[:, w]
     fins = deformation.fins
     on_fin = fins.mask(len(V0)) if fins is not None else np.zeros(len(V0), dtype=bool)
-    part = part_codes(xl, on_fin, x_fix=xf, bend_axis=w)        # xf is x_f / L already
+    xl, part = body_parts(body, V0[:, 0], on_fin)
     found = []
     for m in metrics:
         kw = deformation.fold_kw(m.t)

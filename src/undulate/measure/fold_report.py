@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from undulate.body.build import body_length
 from undulate.errors import ConfigError
 from undulate.vocabulary import BENT, CARRIED, FISH_PARTS
 
@@ -62,6 +63,17 @@ def part_codes(x_over_L, on_fin, *, x_fix: float, bend_axis: int) -> np.ndarray:
     out[x > TAIL_FROM] = FISH_PARTS.index("fluke" if bend_axis == 2 else "tail")
     out[np.asarray(on_fin, dtype=bool).reshape(-1)] = FISH_PARTS.index("fin")
     return out
+
+
+def body_parts(body, x: np.ndarray, on_fin) -> tuple[np.ndarray, np.ndarray]:
+    """``x/L`` from the nose of points of a fish body at prone ``x``, and their parts.
+
+    The fix point is the body's own (:func:`undulate.body.build.body_length` gives it as
+    ``x_f / L``), so every caller names a place against the same head.
+    """
+    L, fix_share = body_length(body)
+    xl = (np.asarray(x, dtype=np.float64) - float(body.landmarks["nose"][0])) / L
+    return xl, part_codes(xl, on_fin, x_fix=fix_share, bend_axis=body.bend_axis)
 
 
 def side_name(w: int, sign: int) -> str:

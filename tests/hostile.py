@@ -339,10 +339,29 @@ def snapshot(root: Path) -> dict[str, str]:
         elif p.is_dir():
             out[rel] = "folder"
         elif p.is_file():
-            out[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
+            out[rel] = file_identity(p)
         else:
             out[rel] = "special"
     return out
+
+
+#: Files larger than this are identified without reading them whole (a sparse 3 GiB
+#: force.dat took a minute to hash twice): by size, modification time, inode and the hash
+#: of the first and last MiB. Any write through the file's name changes the time.
+WHOLE_HASH_BYTES = 64 * 1024**2
+
+
+def file_identity(p: Path) -> str:
+    """The content hash of ``p``, or for a large file its size, time, inode and ends."""
+    st = p.stat()
+    if st.st_size <= WHOLE_HASH_BYTES:
+        return hashlib.sha256(p.read_bytes()).hexdigest()
+    h = hashlib.sha256()
+    with open(p, "rb") as fh:
+        h.update(fh.read(1024**2))
+        fh.seek(-1024**2, os.SEEK_END)
+        h.update(fh.read())
+    return f"{st.st_size} bytes, mtime {st.st_mtime_ns}, inode {st.st_ino}, ends {h.hexdigest()}"
 
 
 def _allowed(rel: str, prefixes) -> bool:

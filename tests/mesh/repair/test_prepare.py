@@ -16,6 +16,7 @@ from undulate.errors import MeshDefectError
 from undulate.mesh.io.read import load_mesh
 from undulate.mesh.measures import volume
 from undulate.mesh.repair import prepare as P
+from undulate.mesh.repair import repair as repair_module
 from undulate.mesh.repair.load import surface_defects as io_defects
 from undulate.mesh.repair.repair import repair_surface
 from undulate.mesh.repair.verdict import count_self_intersections, defect_message, surface_defects
@@ -400,7 +401,11 @@ def test_refine_coarse_only_when_coarse_and_intersecting():
     assert F3 is Fs and not step.changed
 
 
-def test_coarse_self_intersecting_mesh_is_refined_then_repaired():
+def test_coarse_self_intersecting_mesh_is_refined_then_repaired(monkeypatch):
+    # A sphere is compact, so the resurfacing grid would take all RESURFACE_SAMPLES (4 M
+    # signed distances, a minute); what is tested here is the order of the steps and a clean
+    # result, which 60³ samples give as well.
+    monkeypatch.setattr(repair_module, "RESURFACE_SAMPLES", 60 ** 3)
     Vs, Fs = _coarse_spike()
     r = P.prepare(Vs, Fs)
     step = step_named(r, "refine")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.collections import PolyCollection
 
 from undulate.body.landmarks_auto import SURFACE_TIPS
 from undulate.outputs.figures.style import new_figure
@@ -84,6 +83,9 @@ def plot_landmarks(V: np.ndarray, F: np.ndarray, points: dict, path, *,
     points open rings; left blue, right red, mid-plane points black.  Labels of joint
     centres stand left of the side view, those of surface points right of it.
     """
+    # matplotlib loads with the first figure, not with undulate (about 1 s of every start)
+    from matplotlib.collections import PolyCollection
+
     V = np.asarray(V, float)
     F = np.asarray(F, np.int64)
     fig = new_figure((8, 10), 110)

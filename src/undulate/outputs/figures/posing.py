@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.collections import PolyCollection
 
 from undulate.outputs.figures.style import new_figure
 
@@ -11,6 +10,9 @@ __all__ = ["plot_pose_change"]
 
 
 def _draw(ax, H: np.ndarray, W: np.ndarray, F: np.ndarray, points: dict, across: int) -> None:
+    # matplotlib loads with the first figure, not with undulate (about 1 s of every start)
+    from matplotlib.collections import PolyCollection
+
     tri = np.stack([H[F], W[F]], axis=-1)
     ax.add_collection(PolyCollection(tri, facecolor="0.8", edgecolor="0.55", linewidth=0.05))
     for p in points.values():

@@ -30,13 +30,15 @@ The views of the body frame (METHODS §0: ``x`` head → tail, ``y`` lateral,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.collections import PolyCollection
-from matplotlib.colors import to_rgb
 
 from undulate.errors import ConfigError
 from undulate.vocabulary import ANTERIOR_VIEW, DORSAL_VIEW, LATERAL_VIEW
+
+if TYPE_CHECKING:
+    from matplotlib.collections import PolyCollection
 
 __all__ = ["VIEWS", "View", "get_view", "project", "render_view", "set_view_limits",
            "view_limits"]
@@ -223,6 +225,10 @@ def render_view(
     view's orientation (inverted horizontal axis for ``"anterior"``) and an
     equal aspect.
     """
+    # matplotlib loads with the first figure, not with undulate (about 1 s of every start)
+    from matplotlib.collections import PolyCollection
+    from matplotlib.colors import to_rgb
+
     vw = get_view(view)
     V = _check_points(V)
     F = _check_faces(F, len(V))

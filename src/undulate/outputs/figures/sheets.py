@@ -11,7 +11,6 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
-from matplotlib.patches import Rectangle
 
 from undulate.atomic import atomic_path
 from undulate.errors import ConfigError, OutputError
@@ -214,6 +213,9 @@ def plot_defects(
     Path
         ``path``.
     """
+    # matplotlib loads with the first figure, not with undulate (about 1 s of every start)
+    from matplotlib.patches import Rectangle
+
     vw = get_view(view)
     V, F = np.asarray(pose.V, dtype=np.float64), body.F
     hl = np.union1d(np.asarray(metrics.fold_faces, dtype=np.int64),

@@ -14,9 +14,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+from typing import TYPE_CHECKING
 
 from undulate.atomic import atomic_path
 from undulate.vocabulary import (
@@ -28,6 +26,9 @@ from undulate.vocabulary import (
     SKIN_STRETCHED,
     VOLUME_CORRECTED,
 )
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = [
     "BODY_COLOR", "IDEAL_COLOR", "METHOD_COLORS", "QUANTITIES", "SHADE_COLOR", "STEPS",
@@ -63,6 +64,10 @@ def new_figure(figsize, dpi, *, layout: str | None = "constrained") -> Figure:
 
     ``layout=None`` for a figure that lays itself out (``tight_layout`` after drawing).
     """
+    # matplotlib loads with the first figure, not with undulate (about 1 s of every start)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=figsize, dpi=dpi, layout=layout)
     FigureCanvasAgg(fig)
     return fig

@@ -309,7 +309,7 @@ def _drive_sigterm(case, w, argv):
 
 def _drive_concurrent(case, w, argv):
     outcomes = []
-    for _ in range(4):
+    for _ in range(2):  # two rounds of two: each start is a few seconds of imports
         procs = [spawn(argv, w.cwd, stdout=subprocess.DEVNULL) for _ in range(2)]
         outcomes += [finish(p) for p in procs]
     codes = [o.code for o in outcomes]

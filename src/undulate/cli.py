@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import sys
+from importlib import import_module
 from pathlib import Path
 
 from undulate.errors import UndulateError
@@ -30,20 +31,69 @@ from undulate.signals import (
     sigterm_as_interrupt,
     terminated,
 )
+from undulate.vocabulary import SIGNED_AXES
 
 #: Exit status of a run that completed but produced folded frames or frames with
 #: self-intersections the input mesh does not have.
 EXIT_FOLDED = 10
 #: Exit status of a run stopped with Ctrl-C (the summary says ``interrupted``).
 EXIT_INTERRUPTED = 130
-#: Subcommands implemented by a module of :mod:`undulate.commands` (name → module).
+#: Subcommands implemented by a module of :mod:`undulate.commands`, in the order of the help:
+#: name → (module, help).
 _COMMANDS = {
-    "check": "check", "compare": "compare", "n-study": "nstudy", "foam": "foam", "bench": "bench",
-    "landmarks": "landmarks", "pose": "pose",
-    "fit": "fit",
-    "prepare": "prepare",
-    "case": "case", "forces": "forces",
+    "check": ("check", "integrity report of any mesh"),
+    "prepare": ("prepare", "repair, clean, resize and orient a mesh as found into one "
+                "CFD-clean body surface"),
+    "landmarks": ("landmarks", "find the landmarks of a body in streamline"),
+    "pose": ("pose", "move a standing human body (T-pose, A-pose, arms down) into the "
+             "streamline pose"),
+    "compare": ("compare", "every method on the built-in bodies: the paper's tables"),
+    "n-study": ("nstudy", "static volume-correction factors N (paper Fig 13)"),
+    "foam": ("foam", "OpenFOAM boundary data that move the body patch of a case"),
+    "case": ("case", "a complete OpenFOAM flow case around the moving body "
+             "(or --check DIR: its pre-flight check)"),
+    "forces": ("forces", "the forces on the body of a flow case; --plot F"),
+    "bench": ("bench", "performance as ratios within one run"),
+    "fit": ("fit", "fit the kick to joint markers or the fish wave to midlines"),
 }
+
+
+#: What :func:`_run` imports, loaded with the parser (a SIGTERM meanwhile ends at once).
+_RUN_MODULES = ("undulate.job", "undulate.outputs.frames.report", "undulate.pipeline")
+
+
+def _command_word(words: list[str]) -> str | None:
+    """The subcommand the words name, or None (none, ``--help``, or not a subcommand)."""
+    if words and (words[0] in _COMMANDS or words[0] in ("fish", "human", "run")):
+        return words[0]
+    return None
+
+
+def glue_axes(argv: list[str]) -> list[str]:
+    """Join ``--axial -z`` into ``--axial=-z`` (argparse takes ``-z`` for an option).
+
+    Parameters
+    ----------
+    argv : list of str
+        Command-line words.
+
+    Returns
+    -------
+    list of str
+        The words with every ``--axial``/``--dorsal`` followed by a signed axis joined.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        w = argv[i]
+        if w in ("--axial", "--dorsal") and i + 1 < len(argv) \
+                and argv[i + 1].strip().lower() in SIGNED_AXES:
+            out.append(f"{w}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(w)
+        i += 1
+    return out
 
 
 def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
@@ -79,61 +129,37 @@ def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
                    help="fix duplicate faces and orientation of the input mesh first, and say so")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``undulate`` with all subcommands."""
-    from undulate.commands import (
-        bench,
-        case,
-        check,
-        compare,
-        fit,
-        foam,
-        forces,
-        landmarks,
-        nstudy,
-        pose,
-        prepare,
-    )
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``undulate``: every subcommand, each with its options.
 
+    Parameters
+    ----------
+    command : str, optional
+        The subcommand about to run: only its options are added and only its module
+        imported (the others are listed by name and help).  Loading every command's
+        module takes seconds (the deformations, motions and the bench), which a start of
+        ``undulate check`` does not need.  None: every subcommand's options.
+    """
     parser = argparse.ArgumentParser(
         prog="undulate",
         description="Length- and volume-consistent moving surface meshes of swimmers.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("fish", help="move a fish (built-in trout unless --config)")
-    p.add_argument("--config", type=Path, help="TOML configuration of a fish")
-    _add_run_options(p, kind="fish")
-    p = sub.add_parser("human", help="move a dolphin-kicking swimmer (built-in unless --config)")
-    p.add_argument("--config", type=Path, help="TOML configuration (or landmarks JSON)")
-    _add_run_options(p, kind="human")
+    for name, help_text, what in (
+            ("fish", "move a fish (built-in trout unless --config)",
+             "TOML configuration of a fish"),
+            ("human", "move a dolphin-kicking swimmer (built-in unless --config)",
+             "TOML configuration (or landmarks JSON)")):
+        p = sub.add_parser(name, help=help_text)
+        p.add_argument("--config", type=Path, help=what)
+        _add_run_options(p, kind=name)
     p = sub.add_parser("run", help="run a TOML configuration")
     p.add_argument("config", type=Path, help="the configuration file")
     _add_run_options(p, kind=None)
-    p = sub.add_parser("check", help="integrity report of any mesh")
-    check.add_args(p)
-    p = sub.add_parser("prepare", help="repair, clean, resize and orient a mesh as found into "
-                       "one CFD-clean body surface")
-    prepare.add_args(p)
-    p = sub.add_parser("landmarks", help="find the landmarks of a body in streamline")
-    landmarks.add_args(p)
-    p = sub.add_parser("pose", help="move a standing human body (T-pose, A-pose, arms down) "
-                       "into the streamline pose")
-    pose.add_args(p)
-    p = sub.add_parser("compare", help="every method on the built-in bodies: the paper's tables")
-    compare.add_args(p)
-    p = sub.add_parser("n-study", help="static volume-correction factors N (paper Fig 13)")
-    nstudy.add_args(p)
-    p = sub.add_parser("foam", help="OpenFOAM boundary data that move the body patch of a case")
-    foam.add_args(p)
-    p = sub.add_parser("case", help="a complete OpenFOAM flow case around the moving body "
-                       "(or --check DIR: its pre-flight check)")
-    case.add_args(p)
-    p = sub.add_parser("forces", help="the forces on the body of a flow case; --plot F")
-    forces.add_args(p)
-    p = sub.add_parser("bench", help="performance as ratios within one run")
-    bench.add_args(p)
-    p = sub.add_parser("fit", help="fit the kick to joint markers or the fish wave to midlines")
-    fit.add_args(p)
+    for name, (module, help_text) in _COMMANDS.items():
+        p = sub.add_parser(name, help=help_text)
+        if command in (None, name):
+            import_module(f"undulate.commands.{module}").add_args(p)
     return parser
 
 
@@ -237,9 +263,7 @@ def _dispatch(args) -> int | None:
     if args.command == "run":
         return _run(args, None)
     if args.command in _COMMANDS:
-        from importlib import import_module
-
-        return import_module(f"undulate.commands.{_COMMANDS[args.command]}").run(args)
+        return import_module(f"undulate.commands.{_COMMANDS[args.command][0]}").run(args)
     return None
 
 
@@ -247,13 +271,15 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     try:
         with sigterm_as_interrupt():
-            # loading the commands' modules takes seconds: a SIGTERM meanwhile ends the
+            # loading the command's modules takes seconds: a SIGTERM meanwhile ends the
             # process at once, quietly (an exception raised into an import would not)
             with exit_at_once():
-                from undulate.commands.landmarks import glue_axes
-
-                parser = build_parser()
-                args = parser.parse_args(glue_axes(list(sys.argv[1:] if argv is None else argv)))
+                words = glue_axes(list(sys.argv[1:] if argv is None else argv))
+                parser = build_parser(_command_word(words))
+                args = parser.parse_args(words)
+                if args.command in ("fish", "human", "run"):
+                    for module in _RUN_MODULES:
+                        import_module(module)
             code = _dispatch(args)
             sys.stdout.flush()  # a reader that has gone shows here, not at exit
         if code is not None:

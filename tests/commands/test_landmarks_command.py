@@ -12,6 +12,7 @@ import pytest
 from undulate.body.frame import BodyFrame
 from undulate.body.landmarks_auto import find_landmarks
 from undulate.body.swimmer import bundled_swimmer_dir, read_landmarks, swimmer_body
+from undulate.cli import glue_axes
 from undulate.commands import landmarks as command
 from undulate.errors import LandmarkError, OutputError
 from undulate.mesh.io.stl import write_stl
@@ -24,7 +25,7 @@ STL = DATA / "female_streamline.stl"
 def args(*argv):
     p = argparse.ArgumentParser()
     command.add_args(p)
-    return p.parse_args(command.glue_axes([str(a) for a in argv]))
+    return p.parse_args(glue_axes([str(a) for a in argv]))
 
 
 def test_writes_landmarks_a_run_reads(tmp_path):

@@ -27,7 +27,6 @@ from undulate.errors import ConfigError
 from undulate.inputs import check_output_file
 from undulate.mesh.repair.load import load_body_mesh
 from undulate.outputs.figures.landmarks import plot_landmarks, unit_label
-from undulate.vocabulary import SIGNED_AXES
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -45,33 +44,6 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="also draw the landmarks on front and side views (PNG)")
     parser.add_argument("--repair", action="store_true",
                         help="fix duplicate faces and the winding of the mesh first")
-
-
-def glue_axes(argv: list[str]) -> list[str]:
-    """Join ``--axial -z`` into ``--axial=-z`` (argparse takes ``-z`` for an option).
-
-    Parameters
-    ----------
-    argv : list of str
-        Command-line words.
-
-    Returns
-    -------
-    list of str
-        The words with every ``--axial``/``--dorsal`` followed by a signed axis joined.
-    """
-    out: list[str] = []
-    i = 0
-    while i < len(argv):
-        w = argv[i]
-        if w in ("--axial", "--dorsal") and i + 1 < len(argv) \
-                and argv[i + 1].strip().lower() in SIGNED_AXES:
-            out.append(f"{w}={argv[i + 1]}")
-            i += 2
-            continue
-        out.append(w)
-        i += 1
-    return out
 
 
 def _unit(text):

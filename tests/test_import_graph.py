@@ -206,7 +206,7 @@ def test_only_the_figures_draw():
 
 def test_no_in_function_undulate_import():
     _, records = graph()
-    # the command line imports its subcommands at start-up only
+    # the command line imports the one subcommand it runs (build_parser, _dispatch)
     inner = [(m, n, line) for m, n, line, f in records
              if f and n.startswith("undulate") and m != "undulate.cli"]
     assert inner == [], f"in-function imports of undulate modules: {inner}"

@@ -310,3 +310,35 @@ def test_case_sphere_writes_the_validation_case(tmp_path, capsys):
     assert (out / "constant" / "triSurface" / "sphere.stl").is_file()
     assert cli.main(["case", "fish", "--reynolds", "300", "--out", str(tmp_path / "f")]) != 0
     assert "--reynolds is for the sphere" in capsys.readouterr().err
+
+
+def _y_plus_case(tmp_path, mean, wall_function):
+    """A case folder whose yPlus.dat has the body's mean y+ after one flow-through time."""
+    case = tmp_path / f"case-{mean:g}-{wall_function}"
+    (case / "postProcessing" / "yPlus" / "0").mkdir(parents=True)
+    rows = "".join(f"{t:g}\ttrout\t{0.5 * mean:g}\t{2 * mean:g}\t{mean:g}\n"
+                   for t in (1.5, 1.6, 1.7))
+    (case / "postProcessing" / "yPlus" / "0" / "yPlus.dat").write_text(
+        "# y+ ()\n# Time\tpatch\tmin\tmax\taverage\n" + rows)
+    return case, {"turbulence": "kOmegaSST", "speed": 0.3, "length": 0.4,
+                  "wall_function": wall_function}
+
+
+@pytest.mark.parametrize("mean,wall,status,says", [
+    (18.0, "standard", 1, "--wall-function spalding"),  # the trout's buffer layer
+    (18.0, "spalding", 0, None),                          # Spalding's law holds there
+    (60.0, "standard", 0, None),
+    (400.0, "spalding", 1, "a finer --cell"),
+    (400.0, "standard", 1, "a finer --cell"),
+])
+def test_check_judges_y_plus_by_the_wall_function(tmp_path, capsys, mean, wall, status, says):
+    from undulate.commands.case import _report_y_plus
+
+    case, info = _y_plus_case(tmp_path, mean, wall)
+    assert _report_y_plus(case, "trout", info) == status
+    out, err = capsys.readouterr()
+    assert f"mean {mean:.3g}" in out
+    if says is None:
+        assert "warning" not in err
+    else:
+        assert len(err.strip().splitlines()) == 1 and says in err

@@ -61,6 +61,7 @@ from undulate.outputs.cfd.case_folder import check_case_folder
 from undulate.outputs.cfd.case_spec import (
     DIFFUSIVITIES,
     TURBULENCE,
+    WALL_FUNCTIONS,
     CaseSpec,
     case_layout,
     check_case_size,
@@ -146,6 +147,11 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         default="quadratic inverseDistance", help="mesh-motion diffusivity")
     parser.add_argument("--turbulence", choices=TURBULENCE, default=None,
                         help="flow model (default kOmegaSST with wall-function prism layers)")
+    parser.add_argument("--wall-function", dest="wall_function", choices=tuple(WALL_FUNCTIONS),
+                        default="standard",
+                        help="the body's wall function with kOmegaSST: standard (the log law, "
+                             "nutkWallFunction: first cell at y+ 30-300) or spalding "
+                             "(nutUSpaldingWallFunction: any y+, the buffer layer included)")
     parser.add_argument("--laminar", action="store_true",
                         help="the low-Reynolds-number laminar case instead of the animal's "
                              "flow: laminar, no prism layers, the viscosity for Re 500 (fish) "
@@ -377,7 +383,8 @@ def write(args) -> int:
     spec = CaseSpec(patch=patch, V=V_in, F=input_faces(body), envelope=envelope,
                     flow_axis=flow_axis, flow_sign=flow_sign, lift_axis=lift_axis, length=length,
                     centre=centre, cell=cell, levels=args.levels, speed=speed, viscosity=nu,
-                    turbulence=turbulence, f_hz=f_hz, frames=frames, cycles=args.cycles,
+                    turbulence=turbulence, wall_function=args.wall_function, f_hz=f_hz,
+                    frames=frames, cycles=args.cycles,
                     ramp_cycles=args.ramp_cycles, processors=args.processors,
                     end_time=args.end_time, diffusivity=args.diffusivity,
                     max_wall_speed=fastest, program=_program())
@@ -395,7 +402,8 @@ def write(args) -> int:
     info = {"patch": patch, "kind": kind, "length": length, "cell": cell,
             "flow_axis": flow_axis, "flow_sign": flow_sign, "lift_axis": lift_axis,
             "f_hz": f_hz, "ramp_time": args.ramp_cycles / f_hz,
-            "turbulence": turbulence, "viscosity": nu, "speed": speed,
+            "turbulence": turbulence, "wall_function": args.wall_function,
+            "viscosity": nu, "speed": speed,
             "nose": body.frame.to_input(body.V[np.argmin(body.V[:, 0])][None])[0].tolist(),
             "steps_per_sample": layout.steps_per_sample, "sample_dt": layout.sample_dt,
             "frames": layout.frames,
@@ -429,7 +437,8 @@ def _model(spec: CaseSpec) -> str:
     if spec.turbulence == "laminar":
         return "laminar, no prism layers"
     w = wall_layers(reference_speed(spec), spec.length, spec.viscosity, spec.cell)
-    return (f"{spec.turbulence} with wall functions, {w.count} prism layers from "
+    return (f"{spec.turbulence} with wall functions ({WALL_FUNCTIONS[spec.wall_function]}), "
+            f"{w.count} prism layers from "
             f"{w.first * 1e3:.3g} mm (first-cell y+ about {w.y_plus:.0f} expected)")
 
 
@@ -534,7 +543,11 @@ def _report_y_plus(case: Path, patch: str, info: dict) -> int:
 
     With wall functions OpenFOAM's y+ is ``y C_mu^(1/4) √k / ν`` (``nutkWallFunction``):
     before one flow-through time ``L / U`` the k next to the body is still about the
-    inlet's, so the range is only judged after it.
+    inlet's, so the range is only judged after it.  Above :data:`WALL_FUNCTION_Y_PLUS`
+    is beyond the log region for either wall function; below it only the log-law one
+    (``standard``) is out of its range: Spalding's law (``--wall-function spalding``)
+    covers the sublayer and the buffer layer.  Another ``--cell`` does not lift a low
+    y+: on the trout it rose from 15.6 to 19.4 as the cell went from 8.89 to 5 mm.
     """
     turbulence = info.get("turbulence")
     root = case / "postProcessing" / "yPlus"
@@ -555,9 +568,19 @@ def _report_y_plus(case: Path, patch: str, info: dict) -> int:
         print(f"note: before one flow-through time (L / U = {through:.3g} s) the wall "
               "functions' y+ follows a k that is still about the inlet's: judge it later")
         return 0
-    if turbulence != "laminar" and not lo <= mean <= hi:
-        print(f"warning: the mean y+ {mean:.3g} is outside {lo:g}–{hi:g}, where the wall "
-              "functions hold: change --cell (the first layer follows it)", file=sys.stderr)
+    if turbulence == "laminar":
+        return 0
+    wall = info.get("wall_function", "standard")
+    if mean > hi:
+        print(f"warning: the mean y+ {mean:.3g} is above {hi:g}, beyond the log region the wall "
+              "functions are meant for: a finer --cell (the first layer is at most one cell)",
+              file=sys.stderr)
+        return 1
+    if mean < lo and wall == "standard":
+        print(f"warning: the mean y+ {mean:.3g} is below {lo:g}: the first cell stands in the "
+              "buffer layer or the viscous sublayer, where the log-law wall function "
+              "(nutkWallFunction) is least accurate; write the case with --wall-function "
+              "spalding (Spalding's law holds at any y+)", file=sys.stderr)
         return 1
     return 0
 
@@ -611,6 +634,9 @@ def read_case_info(path: Path) -> dict:
         raise ConfigError(f"{path}: 'flow_sign' = {info.get('flow_sign')!r} must be 1 or -1; "
                           f"{again}")
     check_point(info.get("nose"), key="nose", where=where)
+    if info.get("wall_function", "standard") not in WALL_FUNCTIONS:
+        raise ConfigError(f"{path}: 'wall_function' = {info.get('wall_function')!r} is not one "
+                          f"of {', '.join(WALL_FUNCTIONS)}; {again}")
     regions = info.get("regions")
     if not isinstance(regions, list) or not regions or not all(
             isinstance(r, list) and len(r) == 2 and isinstance(r[0], str)

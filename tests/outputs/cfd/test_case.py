@@ -623,3 +623,15 @@ def test_y_plus_rows_of_the_body_patch():
     rows = preflight.read_y_plus(text, "trout")
     np.testing.assert_array_equal(rows, [[0.005, 12.5, 80.25, 41], [0.01, 13, 81, 42.5]])
     assert preflight.read_y_plus("", "trout").shape == (0, 4)
+
+
+def test_the_body_takes_the_wall_function_asked_for():
+    for name, foam_name in case_spec.WALL_FUNCTIONS.items():
+        files = {k: v.decode() for k, v in foam_case.case_files(
+            _spec(viscosity=1e-6, wall_function=name)).items()}
+        body = files["0.orig/nut"].split("body")[-1]
+        assert _entry(body, "type") == foam_name
+        others = {n for n in case_spec.WALL_FUNCTIONS.values() if n != foam_name}
+        assert not any(n in files["0.orig/nut"] for n in others)
+    with pytest.raises(ConfigError, match="wall function 'log'"):
+        foam_case.case_files(_spec(viscosity=1e-6, wall_function="log"))

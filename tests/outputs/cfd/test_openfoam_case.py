@@ -69,7 +69,11 @@ def case(tmp_path_factory):
     assert cli.main(["case", "fish", "--config", str(cfg), "--out", str(out),
                      "--cycles", str(CYCLES), "--ramp-cycles", str(RAMP),
                      "--frames", str(FRAMES), "--cell", "0.02", "--levels", "2",
-                     "--processors", "2", "--end-time", str(END)]) == 0
+                     "--processors", "2", "--end-time", str(END),
+                     # Spalding's wall function here, the standard one in the still-water
+                     # Allrun test: pimpleFoam runs each
+                     "--wall-function", "spalding"]) == 0
+    assert "nutUSpaldingWallFunction" in (out / "0.orig" / "nut").read_text()
     return out
 
 
@@ -154,7 +158,8 @@ def test_serial_and_parallel_forces_agree(case, mesh_motion, tmp_path):
           f"forces differ by {rel:.2e} of the drag")
     # The decomposition changes the pressure solver's agglomeration, so the two runs
     # differ within its tolerance (normalised residual 1e-7): 1e-4 of the drag in the
-    # lateral pressure force of the impulsive start on this coarse mesh (measured 9.5e-5).
+    # lateral pressure force of the impulsive start on this coarse mesh (measured 9.5e-5 with
+    # the standard wall function, 1.75e-4 with Spalding's).
     assert rel < 5e-4
 
 

@@ -16,6 +16,7 @@ from undulate.limits import (
     MAX_CASE_CELLS,
 )
 from undulate.outputs.cfd.case_spec import (
+    WALL_FUNCTIONS,
     CaseLayout,
     CaseSpec,
     reference_speed,
@@ -253,7 +254,12 @@ def point_displacement_field(spec: CaseSpec) -> str:
 
 
 def turbulence_fields(spec: CaseSpec) -> dict[str, str]:
-    """k, omega, nut for kOmegaSST: 1 % intensity, eddy viscosity ratio 1 at the inlet."""
+    """k, omega, nut for kOmegaSST: 1 % intensity, eddy viscosity ratio 1 at the inlet.
+
+    The body's ``nut`` takes the case's wall function (:data:`WALL_FUNCTIONS`); ``k``
+    and ``omega`` take ``kqRWallFunction`` and ``omegaWallFunction`` (which blends its
+    viscous-sublayer and log-law values) with either.
+    """
     k = 1.5 * (0.01 * reference_speed(spec)) ** 2
     omega = k / spec.viscosity  # nut / nu = 1
     out = {}
@@ -269,7 +275,8 @@ def turbulence_fields(spec: CaseSpec) -> dict[str, str]:
     out["nut"] = _field("volScalarField", "nut", "[0 2 -1 0 0 0 0]", "uniform 0", [
         _patch('"(inlet|outlet)"', ("type", "calculated"), ("value", "uniform 0")),
         _patch("sides", ("type", "slip")),
-        _patch(spec.patch, ("type", "nutkWallFunction"), ("value", "uniform 0")),
+        _patch(spec.patch, ("type", WALL_FUNCTIONS[spec.wall_function]),
+               ("value", "uniform 0")),
     ])
     return out
 

@@ -34,6 +34,7 @@ __all__ = [
     "SOLVER_TIME_DIGITS",
     "TARGET_Y_PLUS",
     "TURBULENCE",
+    "WALL_FUNCTIONS",
     "WallLayers",
     "case_layout",
     "reference_speed",
@@ -54,6 +55,14 @@ DIFFUSIVITIES = ("quadratic inverseDistance", "inverseDistance", "uniform")
 
 #: Flow models: laminar, or the k-omega SST RANS model.
 TURBULENCE = ("laminar", "kOmegaSST")
+
+#: Wall functions of the body's eddy viscosity (``0/nut``), by the name a case takes:
+#: ``standard`` is OpenFOAM's ``nutkWallFunction``, the log law, meant for a first cell
+#: centre at y+ 30 to 300 (:data:`TARGET_Y_PLUS`); ``spalding`` is
+#: ``nutUSpaldingWallFunction``, Spalding's single law of the wall, which holds from the
+#: viscous sublayer through the buffer layer into the log region, for a first cell at any
+#: y+ (the trout's developed flow stands at a mean y+ of 16 to 19: docs/cfd.md).
+WALL_FUNCTIONS = {"standard": "nutkWallFunction", "spalding": "nutUSpaldingWallFunction"}
 
 #: The names of the far-field patches of the background box.
 FAR_PATCHES = ("inlet", "outlet", "sides")
@@ -97,6 +106,8 @@ class CaseSpec:
     turbulence : {"laminar", "kOmegaSST"}
         The flow model; with ``kOmegaSST`` snappyHexMesh adds prism layers on the body
         sized for wall functions (:func:`wall_layers`).
+    wall_function : {"standard", "spalding"}
+        The body's wall function of ``nut`` with ``kOmegaSST`` (:data:`WALL_FUNCTIONS`).
     f_hz : float
         Cycle frequency (Hz).
     frames : int or None
@@ -153,6 +164,7 @@ class CaseSpec:
     viscosity: float = 1.0e-6
     density: float = 1000.0
     turbulence: str = "kOmegaSST"
+    wall_function: str = "standard"
     f_hz: float = 1.0
     frames: int | None = None
     cycles: int = 2
@@ -456,6 +468,9 @@ def check_spec(spec: CaseSpec) -> None:
         _positive(spec.end_time, "end_time")
     if spec.turbulence not in TURBULENCE:
         raise ConfigError(f"turbulence {spec.turbulence!r} is not one of {TURBULENCE}")
+    if spec.wall_function not in WALL_FUNCTIONS:
+        raise ConfigError(f"wall function {spec.wall_function!r} is not one of "
+                          f"{tuple(WALL_FUNCTIONS)}")
     if spec.diffusivity not in DIFFUSIVITIES:
         raise ConfigError(f"diffusivity {spec.diffusivity!r} is not one of {DIFFUSIVITIES}")
     c = np.asarray(spec.centre, dtype=np.float64)

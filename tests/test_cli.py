@@ -3,6 +3,8 @@
 import json
 import re
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -185,3 +187,22 @@ def test_rigid_defects_are_located_at_the_joints(tmp_path):
     where = " ".join(d["folds_where"] + d.get("self_intersections_where", "") for d in defects)
     assert "near knee" in where
     assert "shoulder" not in where  # the arms move with the torso at the default motion
+
+
+_LOADED = ("import sys\nfrom undulate.cli import main\ntry:\n    main(sys.argv[1:])\n"
+           "except SystemExit:\n    pass\nprint()\nprint(' '.join(sorted(sys.modules)))")
+
+
+@pytest.mark.parametrize("argv,absent", [
+    # a command loads its own modules: not the deformations, the motions, the bench or
+    # matplotlib (seconds of every start when every command's modules were loaded)
+    (["check", "--help"], ("undulate.deform", "undulate.motion", "undulate.bench",
+                           "undulate.commands.case", "matplotlib")),
+    (["--help"], ("undulate.commands.", "undulate.mesh", "numba")),  # the list only
+])
+def test_a_command_loads_only_its_own_modules(argv, absent):
+    run = subprocess.run([sys.executable, "-c", _LOADED, *argv], capture_output=True,
+                         text=True, check=True)
+    loaded = run.stdout.strip().splitlines()[-1].split()
+    assert "undulate.cli" in loaded
+    assert not [m for m in loaded if m.startswith(absent)], argv

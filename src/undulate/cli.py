@@ -138,7 +138,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         The subcommand about to run: only its options are added and only its module
         imported (the others are listed by name and help).  Loading every command's
         module takes seconds (the deformations, motions and the bench), which a start of
-        ``undulate check`` does not need.  None: every subcommand's options.
+        ``undulate check`` does not need.  None: every subcommand's options; a name of
+        no subcommand (``""``, as for ``undulate --help``): none's.
     """
     parser = argparse.ArgumentParser(
         prog="undulate",
@@ -275,7 +276,7 @@ def main(argv: list[str] | None = None) -> int:
             # process at once, quietly (an exception raised into an import would not)
             with exit_at_once():
                 words = glue_axes(list(sys.argv[1:] if argv is None else argv))
-                parser = build_parser(_command_word(words))
+                parser = build_parser(_command_word(words) or "")  # "": no options
                 args = parser.parse_args(words)
                 if args.command in ("fish", "human", "run"):
                     for module in _RUN_MODULES:

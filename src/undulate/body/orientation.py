@@ -396,7 +396,7 @@ def _plane_of_symmetry(P, c, e1, L, tree) -> tuple[_Midline, _Midline, np.ndarra
     symmetric across two planes and was taken along its bend.
     """
     mid = _midline(P, c, e1, L)
-    sub = P[:: max(1, len(P) // SEARCH_SAMPLES)]
+    sub = P[:: max(1, -(-len(P) // SEARCH_SAMPLES))]  # at most SEARCH_SAMPLES: stride rounded up
     # Flat mirror planes through c (a straight body) and curved ones through the midline
     # (a bent body), both turned about the body axis: the lower asymmetry wins, so that
     # fins that pull the slice centroids up do not bend the mirror of a straight body.

@@ -179,6 +179,11 @@ def test_case_command_refuses_numbers_before_any_work(tmp_path, config, capsys, 
     assert not out.exists()
 
 
+#: An undulate-case.json whose keys before ``wall_function`` pass (the closing brace left off).
+_INFO = ('{"patch": "trout", "cell": 0.01, "length": 0.4, "speed": 0.3, "steps_per_sample": 1, '
+         '"flow_axis": 0, "flow_sign": 1, "nose": [0, 0, 0]')
+
+
 @pytest.mark.parametrize("text, needle", [
     ("{not json", "not valid JSON"),
     ("[1]", "the top level is list, not an object"),
@@ -187,6 +192,8 @@ def test_case_command_refuses_numbers_before_any_work(tmp_path, config, capsys, 
     ('{"patch": "trout", "cell": NaN}', "'cell' = nan must be a finite number"),
     ('{"patch": "trout", "cell": 0.01, "length": 0.4, "steps_per_sample": 0}',
      "'steps_per_sample' = 0 must be at least 1"),
+    (_INFO + ', "wall_function": ["spalding"]}', "'wall_function' = ['spalding'] is not one"),
+    (_INFO + ', "wall_function": "log"}', "'wall_function' = 'log' is not one of standard"),
 ])
 def test_check_names_the_case_file_and_key(tmp_path, capsys, text, needle):
     from undulate.commands.case import read_case_info

@@ -60,6 +60,7 @@ from undulate.outputs.cfd.case import write_case
 from undulate.outputs.cfd.case_folder import check_case_folder
 from undulate.outputs.cfd.case_spec import (
     DIFFUSIVITIES,
+    LOG_LAW_WALL_FUNCTION,
     TURBULENCE,
     WALL_FUNCTIONS,
     CaseSpec,
@@ -148,7 +149,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--turbulence", choices=TURBULENCE, default=None,
                         help="flow model (default kOmegaSST with wall-function prism layers)")
     parser.add_argument("--wall-function", dest="wall_function", choices=tuple(WALL_FUNCTIONS),
-                        default="standard",
+                        default=LOG_LAW_WALL_FUNCTION,
                         help="the body's wall function with kOmegaSST: standard (the log law, "
                              "nutkWallFunction: first cell at y+ 30-300) or spalding "
                              "(nutUSpaldingWallFunction: any y+, the buffer layer included)")
@@ -570,13 +571,12 @@ def _report_y_plus(case: Path, patch: str, info: dict) -> int:
         return 0
     if turbulence == "laminar":
         return 0
-    wall = info.get("wall_function", "standard")
     if mean > hi:
         print(f"warning: the mean y+ {mean:.3g} is above {hi:g}, beyond the log region the wall "
               "functions are meant for: a finer --cell (the first layer is at most one cell)",
               file=sys.stderr)
         return 1
-    if mean < lo and wall == "standard":
+    if mean < lo and info["wall_function"] == LOG_LAW_WALL_FUNCTION:
         print(f"warning: the mean y+ {mean:.3g} is below {lo:g}: the first cell stands in the "
               "buffer layer or the viscous sublayer, where the log-law wall function "
               "(nutkWallFunction) is least accurate; write the case with --wall-function "
@@ -634,9 +634,10 @@ def read_case_info(path: Path) -> dict:
         raise ConfigError(f"{path}: 'flow_sign' = {info.get('flow_sign')!r} must be 1 or -1; "
                           f"{again}")
     check_point(info.get("nose"), key="nose", where=where)
-    if info.get("wall_function", "standard") not in WALL_FUNCTIONS:
-        raise ConfigError(f"{path}: 'wall_function' = {info.get('wall_function')!r} is not one "
-                          f"of {', '.join(WALL_FUNCTIONS)}; {again}")
+    wall = info.setdefault("wall_function", LOG_LAW_WALL_FUNCTION)  # a case written before it
+    if not isinstance(wall, str) or wall not in WALL_FUNCTIONS:
+        raise ConfigError(f"{path}: 'wall_function' = {wall!r} is not one of "
+                          f"{', '.join(WALL_FUNCTIONS)}; {again}")
     regions = info.get("regions")
     if not isinstance(regions, list) or not regions or not all(
             isinstance(r, list) and len(r) == 2 and isinstance(r[0], str)

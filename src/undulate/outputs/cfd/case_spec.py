@@ -28,6 +28,7 @@ __all__ = [
     "CaseLayout",
     "CaseSpec",
     "DIFFUSIVITIES",
+    "LOG_LAW_WALL_FUNCTION",
     "MAX_COURANT",
     "MIN_FRAMES",
     "ROUND_STEP_DIGITS",
@@ -58,11 +59,13 @@ TURBULENCE = ("laminar", "kOmegaSST")
 
 #: Wall functions of the body's eddy viscosity (``0/nut``), by the name a case takes:
 #: ``standard`` is OpenFOAM's ``nutkWallFunction``, the log law, meant for a first cell
-#: centre at y+ 30 to 300 (:data:`TARGET_Y_PLUS`); ``spalding`` is
+#: centre at y+ 30 to 300 (the layers aim at :data:`TARGET_Y_PLUS`); ``spalding`` is
 #: ``nutUSpaldingWallFunction``, Spalding's single law of the wall, which holds from the
 #: viscous sublayer through the buffer layer into the log region, for a first cell at any
 #: y+ (the trout's developed flow stands at a mean y+ of 16 to 19: docs/cfd.md).
 WALL_FUNCTIONS = {"standard": "nutkWallFunction", "spalding": "nutUSpaldingWallFunction"}
+#: The log-law wall function: the default (the one the trout's study used).
+LOG_LAW_WALL_FUNCTION = "standard"
 
 #: The names of the far-field patches of the background box.
 FAR_PATCHES = ("inlet", "outlet", "sides")
@@ -164,7 +167,7 @@ class CaseSpec:
     viscosity: float = 1.0e-6
     density: float = 1000.0
     turbulence: str = "kOmegaSST"
-    wall_function: str = "standard"
+    wall_function: str = LOG_LAW_WALL_FUNCTION
     f_hz: float = 1.0
     frames: int | None = None
     cycles: int = 2

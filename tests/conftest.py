@@ -1,5 +1,6 @@
 """Shared test set-up: the test tree mirrors ``src/undulate``; helpers live beside their tests."""
 
+import importlib.util
 import sys
 from pathlib import Path
 
@@ -80,8 +81,6 @@ def makehuman():
 
 def load_tool(name: str):
     """The module ``tools/<name>.py`` (the developer tools are scripts, not a package)."""
-    import importlib.util
-
     spec = importlib.util.spec_from_file_location(
         name, Path(__file__).resolve().parents[1] / "tools" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)

@@ -199,10 +199,14 @@ _LOADED = ("import sys\nfrom undulate.cli import main\ntry:\n    main(sys.argv[1
     (["check", "--help"], ("undulate.deform", "undulate.motion", "undulate.bench",
                            "undulate.commands.case", "matplotlib")),
     (["--help"], ("undulate.commands.", "undulate.mesh", "numba")),  # the list only
+    # a run loads its stages but draws nothing without --plots: no matplotlib (here it stops
+    # at its settings, after the stages are loaded)
+    (["fish", "--frames", "0"], ("matplotlib", "undulate.bench", "undulate.commands.")),
 ])
 def test_a_command_loads_only_its_own_modules(argv, absent):
     run = subprocess.run([sys.executable, "-c", _LOADED, *argv], capture_output=True,
                          text=True, check=True)
     loaded = run.stdout.strip().splitlines()[-1].split()
     assert "undulate.cli" in loaded
+    assert ("undulate.pipeline" in loaded) == (argv[0] == "fish")
     assert not [m for m in loaded if m.startswith(absent)], argv

@@ -31,7 +31,15 @@ from undulate.signals import (
     sigterm_as_interrupt,
     terminated,
 )
-from undulate.vocabulary import SIGNED_AXES
+from undulate.vocabulary import (
+    AUTO_FACTOR,
+    AUTO_SECONDS,
+    FISH_METHODS,
+    HUMAN_METHODS,
+    SELF_INTERSECTIONS,
+    SIGNED_AXES,
+    SOLVERS,
+)
 
 #: Exit status of a run that completed but produced folded frames or frames with
 #: self-intersections the input mesh does not have.
@@ -58,13 +66,15 @@ _COMMANDS = {
 }
 
 
+#: Subcommands that run a body through a cycle (:func:`_run`), not by a command module.
+_RUNS = ("fish", "human", "run")
 #: What :func:`_run` imports, loaded with the parser (a SIGTERM meanwhile ends at once).
 _RUN_MODULES = ("undulate.job", "undulate.outputs.frames.report", "undulate.pipeline")
 
 
 def _command_word(words: list[str]) -> str | None:
     """The subcommand the words name, or None (none, ``--help``, or not a subcommand)."""
-    if words and (words[0] in _COMMANDS or words[0] in ("fish", "human", "run")):
+    if words and (words[0] in _COMMANDS or words[0] in _RUNS):
         return words[0]
     return None
 
@@ -97,15 +107,6 @@ def glue_axes(argv: list[str]) -> list[str]:
 
 
 def _add_run_options(p: argparse.ArgumentParser, *, kind: str | None) -> None:
-    from undulate.vocabulary import (
-        AUTO_FACTOR,
-        AUTO_SECONDS,
-        FISH_METHODS,
-        HUMAN_METHODS,
-        SELF_INTERSECTIONS,
-        SOLVERS,
-    )
-
     methods = {"fish": FISH_METHODS, "human": HUMAN_METHODS}.get(kind, FISH_METHODS + HUMAN_METHODS)
     p.add_argument("--method", choices=methods, help="deformation method")
     if kind in ("fish", None):
@@ -278,7 +279,7 @@ def main(argv: list[str] | None = None) -> int:
                 words = glue_axes(list(sys.argv[1:] if argv is None else argv))
                 parser = build_parser(_command_word(words) or "")  # "": no options
                 args = parser.parse_args(words)
-                if args.command in ("fish", "human", "run"):
+                if args.command in _RUNS:
                     for module in _RUN_MODULES:
                         import_module(module)
             code = _dispatch(args)

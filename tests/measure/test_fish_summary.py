@@ -80,6 +80,33 @@ def test_fold_places_are_where_kappa_w0_reaches_one():
     assert max(p["kappa_w0"] for p in places) == worst
 
 
+def test_a_fold_of_triangles_only_carries_its_creases_prone_angle():
+    """A frame whose only fold is one new crease: the place is the crease's, marked
+    ``crease_only``, with the edge's prone dihedral angle measured on the body."""
+    from dataclasses import replace
+
+    from undulate.mesh.integrity import dihedral_angles, face_normals
+    from undulate.mesh.topology import edge_face_table
+
+    s, body, d = _run({})
+    r = run_cycle(body, d, frames=4, intersections="none", progress=False)
+    _, ef = edge_face_table(body.F)
+    prone = np.degrees(dihedral_angles(face_normals(body.V, body.F), ef))
+    corners = body.V[body.F[ef]]  # (e, 2, 3, 3): an edge on the tail's right side only
+    tail = np.flatnonzero((corners[..., 0].min(axis=(1, 2)) > 0.3)
+                          & (corners[..., 1].min(axis=(1, 2)) > 0.0))
+    e = tail[int(np.argmax(prone[tail]))]
+    m = replace(r.metrics[1], folds=1, fold_faces=np.sort(ef[e]),
+                flipped_faces=np.zeros(0, np.int64), crease_face_pairs=ef[e:e + 1])
+    places, lines = fold_summary(body, d, [m])
+    assert len(places) == 1 and places[0]["crease_only"] and places[0]["mesh_only"]
+    assert places[0]["prone_crease_deg"] == pytest.approx(prone[e], rel=1e-9)
+    assert places[0]["part"] == "tail" and "only triangles fold" in lines[0]
+    flipped = replace(m, flipped_faces=ef[e, :1], crease_face_pairs=np.zeros((0, 2), int))
+    again, _ = fold_summary(body, d, [flipped])
+    assert not again[0]["crease_only"] and again[0]["prone_crease_deg"] is None
+
+
 def test_a_place_behind_the_fix_point_is_on_the_body_at_any_length():
     """The part of a place from its ``x/L`` and the fix point's ``x_f / L``, for L != 1 m.
 

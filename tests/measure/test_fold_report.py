@@ -130,3 +130,31 @@ def test_a_place_is_named_by_its_part_and_a_fold_of_triangles_only_says_so():
     assert "method.fins" not in fold_guidance(places, w=1, fins="carried")[1]
     merged = merge_places(places + fold_places([0.32], [1], [1.2], part=[0]))
     assert merged[0].part == "fin" and not merged[0].mesh_only
+
+
+def test_a_fold_of_sharp_edges_only_is_not_sent_to_a_finer_mesh():
+    """Edges sharp in the model (146° prone) that crease, no face turned over: a rounder
+    model, not ``--faces``, which keeps the edge; a face turned over keeps the old advice."""
+    x, side, kw = [0.98, 0.99, 1.0], [1, 1, 1], [0.9, 0.85, 0.8]
+    sharp = fold_places(x, side, kw, t=0.2, flipped=[False] * 3,
+                        prone_crease_deg=[146.2, np.nan, 143.0])
+    assert len(sharp) == 1 and sharp[0].crease_only and sharp[0].mesh_only
+    assert sharp[0].prone_crease_deg == 146.2
+    lines = fold_guidance(sharp, w=1, faces=11900)
+    assert "no face turns over" in lines[0] and "up to 146 degrees" in lines[0]
+    assert "past the crease angle, 150 degrees" in lines[0]
+    assert lines[1].startswith("to avoid it: round the sharp edge in a modelling tool")
+    assert "--faces" not in lines[1]
+    turned = fold_places(x, side, kw, t=0.2, flipped=[False, True, False],
+                         prone_crease_deg=[146.2, np.nan, 143.0])
+    assert not turned[0].crease_only
+    assert "--faces 47600" in fold_guidance(turned, w=1, faces=11900)[1]
+    # a crease of an edge smooth in the model is the coarse mesh's, sharp or not merged
+    smooth = fold_places(x, side, kw, flipped=[False] * 3, prone_crease_deg=[40.0] * 3)
+    assert smooth[0].crease_only and "--faces 47600" in fold_guidance(smooth, w=1,
+                                                                       faces=11900)[1]
+    merged = merge_places(sharp + smooth)
+    assert merged[0].crease_only and merged[0].prone_crease_deg == 146.2
+    assert not merge_places(sharp + turned)[0].crease_only
+    with pytest.raises(ConfigError, match="one value per vertex"):
+        fold_places(x, side, kw, flipped=[False])

@@ -33,6 +33,10 @@ def test_measure_kernel_equals_measure_pose(shuffled_trout, swimmer, case):
             assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
         assert b.folds == a.folds
         assert np.array_equal(np.sort(b.fold_faces), np.sort(a.fold_faces))
+        # the two parts of the count: faces turned over, and the face pairs of new creases
+        assert np.array_equal(b.flipped_faces, a.flipped_faces)
+        assert np.array_equal(b.crease_face_pairs, a.crease_face_pairs)
+        assert len(b.flipped_faces) + len(b.crease_face_pairs) == b.folds
         c = measure_pose(ref, body, pose, intersections=True)  # the shipped path
         a = measure_pose_reference(ref, body, pose, intersections=True)
         for name in ("length", "volume", "area", "stretch_min", "stretch_max"):
@@ -45,7 +49,12 @@ def test_measure_kernel_equals_measure_pose(shuffled_trout, swimmer, case):
         assert np.array_equal(c.fold_faces, a.fold_faces)
         assert np.array_equal(c.intersecting_faces, a.intersecting_faces)
     if case == "human":  # the rigid kick folds at the joints: counts must be non-trivial
-        assert max(k.measure(d.pose(t)).folds for t in np.arange(8) / 8) > 0
+        kicked = [k.measure(d.pose(t)) for t in np.arange(8) / 8]
+        assert max(len(m.flipped_faces) for m in kicked) > 0
+        j = int(np.argmax([len(m.crease_face_pairs) for m in kicked]))
+        assert len(kicked[j].crease_face_pairs) > 0
+        a = measure_pose_reference(ref, body, d.pose(j / 8), intersections=False)
+        assert np.array_equal(kicked[j].crease_face_pairs, a.crease_face_pairs)
 
 
 def test_measure_kernel_shares_the_reference_arrays(swimmer):

@@ -7,6 +7,7 @@ the terminal lines of :func:`undulate.measure.fold_report.fold_guidance`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -24,6 +25,7 @@ from undulate.measure.fold_report import (
     side_name,
 )
 from undulate.measure.metrics import FrameMetrics
+from undulate.mesh.integrity import face_normals
 from undulate.motion.presets import (
     WaveFigures,
     get_preset,
@@ -153,7 +155,9 @@ def fold_summary(body: Body, deformation: FishDeformation, metrics: Sequence[Fra
     -------
     places : list of dict
         ``x_lo``, ``x_hi`` (``x/L``), ``side`` (name), ``part`` (fin, head, body, tail,
-        fluke), ``mesh_only`` (only triangles fold, ``κ w0 < 1``), ``kappa_w0``,
+        fluke), ``mesh_only`` (only triangles fold, ``κ w0 < 1``), ``crease_only`` (no
+        face turned over there), ``prone_crease_deg`` (the sharpest prone angle of its
+        new creases, or None), ``kappa_w0``,
         ``vertices``, ``times``; for ``summary.json``.
     lines : list of str
         The terminal lines of :func:`undulate.measure.fold_report.fold_guidance`.
@@ -165,16 +169,33 @@ def fold_summary(body: Body, deformation: FishDeformation, metrics: Sequence[Fra
     on_fin = fins.mask(len(V0)) if fins is not None else np.zeros(len(V0), dtype=bool)
     xl, part = body_parts(body, V0[:, 0], on_fin)
     found = []
+    N0 = None
     for m in metrics:
         kw = deformation.fold_kw(m.t)
         bad = kw >= 1.0
         if m.folds == 0 and not bad.any():
             continue
-        if not bad.any():  # only triangles fold: the place is theirs (METHODS §2.6)
-            bad = np.zeros(len(V0), dtype=bool)
-            bad[body.F[np.asarray(m.fold_faces, dtype=np.int64)].ravel()] = True
+        if bad.any():
+            found.extend(fold_places(xl[bad], np.sign(w0[bad]), np.abs(kw[bad]), w0=w0[bad],
+                                     t=m.t, part=part[bad]))
+            continue
+        # only triangles fold: the place is theirs, told apart by whether a face turned
+        # over or only edges creased, and how sharp those edges were prone (METHODS §2.6)
+        if N0 is None:
+            N0 = face_normals(V0, body.F)
+        bad = np.zeros(len(V0), dtype=bool)
+        bad[body.F[np.asarray(m.fold_faces, dtype=np.int64)].ravel()] = True
+        flipped = np.zeros(len(V0), dtype=bool)
+        flipped[body.F[np.asarray(m.flipped_faces, dtype=np.int64)].ravel()] = True
+        pairs = np.asarray(m.crease_face_pairs, dtype=np.int64).reshape(-1, 2)
+        prone = np.full(len(V0), np.nan)
+        cos0 = np.clip(np.einsum("ij,ij->i", N0[pairs[:, 0]], N0[pairs[:, 1]]), -1.0, 1.0)
+        for col in (0, 1):  # both faces' corners: a few edges, not the mesh
+            np.fmax.at(prone, body.F[pairs[:, col]].ravel(),
+                       np.repeat(np.degrees(np.arccos(cos0)), 3))
         found.extend(fold_places(xl[bad], np.sign(w0[bad]), np.abs(kw[bad]), w0=w0[bad],
-                                 t=m.t, part=part[bad]))
+                                 t=m.t, part=part[bad], flipped=flipped[bad],
+                                 prone_crease_deg=prone[bad]))
     places = merge_places(found)
     other = 3 - w
     reach = [float(np.abs(V0[(xl >= p.x_lo) & (xl <= p.x_hi), other]).max()) for p in places]
@@ -184,6 +205,8 @@ def fold_summary(body: Body, deformation: FishDeformation, metrics: Sequence[Fra
     lines = fold_guidance(places, w=w, other_reach=reach, came_bent=came_bent, fins=mode,
                           faces=len(body.F))
     table = [{"x_lo": p.x_lo, "x_hi": p.x_hi, "side": side_name(w, p.side), "part": p.part,
-              "mesh_only": p.mesh_only, "kappa_w0": p.kw, "vertices": p.count,
+              "mesh_only": p.mesh_only, "crease_only": p.crease_only,
+              "prone_crease_deg": None if math.isnan(p.prone_crease_deg) else
+              p.prone_crease_deg, "kappa_w0": p.kw, "vertices": p.count,
               "times": list(p.times)} for p in places]
     return table, lines

@@ -26,6 +26,7 @@ import numpy as np
 
 from undulate.body.build import body_length
 from undulate.errors import ConfigError
+from undulate.measure.folds import CREASE_ANGLE
 from undulate.vocabulary import BENT, CARRIED, FISH_PARTS
 
 #: Side names by bend coordinate index ``w`` and sign of the offset (METHODS §0: ``y``
@@ -107,8 +108,13 @@ class FoldPlace:
     part : str
         The part (:data:`~undulate.vocabulary.FISH_PARTS`), empty if not known.
     mesh_only : bool
-        True if only triangles fold there (``κ w0 < 1`` at its vertices): the mesh is
-        coarse against the bend.
+        True if only triangles fold there (``κ w0 < 1`` at its vertices).
+    crease_only : bool
+        True if, there, no face turns over and only edges crease (METHODS §1, the second
+        part of the fold count).
+    prone_crease_deg : float
+        The largest prone dihedral angle of its new crease edges (degrees; NaN if none
+        given): near the crease angle, the edge is sharp in the model itself.
     """
 
     x_lo: float
@@ -121,10 +127,17 @@ class FoldPlace:
     times: tuple = ()
     part: str = ""
     mesh_only: bool = False
+    crease_only: bool = False
+    prone_crease_deg: float = math.nan
+
+
+#: A new crease whose edge rests above this dihedral angle in the prone mesh (degrees) is
+#: an edge sharp in the model (a fin's or the tail's rim) that bending sharpens past 150°.
+SHARP_EDGE_DEG = 120.0
 
 
 def fold_places(x_over_L, side, kw, *, w0=None, t: float | None = None, gap: float = GAP,
-                part=None) -> tuple[FoldPlace, ...]:
+                part=None, flipped=None, prone_crease_deg=None) -> tuple[FoldPlace, ...]:
     """Group folding vertices (or faces) into places along the body, per side.
 
     Parameters
@@ -143,6 +156,12 @@ def fold_places(x_over_L, side, kw, *, w0=None, t: float | None = None, gap: flo
         Vertices closer than ``gap`` (fraction of L) along the body join one place.
     part : array_like of int, shape (p,), optional
         Its part (:func:`part_codes`); a place is named by the highest code it touches.
+    flipped : array_like of bool, shape (p,), optional
+        Whether it is a corner of a face that turned over; a place without one is
+        ``crease_only`` (not known, False, when not given).
+    prone_crease_deg : array_like, shape (p,), optional
+        The largest prone dihedral angle (degrees) of the new crease edges it is on, NaN
+        where none.
 
     Returns
     -------
@@ -154,11 +173,14 @@ def fold_places(x_over_L, side, kw, *, w0=None, t: float | None = None, gap: flo
     k = np.asarray(kw, dtype=np.float64).reshape(-1)
     w = None if w0 is None else np.abs(np.asarray(w0, dtype=np.float64).reshape(-1))
     pc = None if part is None else np.asarray(part).reshape(-1)
-    if not (x.shape == sd.shape == k.shape) or (w is not None and w.shape != x.shape):
+    fl = None if flipped is None else np.asarray(flipped, dtype=bool).reshape(-1)
+    pd = None if prone_crease_deg is None else np.asarray(prone_crease_deg,
+                                                          dtype=np.float64).reshape(-1)
+    shapes = [a.shape for a in (x, sd, k, w, pc, fl, pd) if a is not None]
+    if any(sh != x.shape for sh in shapes):
         raise ConfigError(
-            f"fold places: x/L, side, kappa*w0 (and w0) must have one value per vertex, got "
-            f"{x.shape}, {sd.shape}, {k.shape}" + ("" if w is None else f", {w.shape}")
-        )
+            "fold places: x/L, side, kappa*w0 (and w0, part, flipped, prone_crease_deg) "
+            f"must have one value per vertex, got shapes {shapes}")
     out = []
     for s in (-1, 1):
         m = np.flatnonzero(np.sign(sd) == s)
@@ -170,11 +192,16 @@ def fold_places(x_over_L, side, kw, *, w0=None, t: float | None = None, gap: flo
             j = run[int(np.argmax(k[run]))]
             wmax = math.nan if w is None else float(w[run].max())
             radius = math.nan if w is None or not k[j] > 0 else float(w[j] / k[j])
+            sharp = math.nan
+            if pd is not None and not np.isnan(pd[run]).all():
+                sharp = float(np.nanmax(pd[run]))
             out.append(FoldPlace(x_lo=float(x[run].min()), x_hi=float(x[run].max()), side=s,
                                  kw=float(k[j]), count=int(run.size), w0=wmax, radius=radius,
                                  times=() if t is None else (float(t),),
                                  part="" if pc is None else FISH_PARTS[int(pc[run].max())],
-                                 mesh_only=bool(k[j] < 1.0)))
+                                 mesh_only=bool(k[j] < 1.0),
+                                 crease_only=fl is not None and not fl[run].any(),
+                                 prone_crease_deg=sharp))
     return tuple(sorted(out, key=lambda p: (p.x_lo, p.side)))
 
 
@@ -213,7 +240,10 @@ def merge_places(places, *, gap: float = GAP) -> tuple[FoldPlace, ...]:
                                 radius=worst.radius,
                                 times=tuple(sorted(set(cur.times) | set(p.times))),
                                 part=_wider_part(cur.part, p.part),
-                                mesh_only=cur.mesh_only and p.mesh_only)
+                                mesh_only=cur.mesh_only and p.mesh_only,
+                                crease_only=cur.crease_only and p.crease_only,
+                                prone_crease_deg=_nan_max(cur.prone_crease_deg,
+                                                          p.prone_crease_deg))
             else:
                 if cur is not None:
                     out.append(cur)
@@ -221,6 +251,16 @@ def merge_places(places, *, gap: float = GAP) -> tuple[FoldPlace, ...]:
         if cur is not None:
             out.append(cur)
     return tuple(sorted(out, key=lambda p: (p.x_lo, p.side)))
+
+
+def _nan_max(a: float, b: float) -> float:
+    """The larger of two values of which either may be NaN (NaN only if both are)."""
+    return b if math.isnan(a) else (a if math.isnan(b) else max(a, b))
+
+
+def _sharp_edge(p: FoldPlace) -> bool:
+    """A place where only edges that are sharp in the model crease (no face turns over)."""
+    return p.mesh_only and p.crease_only and p.prone_crease_deg > SHARP_EDGE_DEG
 
 
 def _times_text(times) -> str:
@@ -280,7 +320,12 @@ def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = 
     for p in (places[i] for i in shown):
         where = (f"x/L = {p.x_lo:.2f}" if p.x_hi - p.x_lo < 0.005
                  else f"x/L = {p.x_lo:.2f}-{p.x_hi:.2f}")
-        if p.mesh_only:
+        if _sharp_edge(p):
+            why = (f"no face turns over, kappa*w0 is at most {p.kw:.3g} < 1 there: edges "
+                   f"already sharp in the model (up to {p.prone_crease_deg:.0f} degrees "
+                   f"between their faces prone) bend past the crease angle, "
+                   f"{math.degrees(CREASE_ANGLE):.0f} degrees")
+        elif p.mesh_only:
             why = (f"only triangles fold, kappa*w0 is at most {p.kw:.3g} < 1 there: the "
                    "triangles are coarse against the bend")
         else:
@@ -300,7 +345,11 @@ def fold_guidance(places, *, w: int, other_reach=None, came_bent: bool | None = 
     if worst.part == "fin" and fins == BENT:
         fixes.append(f"carry the fin with the backbone's frame at its root (method.fins = "
                      f"\"{CARRIED}\", the default)")
-    if worst.mesh_only:
+    if _sharp_edge(worst):
+        fixes.append("round the sharp edge in a modelling tool (a finer mesh keeps it: each "
+                     "triangle split in four keeps the angle between its faces), or reduce "
+                     "the amplitude")
+    elif worst.mesh_only:
         finer = (f"--faces {4 * faces}: each triangle split in four, the shape kept"
                  if faces else "--faces with more faces")
         fixes.append(f"resample the mesh finer (undulate prepare {finer}), or reduce the "

@@ -74,6 +74,12 @@ class FrameMetrics:
     #: ``self_intersections`` leaves out (-1: not checked): the two add up to libigl's
     #: count on the written frame.
     self_intersections_adjacent: int = -1
+    #: The faces of ``fold_faces`` that turned over (the first part of the fold count,
+    #: METHODS §1); the rest are the faces of new creases.
+    flipped_faces: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0, int))
+    #: The two faces (k, 2) of each new crease edge (the second part of the fold count).
+    crease_face_pairs: np.ndarray = field(repr=False,
+                                          default_factory=lambda: np.zeros((0, 2), int))
 
     def row(self) -> tuple:
         """Values in the order of :data:`METRIC_COLUMNS`."""
@@ -241,6 +247,7 @@ def measure_pose_reference(
         stretch_min=float(lengths.min()), stretch_max=float(lengths.max()),
         fold_faces=folded, intersecting_faces=si_faces, self_intersections_added=n_added,
         added_faces=added_faces, self_intersections_adjacent=n_adj,
+        flipped_faces=np.flatnonzero(flipped), crease_face_pairs=edge_faces[new_creases],
     )
 
 
@@ -337,10 +344,12 @@ class MeasureKernel:
         del face_n, V
         L = metrics_nb.polyline(np.ascontiguousarray(pose.skeleton, dtype=np.float64))
         if nflip or nnew:  # body face numbers
-            fold_faces = np.union1d(self.face_order[flipped].astype(np.int64),
-                                    self.face_order[self.edge_faces[new]].astype(np.int64))
+            flipped_faces = np.sort(self.face_order[flipped].astype(np.int64))
+            pairs = self.face_order[self.edge_faces[new]].astype(np.int64)
+            fold_faces = np.union1d(flipped_faces, pairs)
         else:
-            fold_faces = np.zeros(0, np.int64)
+            flipped_faces = fold_faces = np.zeros(0, np.int64)
+            pairs = np.zeros((0, 2), np.int64)
         return FrameMetrics(
             frame=frame, t=float(pose.t), length=L, volume=vol, area=A,
             length_error_pct=100.0 * (L - ref.L0) / ref.L0,
@@ -349,6 +358,7 @@ class MeasureKernel:
             folds=int(nflip + nnew), self_intersections=-1,
             stretch_min=float(smin), stretch_max=float(smax),
             fold_faces=fold_faces, intersecting_faces=np.zeros(0, np.int64),
+            flipped_faces=flipped_faces, crease_face_pairs=pairs,
         )
 
 

@@ -2,7 +2,7 @@
 
     PYTHONPATH=src .venv/bin/python tools/cfd_verification.py [--study STUDY] \
         [--study300 STUDY] [--re300 CASE] [--far-field CASE] [--trout-study STUDY] \
-        [--out docs/figures/data/cfd_verification.json]
+        [--trout-study-spalding STUDY] [--out docs/figures/data/cfd_verification.json]
 
 Each option replaces its own keys of ``--out`` and keeps the others, so the studies can
 be run (and read) one at a time.
@@ -26,6 +26,8 @@ be run (and read) one at a time.
   drag and lateral-force amplitude over the last cycle), each case's cost, and the body's
   y+ over that cycle from the ``yPlus`` function object (the smallest face value, the
   time mean of the face average, the largest face value).
+- ``--trout-study-spalding``: the same study written with ``--wall-function spalding``
+  (``nutUSpaldingWallFunction`` on the body, the same layers), as ``study_trout_spalding``.
 
 The reference drag coefficients are Johnson and Patel (1999), J. Fluid Mech. 378, 19–70:
 1.08 at Re 100 and 0.656 at Re 300.  Writes one JSON file (the figures the page quotes).
@@ -170,7 +172,29 @@ def _quoted(summary: dict) -> dict:
                         "time_index_pct": r(100 * lat["time_index"], 2)},
             "drag": {"convergence": drag["convergence"],
                      "ratio_R": r(drag["ratio"]),
-                     "time_index_pct": r(100 * drag["time_index"], 2)}}
+                     "time_index_pct": r(100 * drag["time_index"], 2),
+                     **({"order": r(drag["order"]),
+                         "extrapolated_mN": r(1000 * drag["extrapolated"]),
+                         "gci_fine_pct": r(100 * drag["gci_fine"], 2)} if "order" in drag
+                        else {})}}
+
+
+def _trout_study(folder: Path) -> dict:
+    """A trout study's summary with each case's y+ and drag parts over its last cycle."""
+    summary, _ = _study(folder)
+    for c in summary["cases"]:
+        case = folder / c["case"]
+        c["y_plus_last_cycle"] = y_plus_over(case, c["start"], c["end"])
+        c["drag_parts"] = drag_parts(case)
+    g1 = folder / "grid1"
+    info = json.loads((g1 / "undulate-case.json").read_text())
+    area = float(re.search(r"Aref\s+([0-9.eE+-]+);",
+                           (g1 / "system" / "controlDict").read_text()).group(1))
+    summary["flat_plate_inputs"] = {"speed": float(info["speed"]),
+                                    "length": float(info["length"]),
+                                    "viscosity": float(info["viscosity"]), "area": area}
+    summary["wall_function"] = info.get("wall_function", "standard")
+    return summary
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -181,6 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--re300", type=Path)
     ap.add_argument("--far-field", dest="far_field", type=Path)
     ap.add_argument("--trout-study", dest="trout_study", type=Path)
+    ap.add_argument("--trout-study-spalding", dest="trout_study_spalding", type=Path)
     ap.add_argument("--out", type=Path, default=Path("docs/figures/data/cfd_verification.json"))
     args = ap.parse_args(argv)
     out = json.loads(args.out.read_text()) if args.out.is_file() else {}
@@ -225,21 +250,11 @@ def main(argv: list[str] | None = None) -> int:
         base = {c["case"]: c for c in out["study_re100"]["cases"]}["grid3-dt"]
         out["far_field"] = {"doubled": far, "base_cd": base["cd"],
                             "relative_change": far["cd"] / base["cd"] - 1.0}
-    if args.trout_study is not None:
-        summary, _ = _study(args.trout_study)
-        for c in summary["cases"]:
-            case = args.trout_study / c["case"]
-            c["y_plus_last_cycle"] = y_plus_over(case, c["start"], c["end"])
-            c["drag_parts"] = drag_parts(case)
-        g1 = args.trout_study / "grid1"
-        info = json.loads((g1 / "undulate-case.json").read_text())
-        area = float(re.search(r"Aref\s+([0-9.eE+-]+);",
-                               (g1 / "system" / "controlDict").read_text()).group(1))
-        summary["flat_plate_inputs"] = {"speed": float(info["speed"]),
-                                        "length": float(info["length"]),
-                                        "viscosity": float(info["viscosity"]), "area": area}
-        out["study_trout"] = summary
-        out["study_trout_quoted"] = _quoted(summary)
+    for folder, key in ((args.trout_study, "study_trout"),
+                        (args.trout_study_spalding, "study_trout_spalding")):
+        if folder is not None:
+            out[key] = _trout_study(folder)
+            out[key + "_quoted"] = _quoted(out[key])
     out["validation"] = [validations[r] for r in sorted(validations) if r == 100] + \
         extrapolated + [validations[r] for r in sorted(validations) if r != 100]
     tmp = args.out.with_suffix(".json.tmp")

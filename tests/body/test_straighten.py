@@ -161,6 +161,26 @@ def test_strong_bend_needs_a_skeleton_and_works_with_one(trout):
     assert worst <= 1e-8 and r.clean
 
 
+def test_the_curvature_after_a_skeleton_is_not_the_sections_misreading(trout):
+    # A straight trout with a fin reaching 0.2 L out on its right side only: the sections'
+    # centroids follow the fin, so the midline they find is not the body's. Along the
+    # straight skeleton given the body is left as it is, and the curvature "after" is not
+    # the sections' misreading (it read 1.15 / L, on a straight body, at 0.1 L of reach).
+    V, F, _ = trout
+    xi = V[:, 0] / L
+    fin = np.clip(1.0 - np.abs(xi - 0.5) / 0.25, 0.0, 1.0)
+    wide = V.copy()
+    right = wide[:, 1] > 0
+    half = np.maximum(trout_half_width(xi) * L, 1e-9)
+    wide[right, 1] *= 1.0 + fin[right] * (0.2 * L / half[right] - 1.0)
+    sk = np.column_stack([np.linspace(V[:, 0].min(), V[:, 0].max(), 50), np.zeros((50, 2))])
+    r = S.straighten(wide, F, skeleton=sk)
+    assert _err(r.V, wide)[0] <= 1e-9 and r.clean
+    assert np.isnan(r.curvature_after)
+    assert "→ not measured (the cross-sections find no midline on the result)" in r.summary
+    assert "not measured" in r.report()[0]
+
+
 def test_where_it_cannot_unbend_without_folding(trout):
     # A lateral fin (half-width 0.1 L over x/L 0.70-0.80) on a body bent along an arc of
     # radius 0.075 L: the fin reaches κ n = 0.1/0.075 = 1.33 past the centre of curvature

@@ -108,7 +108,10 @@ class Straightening:
         Largest ``|κ|`` of the input's midline over its middle 90 % (1/m).
     curvature_after : float
         The same for the midline found again on the result (1/m); NaN when the
-        result folds so much that no midline is found.
+        result folds so much that no midline is found, or, along a skeleton given, when
+        the midline the sections find on the result departs more than
+        ``STRAIGHT_RESIDUAL`` from a line (they misread the body, so their curvature is
+        not the result's).
     length_before : float
         Polyline length of the input's midline between the projections of the
         nose and tail tips (m).
@@ -166,8 +169,9 @@ class Straightening:
             f"{len(self.folds)} fold place(s), {self.flipped_faces} flipped faces")
         turned = f" (turned {math.degrees(self.tilt):+.1f}° onto its axis)" if self.tilt else ""
         return (f"straightened{turned}: max |κ|·L {self.curvature_before * L:.3g} → "
-                f"{self.curvature_after * L:.3g}, length {100 * self.length_change:+.2g} %, "
-                f"volume {100 * self.volume_change:+.2g} %, {folds}")
+                f"{_after(self.curvature_after * L, '.3g')}, length "
+                f"{100 * self.length_change:+.2g} %, volume {100 * self.volume_change:+.2g} %, "
+                f"{folds}")
 
     @property
     def details(self) -> tuple[str, ...]:
@@ -179,7 +183,7 @@ class Straightening:
         L = self.length_before
         lines = [
             f"midline curvature max |κ|·L: {self.curvature_before * L:.4g} before, "
-            f"{self.curvature_after * L:.4g} after",
+            f"{_after(self.curvature_after * L, '.4g')} after",
             f"length {self.length_before:.6g} m → {self.length_after:.6g} m "
             f"({100 * self.length_change:+.3g} %), volume {self.volume_before:.6g} m³ → "
             f"{self.volume_after:.6g} m³ ({100 * self.volume_change:+.3g} %)",
@@ -258,6 +262,13 @@ def concave_reach(V, F, midline: Midline, *, radius: float, stations: int = STAT
     reach = np.where(k > 0, sec.hi, -sec.lo)
     kn = np.where(np.isfinite(reach), np.abs(k) * np.nan_to_num(reach), 0.0)
     return s_k, np.where(k > 0, 1, -1), kn
+
+
+def _after(kl: float, spec: str) -> str:
+    """The curvature after, or why it is not given (NaN: the sections find no midline)."""
+    if math.isnan(kl):
+        return "not measured (the cross-sections find no midline on the result)"
+    return format(kl, spec)
 
 
 def _inner_curvature(midline: Midline) -> float:
@@ -472,6 +483,10 @@ def _unbent(V, F, mid: Midline, w: int, *, stations: int, checked: bool) -> Stra
         residual = float(np.abs(again.B[np.abs(u - 0.5) <= 0.5 * CURVATURE_SPAN, 1]).max())
     except MeshDefectError:  # the result folds too much to be cut across its axis
         curvature_after = residual = math.nan
+    if not checked and not residual <= STRAIGHT_RESIDUAL * L_after:
+        # a skeleton was given because the sections misread this body; they misread the
+        # result too, so their curvature of it is not the result's: not reported
+        curvature_after = math.nan
     if checked and not residual <= STRAIGHT_RESIDUAL * L_after:
         left = ("no midline can be found on it" if math.isnan(residual) else
                 f"its midline still departs {residual / L_after:.3g} L from a straight line "

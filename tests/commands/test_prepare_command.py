@@ -440,6 +440,31 @@ def test_a_tilted_body_is_rotated_onto_its_own_axes(tmp_path, capsys):
     assert (g.axial, g.dorsal) == ("+x", "+z") and max(g.axial_off, g.dorsal_off) < 1.0
 
 
+def test_a_tilted_body_with_its_axes_given_is_rotated_onto_its_own(tmp_path, capsys):
+    # The same 12° tilt with --axial and --dorsal given: the axes name the directions and
+    # their senses, the body's own lines near them are taken (a bent model 18.8° off its
+    # file axis, SGI's fish, ran its tail across the tilt); an axis given along another
+    # line of the body (here the back for the body axis) is not turned onto anything.
+    from scipy.spatial.transform import Rotation
+
+    V0, F0 = deduplicate(read_stl(fish_in(tmp_path, defects=False)).triangles)
+    g0 = guess_orientation(V0, F0)
+    R = Rotation.from_rotvec(np.radians(12.0) * np.array([0.6, 0.0, 0.8])).as_matrix()
+    src = write_stl(tmp_path / "tilted.stl", V0 @ R.T, F0)
+    code, text, err = prepare(src, "--out", tmp_path / "o.stl", "--axial", g0.axial,
+                              "--dorsal", g0.dorsal, capsys=capsys)
+    assert code == 0, err
+    m = re.search(r"body frame: rotated ([\d.]+)° beyond the axes given onto the body's own",
+                  text)
+    assert m and abs(float(m.group(1)) - 12.0) < 3.0, text
+    V, F = deduplicate(read_stl(tmp_path / "o.stl").triangles)
+    g = guess_orientation(V, F)
+    assert (g.axial, g.dorsal) == ("+x", "+z") and max(g.axial_off, g.dorsal_off) < 1.0
+    code, text, err = prepare(src, "--out", tmp_path / "p.stl", "--axial", g0.dorsal,
+                              "--dorsal", g0.axial, capsys=capsys)
+    assert "rotated" not in text and "warning" in text, text
+
+
 def test_a_slightly_bent_tilted_body_is_rotated_onto_its_own_axes(tmp_path, capsys):
     # Bent 1 % of its length sideways (below the straightening's bound, so not
     # straightened) and turned 30° about its back: the guess calls it bent, and a bent

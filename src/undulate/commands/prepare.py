@@ -31,8 +31,10 @@ from undulate.body.orientation import (
     TILT_BOUND,
     axes_from_shape,
     check_orientation,
+    frame_angle,
     frame_rotation,
     guess_orientation,
+    own_frame_near,
     tilt_angle,
 )
 from undulate.body.pose_check import pose_warning
@@ -418,10 +420,16 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
             if source_record is not None:
                 recorded_frame(source_record, axial=axial, dorsal=dorsal, unit=args.unit,
                                where=path, option="--")
-            warnings = check_orientation(V, F, axial, dorsal, kind=args.body)
+            g = guess_orientation(V, F, kind=args.body)
+            warnings = check_orientation(V, F, axial, dorsal, kind=args.body, guess=g)
             steps.append(Step("orientation", False,
                               f"given: axial = {axial!r}, dorsal = {dorsal!r}",
                               tuple(f"warning: {w}" for w in warnings)))
+            # given axes name the directions; a fish lying off them is turned onto its own
+            # lines near them (a human's largest spread may be its arms: not turned)
+            own = None if args.body == "human" else own_frame_near(g, axial, dorsal)
+            if own is not None and frame_angle(own, axial, dorsal) > TILT_BOUND:
+                tilt, R = frame_angle(own, axial, dorsal), own
         frame = BodyFrame.from_axes(axial, dorsal, unit=scale)
         if R is not None:
             frame = dataclasses.replace(frame, R=R)
@@ -432,7 +440,8 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
             steps.append(Step("body frame", False, "already x head -> tail, z back"))
         else:
             V = frame.to_body(V)
-            turned = (f"rotated {tilt:.1f}° beyond the input axes onto the body's own "
+            beyond = "the axes given" if how == "given" else "the input axes"
+            turned = (f"rotated {tilt:.1f}° beyond {beyond} onto the body's own "
                       f"(input {axial} -> x, {dorsal} -> z within {tilt:.1f}°)" if R is not None
                       else f"input {axial} -> x (head to tail), {dorsal} -> z (back)")
             steps.append(Step("body frame", True, turned

@@ -175,8 +175,8 @@ def _quoted(summary: dict) -> dict:
                      "time_index_pct": r(100 * drag["time_index"], 2),
                      **({"order": r(drag["order"]),
                          "extrapolated_mN": r(1000 * drag["extrapolated"]),
-                         "gci_fine_pct": r(100 * drag["gci_fine"], 2)} if "order" in drag
-                        else {})}}
+                         "gci_fine_pct": r(100 * drag["gci_fine"], 2)}
+                        if drag.get("convergence") == "monotonic" else {})}}
 
 
 def _trout_study(folder: Path) -> dict:

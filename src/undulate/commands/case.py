@@ -59,6 +59,7 @@ from undulate.outputs.cfd import foam, foam_read
 from undulate.outputs.cfd.case import write_case
 from undulate.outputs.cfd.case_folder import check_case_folder
 from undulate.outputs.cfd.case_spec import (
+    DEFAULT_WALL_FUNCTION,
     DIFFUSIVITIES,
     LOG_LAW_WALL_FUNCTION,
     TURBULENCE,
@@ -149,10 +150,11 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--turbulence", choices=TURBULENCE, default=None,
                         help="flow model (default kOmegaSST with wall-function prism layers)")
     parser.add_argument("--wall-function", dest="wall_function", choices=tuple(WALL_FUNCTIONS),
-                        default=LOG_LAW_WALL_FUNCTION,
-                        help="the body's wall function with kOmegaSST: standard (the log law, "
-                             "nutkWallFunction: first cell at y+ 30-300) or spalding "
-                             "(nutUSpaldingWallFunction: any y+, the buffer layer included)")
+                        default=DEFAULT_WALL_FUNCTION,
+                        help="the body's wall function with kOmegaSST: spalding (default; "
+                             "nutUSpaldingWallFunction: any y+, the buffer layer included) or "
+                             "standard (the log law, nutkWallFunction: first cell at y+ "
+                             "30-300)")
     parser.add_argument("--laminar", action="store_true",
                         help="the low-Reynolds-number laminar case instead of the animal's "
                              "flow: laminar, no prism layers, the viscosity for Re 500 (fish) "

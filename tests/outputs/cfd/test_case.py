@@ -357,7 +357,7 @@ def test_k_omega_sst_on_request_writes_its_fields():
     files = {k: v.decode() for k, v in foam_case.case_files(_spec(turbulence="kOmegaSST")).items()}
     assert _entry(files["constant/turbulenceProperties"], "RASModel") == "kOmegaSST"
     for name, wall in (("k", "kqRWallFunction"), ("omega", "omegaWallFunction"),
-                       ("nut", "nutkWallFunction")):
+                       ("nut", "nutUSpaldingWallFunction")):  # Spalding's, the default
         assert wall in files[f"0.orig/{name}"].split("body")[-1]
     k = float(_entry(files["0.orig/k"], "internalField").split()[-1])
     assert k == pytest.approx(1.5 * (0.01 * 0.3) ** 2)  # 1 % turbulence intensity

@@ -56,7 +56,9 @@ def test_a_lost_body_stops_allrun_and_the_rerun_meshes_again(tmp_path):
     case = tmp_path / "case"
     assert cli.main(["case", "fish", "--config", str(cfg), "--out", str(case), "--cell", "0.02",
                      "--levels", "2", "--frames", "8", "--cycles", "1", "--ramp-cycles", "1",
-                     "--end-time", "0.0625", "--speed", "0"]) == 0
+                     "--end-time", "0.0625", "--speed", "0",
+                     "--wall-function", "standard"]) == 0  # the log law: Spalding's elsewhere
+    assert "nutkWallFunction" in (case / "0.orig" / "nut").read_text()
     surface = case / "constant" / "triSurface" / "trout.stl"
     kept = surface.read_bytes()
     T = read_stl(surface).triangles.reshape(-1, 3)

@@ -70,9 +70,9 @@ def case(tmp_path_factory):
                      "--cycles", str(CYCLES), "--ramp-cycles", str(RAMP),
                      "--frames", str(FRAMES), "--cell", "0.02", "--levels", "2",
                      "--processors", "2", "--end-time", str(END),
-                     # Spalding's wall function here, the standard one in the still-water
-                     # Allrun test: pimpleFoam runs each
-                     "--wall-function", "spalding"]) == 0
+                     # Spalding's wall function here (the default), the standard one in
+                     # the still-water Allrun test: pimpleFoam runs each
+                     ]) == 0
     assert "nutUSpaldingWallFunction" in (out / "0.orig" / "nut").read_text()
     return out
 

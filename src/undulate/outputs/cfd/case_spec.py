@@ -28,6 +28,7 @@ __all__ = [
     "CaseLayout",
     "CaseSpec",
     "DIFFUSIVITIES",
+    "DEFAULT_WALL_FUNCTION",
     "LOG_LAW_WALL_FUNCTION",
     "MAX_COURANT",
     "MIN_FRAMES",
@@ -62,10 +63,15 @@ TURBULENCE = ("laminar", "kOmegaSST")
 #: centre at y+ 30 to 300 (the layers aim at :data:`TARGET_Y_PLUS`); ``spalding`` is
 #: ``nutUSpaldingWallFunction``, Spalding's single law of the wall, which holds from the
 #: viscous sublayer through the buffer layer into the log region, for a first cell at any
-#: y+ (the trout's developed flow stands at a mean y+ of 16 to 19: docs/cfd.md).
+#: y+ (the trout's developed flow stood at a mean y+ of 16 to 19 with the log law).
 WALL_FUNCTIONS = {"standard": "nutkWallFunction", "spalding": "nutUSpaldingWallFunction"}
-#: The log-law wall function: the default (the one the trout's study used).
+#: The log-law wall function: the one ``case --check`` warns of below y+ 30, and the one
+#: of a case written before the choice existed.
 LOG_LAW_WALL_FUNCTION = "standard"
+#: The default: on the trout's three grids Spalding's law gave a viscous drag within 8.8 %
+#: from grid to grid and next to a turbulent plate's (the log law's grew by 78 %), at a
+#: mean y+ of 51 to 77 on the same layers (docs/cfd.md, the trout at its Reynolds number).
+DEFAULT_WALL_FUNCTION = "spalding"
 
 #: The names of the far-field patches of the background box.
 FAR_PATCHES = ("inlet", "outlet", "sides")
@@ -167,7 +173,7 @@ class CaseSpec:
     viscosity: float = 1.0e-6
     density: float = 1000.0
     turbulence: str = "kOmegaSST"
-    wall_function: str = LOG_LAW_WALL_FUNCTION
+    wall_function: str = DEFAULT_WALL_FUNCTION
     f_hz: float = 1.0
     frames: int | None = None
     cycles: int = 2

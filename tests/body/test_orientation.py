@@ -16,10 +16,9 @@ from undulate.body.orientation import (
     axes_from_shape,
     axis_vector,
     candidates,
-    frame_rotation,
     guess_orientation,
-    tilt_angle,
 )
+from undulate.body.orientation_frame import frame_rotation, tilt_angle
 from undulate.body.trout import trout_mesh
 from undulate.errors import ConfigError
 from undulate.mesh.io.read import load_mesh

@@ -21,8 +21,8 @@ from undulate.body.orientation import (
     axes_from_shape,
     check_orientation,
     guess_orientation,
-    tilt_angle,
 )
+from undulate.body.orientation_frame import tilt_angle
 from undulate.body.prepared import UNIT_AGREEMENT, read_record, record_path, recorded_frame
 from undulate.body.straighten import straighten
 from undulate.body.swimmer import swimmer_body

@@ -88,7 +88,6 @@ tail-fin test of rule 3 and the solid's spread of rule 1 were made from them.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -780,70 +779,3 @@ def axes_from_shape(g: Orientation, given: dict, *, source, give) -> dict:
                           f"is the axis given for the other; "
                           + give(missing, candidates(g, missing)))
     return pick
-
-
-def frame_rotation(g: Orientation) -> np.ndarray:
-    """Rows: the unsnapped body ``x``, ``y``, ``z`` in input coordinates (``R`` of a BodyFrame).
-
-    ``z`` is the dorsal vector made orthogonal to the axial one; ``y = z × x``.
-    """
-    ex = g.axial_vector / np.linalg.norm(g.axial_vector)
-    ez = g.dorsal_vector - (g.dorsal_vector @ ex) * ex
-    ez /= np.linalg.norm(ez)
-    return np.vstack([ex, np.cross(ez, ex), ez])
-
-
-#: Largest angle (degrees) between a given axis and the body's own direction near it for
-#: the given axes to be turned onto the body's own (:func:`own_frame_near`): beyond it the
-#: direction found is another axis than the one given, not a tilt of it.
-GIVEN_TILT_MAX = 30.0
-
-
-def own_frame_near(g: Orientation, axial: str, dorsal: str) -> np.ndarray | None:
-    """The body's own frame near given axes: their signs, the shape's directions.
-
-    Parameters
-    ----------
-    g : Orientation
-        :func:`guess_orientation` of the surface.
-    axial, dorsal : str
-        The axes given (``"+y"``, ``"+x"``): head to tail and belly to back.
-
-    Returns
-    -------
-    ndarray, shape (3, 3) or None
-        Rows: body ``x``, ``y``, ``z`` in input coordinates, ``x`` along
-        ``g.axial_vector`` and ``z`` along ``g.dorsal_vector`` made orthogonal to it,
-        each signed as the given axis (the head-to-tail and belly-to-back senses are the
-        user's; only the lines come from the shape).  None when the body axis or the
-        plane is undecided (no clear line to turn onto), or a line lies more than
-        :data:`GIVEN_TILT_MAX` from the given axis.
-    """
-    if g.axial_vector is None or g.dorsal_vector is None:
-        return None
-    decided = {d.name: d.decided for d in g.decisions}
-    if not (decided.get("body axis") and decided.get("plane")):
-        return None
-    ea, ed = axis_vector(axial), axis_vector(dorsal)
-    ex = g.axial_vector / np.linalg.norm(g.axial_vector)
-    ex = ex if ex @ ea >= 0 else -ex
-    ez = g.dorsal_vector - (g.dorsal_vector @ ex) * ex
-    ez /= np.linalg.norm(ez)
-    ez = ez if ez @ ed >= 0 else -ez
-    cos_max = math.cos(math.radians(GIVEN_TILT_MAX))
-    if ex @ ea < cos_max or ez @ ed < cos_max:
-        return None
-    return np.vstack([ex, np.cross(ez, ex), ez])
-
-
-def frame_angle(R: np.ndarray, axial: str, dorsal: str) -> float:
-    """Angle (degrees) of the rotation from the frame of the axes given to the frame ``R``."""
-    S = np.vstack([axis_vector(axial), np.zeros(3), axis_vector(dorsal)])
-    S[1] = np.cross(S[2], S[0])
-    c = (np.trace(R @ S.T) - 1.0) / 2.0
-    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
-
-
-def tilt_angle(g: Orientation) -> float:
-    """Angle (degrees) of the rotation from the snapped frame to the unsnapped one."""
-    return frame_angle(frame_rotation(g), g.axial, g.dorsal)

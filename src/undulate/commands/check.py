@@ -29,10 +29,9 @@ from undulate.body.frame import BodyFrame, parse_unit
 from undulate.body.orientation import (
     TILT_BOUND,
     candidates,
-    frame_rotation,
     guess_orientation,
-    tilt_angle,
 )
+from undulate.body.orientation_frame import frame_rotation, tilt_angle
 from undulate.body.prepared import read_record, record_path, recorded_frame
 from undulate.errors import ConfigError, MeshDefectError, OutputError
 from undulate.inputs import check_output_file

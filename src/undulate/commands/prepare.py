@@ -31,12 +31,9 @@ from undulate.body.orientation import (
     TILT_BOUND,
     axes_from_shape,
     check_orientation,
-    frame_angle,
-    frame_rotation,
     guess_orientation,
-    own_frame_near,
-    tilt_angle,
 )
+from undulate.body.orientation_frame import frame_angle, frame_rotation, own_frame_near, tilt_angle
 from undulate.body.pose_check import pose_warning
 from undulate.body.prepared import (
     UNIT_AGREEMENT,

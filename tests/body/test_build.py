@@ -1,5 +1,7 @@
 """The body of a configuration: the built-in trout as configured, laid out along its axis."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -73,10 +75,10 @@ def test_the_built_in_trout_takes_its_name():
     assert body.name == "brown" and body.length_from == "the built-in trout's own length"
 
 
-def _fish_file(tmp_path, V, F):
+def _fish_file(tmp_path, V, F, name="fish.stl"):
     from undulate.mesh.io.stl import write_stl
 
-    return str(write_stl(tmp_path / "fish.stl", V, F))
+    return str(write_stl(tmp_path / name, V, F))
 
 
 def test_fish_axes_refuse_the_undecided_one_and_keep_the_rest(tmp_path):
@@ -113,6 +115,18 @@ def test_fish_axes_refuse_a_tilted_body_and_name_prepare(tmp_path):
     with pytest.raises(ConfigError, match=r"the body lies 15\.\d° off the input axes.*"
                                            r"undulate prepare"):
         fish_axes(W, F, validate({"mesh": {"path": path, "dorsal": "+z"}}), [])
+    # both axes given: the run takes them as given and says how far off the body lies,
+    # naming the prepare that turns it (prepare's own test turns it); on its axes, no word
+    notes: list = []
+    cfg = {"mesh": {"path": path, "axial": "+x", "dorsal": "+z"}}
+    assert fish_axes(W, F, validate(cfg), notes) == ("+x", "+z")
+    tilted = [n for n in notes if "off the axes given" in n]
+    assert len(tilted) == 1 and re.search(r"lies 15\.\d° off the axes given", tilted[0])
+    assert "undulate prepare" in tilted[0] and "--axial +x --dorsal +z" in tilted[0]
+    straight = _fish_file(tmp_path, V, F, name="straight.stl")
+    notes = []
+    fish_axes(V, F, validate({"mesh": {"path": straight, "axial": "+x", "dorsal": "+z"}}), notes)
+    assert not [n for n in notes if "off the axes given" in n]
 
 
 def test_a_cetacean_given_no_wave_runs_the_cetacean_preset_bent_dorsoventrally():

@@ -22,7 +22,7 @@ from undulate.body.orientation import (
     check_orientation,
     guess_orientation,
 )
-from undulate.body.orientation_frame import frame_angle, own_frame_near, tilt_angle
+from undulate.body.orientation_frame import tilt_angle, turn_onto_own
 from undulate.body.prepared import UNIT_AGREEMENT, read_record, record_path, recorded_frame
 from undulate.body.straighten import straighten
 from undulate.body.swimmer import swimmer_body
@@ -269,11 +269,11 @@ def fish_axes(V, F, settings: Settings, notes: list, *, found: dict | None = Non
         g = guess_orientation(V, F, kind=kind)
         notes.extend(f"warning: {w}" for w in check_orientation(V, F, axial, dorsal, kind=kind,
                                                                  guess=g))
-        own = own_frame_near(g, axial, dorsal)
-        if own is not None and frame_angle(own, axial, dorsal) > TILT_BOUND:
+        turn = turn_onto_own(g, axial, dorsal, kind=kind)
+        if turn is not None:
             source = settings.get("mesh", "path")
             notes.append(
-                f"warning: {source}: the body lies {frame_angle(own, axial, dorsal):.1f}° off "
+                f"warning: {source}: the body lies {turn[1]:.1f}° off "
                 f"the axes given (its own lines near them), and runs as given; undulate "
                 f"prepare {source} --axial {axial} --dorsal {dorsal} --out BODY.stl turns it "
                 "onto its own")

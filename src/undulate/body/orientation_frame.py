@@ -12,7 +12,19 @@ import math
 
 import numpy as np
 
-from undulate.body.orientation import Orientation, axis_vector
+from undulate.body.orientation import TILT_BOUND, Orientation, axis_vector
+from undulate.vocabulary import HUMAN_SHAPE
+
+
+def _frame(axial_vector: np.ndarray, dorsal_vector: np.ndarray) -> np.ndarray:
+    """Rows ``x``, ``y``, ``z``: ``x`` along one vector, ``z`` along the other made orthogonal.
+
+    ``y = z × x``, so that the rows make a proper rotation.
+    """
+    ex = axial_vector / np.linalg.norm(axial_vector)
+    ez = dorsal_vector - (dorsal_vector @ ex) * ex
+    ez /= np.linalg.norm(ez)
+    return np.vstack([ex, np.cross(ez, ex), ez])
 
 
 def frame_rotation(g: Orientation) -> np.ndarray:
@@ -20,10 +32,7 @@ def frame_rotation(g: Orientation) -> np.ndarray:
 
     ``z`` is the dorsal vector made orthogonal to the axial one; ``y = z × x``.
     """
-    ex = g.axial_vector / np.linalg.norm(g.axial_vector)
-    ez = g.dorsal_vector - (g.dorsal_vector @ ex) * ex
-    ez /= np.linalg.norm(ez)
-    return np.vstack([ex, np.cross(ez, ex), ez])
+    return _frame(g.axial_vector, g.dorsal_vector)
 
 
 #: Largest angle (degrees) between a given axis and the body's own direction near it for
@@ -58,15 +67,40 @@ def own_frame_near(g: Orientation, axial: str, dorsal: str) -> np.ndarray | None
     if not (decided.get("body axis") and decided.get("plane")):
         return None
     ea, ed = axis_vector(axial), axis_vector(dorsal)
-    ex = g.axial_vector / np.linalg.norm(g.axial_vector)
-    ex = ex if ex @ ea >= 0 else -ex
-    ez = g.dorsal_vector - (g.dorsal_vector @ ex) * ex
-    ez /= np.linalg.norm(ez)
-    ez = ez if ez @ ed >= 0 else -ez
+    R = _frame(g.axial_vector, g.dorsal_vector)
+    R[0] *= 1.0 if R[0] @ ea >= 0 else -1.0  # the senses given, the lines found
+    R[2] *= 1.0 if R[2] @ ed >= 0 else -1.0
+    R[1] = np.cross(R[2], R[0])
     cos_max = math.cos(math.radians(GIVEN_TILT_MAX))
-    if ex @ ea < cos_max or ez @ ed < cos_max:
+    if R[0] @ ea < cos_max or R[2] @ ed < cos_max:
         return None
-    return np.vstack([ex, np.cross(ez, ex), ez])
+    return R
+
+
+def turn_onto_own(g: Orientation, axial: str, dorsal: str, *, kind: str = "fish"
+                  ) -> tuple[np.ndarray, float] | None:
+    """The turn from axes given onto the body's own lines near them, when it is worth one.
+
+    Parameters
+    ----------
+    g : Orientation
+        :func:`guess_orientation` of the surface.
+    axial, dorsal : str
+        The axes given.
+    kind : str
+        The body kind: a human is never turned (its largest spread may be its arms).
+
+    Returns
+    -------
+    (ndarray, float) or None
+        The frame of :func:`own_frame_near` and its angle from the axes given (degrees),
+        or None when there is none or it lies within :data:`TILT_BOUND` of them.
+    """
+    own = None if kind == HUMAN_SHAPE else own_frame_near(g, axial, dorsal)
+    if own is None:
+        return None
+    angle = frame_angle(own, axial, dorsal)
+    return (own, angle) if angle > TILT_BOUND else None
 
 
 def frame_angle(R: np.ndarray, axial: str, dorsal: str) -> float:

@@ -33,7 +33,7 @@ from undulate.body.orientation import (
     check_orientation,
     guess_orientation,
 )
-from undulate.body.orientation_frame import frame_angle, frame_rotation, own_frame_near, tilt_angle
+from undulate.body.orientation_frame import frame_rotation, tilt_angle, turn_onto_own
 from undulate.body.pose_check import pose_warning
 from undulate.body.prepared import (
     UNIT_AGREEMENT,
@@ -423,10 +423,10 @@ def _body_frame_step(args, scale: float, length, source_record, chosen: dict, *,
                               f"given: axial = {axial!r}, dorsal = {dorsal!r}",
                               tuple(f"warning: {w}" for w in warnings)))
             # given axes name the directions; a fish lying off them is turned onto its own
-            # lines near them (a human's largest spread may be its arms: not turned)
-            own = None if args.body == "human" else own_frame_near(g, axial, dorsal)
-            if own is not None and frame_angle(own, axial, dorsal) > TILT_BOUND:
-                tilt, R = frame_angle(own, axial, dorsal), own
+            # lines near them
+            turn = turn_onto_own(g, axial, dorsal, kind=args.body)
+            if turn is not None:
+                R, tilt = turn
         frame = BodyFrame.from_axes(axial, dorsal, unit=scale)
         if R is not None:
             frame = dataclasses.replace(frame, R=R)

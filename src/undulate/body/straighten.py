@@ -483,11 +483,11 @@ def _unbent(V, F, mid: Midline, w: int, *, stations: int, checked: bool) -> Stra
         residual = float(np.abs(again.B[np.abs(u - 0.5) <= 0.5 * CURVATURE_SPAN, 1]).max())
     except MeshDefectError:  # the result folds too much to be cut across its axis
         curvature_after = residual = math.nan
-    if not checked and not residual <= STRAIGHT_RESIDUAL * L_after:
+    if not residual <= STRAIGHT_RESIDUAL * L_after and not checked:
         # a skeleton was given because the sections misread this body; they misread the
         # result too, so their curvature of it is not the result's: not reported
         curvature_after = math.nan
-    if checked and not residual <= STRAIGHT_RESIDUAL * L_after:
+    elif not residual <= STRAIGHT_RESIDUAL * L_after:
         left = ("no midline can be found on it" if math.isnan(residual) else
                 f"its midline still departs {residual / L_after:.3g} L from a straight line "
                 f"(more than {STRAIGHT_RESIDUAL} L)")

@@ -25,7 +25,7 @@ from undulate.measure.fold_report import (
     side_name,
 )
 from undulate.measure.metrics import FrameMetrics
-from undulate.mesh.integrity import face_normals
+from undulate.mesh.integrity import dihedral_angles, face_normals
 from undulate.motion.presets import (
     WaveFigures,
     get_preset,
@@ -188,11 +188,9 @@ def fold_summary(body: Body, deformation: FishDeformation, metrics: Sequence[Fra
         flipped = np.zeros(len(V0), dtype=bool)
         flipped[body.F[np.asarray(m.flipped_faces, dtype=np.int64)].ravel()] = True
         pairs = np.asarray(m.crease_face_pairs, dtype=np.int64).reshape(-1, 2)
-        prone = np.full(len(V0), np.nan)
-        cos0 = np.clip(np.einsum("ij,ij->i", N0[pairs[:, 0]], N0[pairs[:, 1]]), -1.0, 1.0)
-        for col in (0, 1):  # both faces' corners: a few edges, not the mesh
-            np.fmax.at(prone, body.F[pairs[:, col]].ravel(),
-                       np.repeat(np.degrees(np.arccos(cos0)), 3))
+        prone = np.full(len(V0), np.nan)  # at the six corners of each crease's two faces
+        np.fmax.at(prone, body.F[pairs].reshape(len(pairs), 6),
+                   np.degrees(dihedral_angles(N0, pairs))[:, None])
         found.extend(fold_places(xl[bad], np.sign(w0[bad]), np.abs(kw[bad]), w0=w0[bad],
                                  t=m.t, part=part[bad], flipped=flipped[bad],
                                  prone_crease_deg=prone[bad]))

@@ -319,16 +319,31 @@ def test_case_sphere_writes_the_validation_case(tmp_path, capsys):
     assert "--reynolds is for the sphere" in capsys.readouterr().err
 
 
-def _y_plus_case(tmp_path, mean, wall_function):
+def _y_plus_case(tmp_path, mean, wall_function, times=(1.5, 1.6, 1.7)):
     """A case folder whose yPlus.dat has the body's mean y+ after one flow-through time."""
-    case = tmp_path / f"case-{mean:g}-{wall_function}"
+    case = tmp_path / f"case-{mean:g}-{wall_function}-{times[-1]:g}"
     (case / "postProcessing" / "yPlus" / "0").mkdir(parents=True)
     rows = "".join(f"{t:g}\ttrout\t{0.5 * mean:g}\t{2 * mean:g}\t{mean:g}\n"
-                   for t in (1.5, 1.6, 1.7))
+                   for t in times)
     (case / "postProcessing" / "yPlus" / "0" / "yPlus.dat").write_text(
         "# y+ ()\n# Time\tpatch\tmin\tmax\taverage\n" + rows)
     return case, {"turbulence": "kOmegaSST", "speed": 0.3, "length": 0.4,
                   "wall_function": wall_function}
+
+
+@pytest.mark.parametrize("wall,why", [
+    ("standard", "follows a k that is still about the inlet's"),
+    ("spalding", "the boundary layer is still growing from the start"),
+])
+def test_check_waits_one_flow_through_time_for_the_reason_of_its_wall_function(
+        tmp_path, capsys, wall, why):
+    from undulate.commands.case import _report_y_plus
+
+    case, info = _y_plus_case(tmp_path, 5.0, wall, times=(0.05, 0.1))  # L / U = 1.33 s
+    assert _report_y_plus(case, "trout", info) == 0
+    out, err = capsys.readouterr()
+    assert "note: before one flow-through time (L / U = 1.33 s)" in out and why in out
+    assert "warning" not in err
 
 
 @pytest.mark.parametrize("mean,wall,status,says", [
@@ -345,6 +360,9 @@ def test_check_judges_y_plus_by_the_wall_function(tmp_path, capsys, mean, wall, 
     assert _report_y_plus(case, "trout", info) == status
     out, err = capsys.readouterr()
     assert f"mean {mean:.3g}" in out
+    # the range it states is the wall function's: the log law's 30-300, Spalding's any y+
+    assert ("wall functions want 30–300" in out) == (wall == "standard")
+    assert ("Spalding's law holds below 30 too" in out) == (wall == "spalding")
     if says is None:
         assert "warning" not in err
     else:

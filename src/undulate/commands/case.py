@@ -544,9 +544,11 @@ def check(case: Path) -> int:
 def _report_y_plus(case: Path, patch: str, info: dict) -> int:
     """Print the body's y+ from the solver's ``yPlus`` function object; 1 when out of range.
 
-    With wall functions OpenFOAM's y+ is ``y C_mu^(1/4) √k / ν`` (``nutkWallFunction``):
-    before one flow-through time ``L / U`` the k next to the body is still about the
-    inlet's, so the range is only judged after it.  Above :data:`WALL_FUNCTION_Y_PLUS`
+    OpenFOAM's y+ is the wall function's own: ``y C_mu^(1/4) √k / ν`` with the log law
+    (``nutkWallFunction``), whose k next to the body is still about the inlet's before one
+    flow-through time ``L / U``; ``y u_τ / ν`` from the wall's velocity gradient with
+    Spalding's law, whose boundary layer is still growing from the start then.  Either way
+    the range is only judged after it.  Above :data:`WALL_FUNCTION_Y_PLUS`
     is beyond the log region for either wall function; below it only the log-law one
     (``standard``) is out of its range: Spalding's law (``--wall-function spalding``)
     covers the sublayer and the buffer layer.  Another ``--cell`` does not lift a low
@@ -562,14 +564,19 @@ def _report_y_plus(case: Path, patch: str, info: dict) -> int:
         return 0
     lo, hi = WALL_FUNCTION_Y_PLUS
     mean = float(rows[:, 3].mean())
+    log_law = info.get("wall_function") == LOG_LAW_WALL_FUNCTION
+    holds = (f"wall functions want {lo:g}–{hi:g} at the first cell" if log_law else
+             f"Spalding's law holds below {lo:g} too, up to {hi:g} at the first cell")
     print(f"y+ on {patch} over {len(rows)} steps to t = {rows[-1, 0]:g} s: min "
           f"{rows[:, 1].min():.3g}, mean {mean:.3g}, max {rows[:, 2].max():.3g} (face values; "
-          f"wall functions want {lo:g}–{hi:g} at the first cell)")
+          f"{holds})")
     speed, length = info.get("speed"), info.get("length")
     through = float(length) / float(speed) if speed and length else 0.0
     if turbulence != "laminar" and rows[-1, 0] < through:
-        print(f"note: before one flow-through time (L / U = {through:.3g} s) the wall "
-              "functions' y+ follows a k that is still about the inlet's: judge it later")
+        why = ("the wall functions' y+ follows a k that is still about the inlet's" if log_law
+               else "the boundary layer is still growing from the start")
+        print(f"note: before one flow-through time (L / U = {through:.3g} s) {why}: judge "
+              "it later")
         return 0
     if turbulence == "laminar":
         return 0

@@ -85,8 +85,8 @@ def test_measure_kernel_shares_the_reference_arrays(swimmer):
             assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-12, abs=0)
 
 
-def test_the_edge_pass_counts_new_creases_as_the_numpy_rule():
-    """metrics_nb.measure_edges against folds.new_crease_mask on edges at the thresholds."""
+def test_the_crease_test_counts_new_creases_as_the_numpy_rule():
+    """metrics_nb.crease_edges against folds.new_crease_mask on edges at the thresholds."""
     from undulate.measure import metrics_nb
     from undulate.measure.folds import CREASE_ANGLE, CREASE_MARGIN, new_crease_mask
     from undulate.measure.metrics import COS_CREASE
@@ -99,23 +99,90 @@ def test_the_edge_pass_counts_new_creases_as_the_numpy_rule():
                          th0[len(edge):] + deg(rng.uniform(-5.0, 25.0, 400))])
     th = np.minimum(th, np.pi)
 
-    def pairs(theta):  # face 2e is +z, face 2e+1 turned by theta about y
-        N = np.zeros((2 * len(theta), 3))
-        N[0::2, 2] = 1.0
-        N[1::2] = np.stack([np.sin(theta), np.zeros_like(theta), np.cos(theta)], axis=1)
-        return N
+    def turned(theta):  # the second face of each edge: +z turned by theta about y
+        return np.stack([np.sin(theta), np.zeros_like(theta), np.cos(theta)], axis=1)
 
     e = len(th)
-    EF = np.arange(2 * e).reshape(e, 2)
-    V = np.array([[0.0, 0, 0], [1, 0, 0]])
-    edges = np.zeros((e, 2), dtype=np.int64)
-    edges[:, 1] = 1
+    up = np.tile([0.0, 0.0, 1.0], (e, 1))
     creased = th0 > CREASE_ANGLE
     new = np.empty(e, dtype=np.bool_)
-    smin, smax, nnew = metrics_nb.measure_edges(V, pairs(th), edges, EF, creased, np.ones(e),
-                                                new, COS_CREASE, pairs(th0), CREASE_ANGLE,
-                                                CREASE_MARGIN)
+    nnew = metrics_nb.crease_edges(up, turned(th), up, turned(th0), creased, COS_CREASE,
+                                   CREASE_ANGLE, CREASE_MARGIN, new)
     want = new_crease_mask(th, th0)
     assert np.array_equal(new, want) and nnew == want.sum()
     assert np.array_equal(want[:len(edge)], [False, True, True, False, True, False, True])
-    assert 50 < nnew < 350 and smin == smax == 1.0  # both outcomes among the random edges
+    assert 50 < nnew < 350  # both outcomes among the random edges
+
+
+def _wedge(apex_deg: float = 40.0):
+    """A closed triangular prism along x whose apex edge is ``180 − apex_deg`` prone."""
+    import trimesh
+
+    b = 0.5 * np.tan(np.radians(apex_deg / 2))
+    tri = np.array([[0.0, 0.0], [b, -0.5], [-b, -0.5]])
+    V = np.array([[x, y, z] for x in (-0.5, 0.5) for y, z in tri])
+    F = np.array([[0, 1, 2], [3, 5, 4], [0, 3, 4], [0, 4, 1], [1, 4, 5], [1, 5, 2],
+                  [2, 5, 3], [2, 3, 0]])
+    m = trimesh.Trimesh(V, F, process=False).subdivide().subdivide().subdivide()
+    m.fix_normals()
+    return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+def test_the_kernel_finds_every_crease_the_full_edge_test_finds():
+    """Random frames of a wedge (its apex edge 140° prone): the steep edges of certified
+    faces and the edges of faces not certified carry every new crease the full edge test
+    of :func:`measure_pose_reference` finds, and both kinds occur."""
+    from undulate.body.body import Body
+    from undulate.deform.pose import Pose
+    from undulate.measure.metrics import CERTIFIED_SPREAD, CERTIFIED_TURN, MeasureKernel
+    from undulate.measure.metrics_nb import spread_bound
+
+    V0, F = _wedge()
+    body = Body(kind="fish", V=V0, F=F, name="wedge")
+    sk = np.column_stack([np.linspace(-0.5, 0.5, 2001), np.zeros(2001), np.zeros(2001)])
+    ref = ProneReference.of(body, sk)
+    k = MeasureKernel.build(ref, body)
+    rng = np.random.default_rng(31)
+    creases = between_certified = 0
+    for _ in range(80):
+        amp = rng.uniform(0.0, 0.06)
+        V = V0 + amp * rng.normal(size=V0.shape) * rng.uniform(0, 1, (len(V0), 1)) ** 4
+        ang = rng.uniform(-0.4, 0.4) * V0[:, 0] + rng.normal(0, 0.01, len(V0))
+        pose = Pose(t=0.0, V=V, skeleton=sk, bend_angle=ang)
+        a = measure_pose_reference(ref, body, pose, intersections=False)
+        b = k.measure(pose)
+        assert np.array_equal(b.crease_face_pairs, a.crease_face_pairs)
+        assert np.array_equal(b.flipped_faces, a.flipped_faces)
+        for name in ("stretch_min", "stretch_max", "volume", "area"):
+            assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-14, abs=0)
+        # which of the frame's new creases lie between two certified faces
+        n, N0 = face_normals(V, F), face_normals(V0, F)
+        C, S = np.cos(ang[F]).sum(1), np.sin(ang[F]).sum(1)
+        mean = np.arctan2(S, C)
+        c, s = np.cos(mean), np.sin(mean)
+        m = np.column_stack([N0[:, 0] * c - N0[:, 1] * s, N0[:, 0] * s + N0[:, 1] * c,
+                             N0[:, 2]])  # turned in the x-w plane, w = y (bend axis 1)
+        turn = np.arccos(np.clip(np.einsum("ij,ij->i", n, m), -1, 1))
+        ok = (turn <= CERTIFIED_TURN) & (C * C + S * S >= spread_bound(CERTIFIED_SPREAD))
+        creases += len(a.crease_face_pairs)
+        between_certified += int(np.all(ok[a.crease_face_pairs], axis=1).sum())
+    assert between_certified > 0 and creases > between_certified  # both ways were met
+
+
+def test_the_spread_bound_holds_for_three_angles():
+    """metrics_nb.spread_bound: a resultant at least the bound means a spread within it."""
+    from undulate.measure.metrics_nb import spread_bound
+
+    S = np.radians(10.0)
+    rng = np.random.default_rng(3)
+    a = rng.uniform(-0.3, 0.3, (20000, 1)) + rng.uniform(0, 1, (20000, 3)) * rng.uniform(
+        0, 2 * S, (20000, 1))
+    r2 = np.cos(a).sum(1) ** 2 + np.sin(a).sum(1) ** 2
+    spread = np.ptp(a, axis=1)
+    passed = r2 >= spread_bound(S)
+    assert np.all(spread[passed] <= S + 1e-12)
+    # the bound is reached: a spread of S with the middle angle halfway
+    three = np.array([0.0, S / 2, S])
+    assert np.cos(three).sum() ** 2 + np.sin(three).sum() ** 2 == pytest.approx(
+        spread_bound(S), rel=1e-14)
+    assert passed.sum() > 1000 and (~passed & (spread <= S)).sum() > 0

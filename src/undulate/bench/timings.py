@@ -419,8 +419,9 @@ def floor_bytes(trout: Body, swimmer: Body, measures: MeasureKernel,
       also read the faces once (the volume cubic sums every face), counted as int32
       indices (``12 m`` bytes), as the compiled passes read them;
     - the measures: read the posed vertices, their bend angles, the faces and the
-      prone reference the passes compare with (unit normals, edges, the edges' two
-      faces, rest lengths, crease flags), write a few numbers;
+      prone reference the passes compare with (unit normals, edges and their rest
+      lengths; the crease test reads only the few edges that can crease), write a few
+      numbers;
     - the self-intersection test: reads the float32 frame and the faces (int32
       indices), writes the pairs (none on the bench's frame).
 
@@ -439,7 +440,7 @@ def floor_bytes(trout: Body, swimmer: Body, measures: MeasureKernel,
 
     def measured(body, mk):
         return step_bytes(read=(body.V, 8 * body.n_vertices, mk.F, mk.normals, mk.edges,
-                                mk.edge_faces, mk.edge_length0, mk.creased))
+                                mk.edge_length0))
 
     out = {"reference_pass": step_bytes(read=(swimmer.V,), written=(swimmer.V,))}
     for name in ("fish", "fish_kernel", "fish_shift", "fish_simple"):

@@ -1,7 +1,8 @@
 """Measures of one posed frame against the prone reference (METHODS §1).
 
 The same code for every method: volume, area, skeleton length, folds, creases and
-edge stretch by two compiled passes (:class:`MeasureKernel`, kernels in
+edge stretch by one compiled pass over the faces and a crease test on the few edges
+that can crease (:class:`MeasureKernel`, kernels in
 :mod:`undulate.measure.metrics_nb`), the exact self-intersection test separately;
 :func:`measure_pose_reference` is the numpy path they are tested against.
 """
@@ -47,6 +48,15 @@ METRIC_COLUMNS = (
 )
 #: ``cos 150°``: a dihedral angle above 150° between unit normals is a dot product below it.
 COS_CREASE = math.cos(CREASE_ANGLE)
+#: A face is *certified* in a frame when its normal lies within this angle of its prone
+#: normal turned by its mean bend angle (the fold test's expected normal) and its
+#: corners' bend angles spread by at most :data:`CERTIFIED_SPREAD` (rad).
+CERTIFIED_TURN = math.radians(30.0)
+CERTIFIED_SPREAD = math.radians(10.0)
+#: Only an edge steeper than this prone can become a new crease between two certified
+#: faces (rad; see :meth:`MeasureKernel.measure`): 150° − 2 (30° + 10°) = 70°, less a
+#: margin for rounding.
+STEEP_PRONE = CREASE_ANGLE - 2.0 * (CERTIFIED_TURN + CERTIFIED_SPREAD) - 1e-9
 
 
 @dataclass(frozen=True)
@@ -112,7 +122,7 @@ def measure_pose(
     Notes
     -----
     Volume, area, length, folds, creases and stretch come from the compiled
-    :class:`MeasureKernel` (two passes, faces then edges; equal to
+    :class:`MeasureKernel` (a pass over the faces, then the edges that can crease; equal to
     :func:`measure_pose_reference` to rounding, fold face sets identical); the
     self-intersection test is separate.
     """
@@ -253,7 +263,7 @@ def measure_pose_reference(
 
 @dataclass(frozen=True)
 class MeasureKernel:
-    """:func:`measure_pose` (without self-intersections) in two compiled passes.
+    """:func:`measure_pose` (without self-intersections): a face pass and a few edges.
 
     Attributes
     ----------
@@ -270,6 +280,12 @@ class MeasureKernel:
     vertex_order : ndarray of int, shape (n,) or None
         Body vertex of each layout vertex, or None when ``F`` and ``edges`` are on the
         body's own vertex numbers.
+    steep : ndarray of int
+        The edges, not creased prone, whose prone dihedral angle exceeds
+        :data:`STEEP_PRONE`, ascending.
+    edge_table : tuple
+        ``(first, edges sorted by smaller vertex, their edge numbers or None)``: the
+        edges of a face by its vertices.
     """
 
     ref: ProneReference
@@ -282,6 +298,8 @@ class MeasureKernel:
     edges: np.ndarray | None = None
     creased: np.ndarray | None = None
     edge_length0: np.ndarray | None = None
+    steep: np.ndarray | None = None
+    edge_table: tuple | None = None
 
     @classmethod
     def build(cls, ref: ProneReference, body: Body, *, axial: bool = True) -> MeasureKernel:
@@ -307,9 +325,12 @@ class MeasureKernel:
             vorder = None
         elif np.array_equal(vorder, np.arange(len(vorder))):
             vorder = None  # a body laid out at load is in axial order already: no gather
+        prone = dihedral_angles(ref.normals, ref.edge_faces)
+        steep = np.flatnonzero(~ref.creased & (prone > STEEP_PRONE))
         return cls(ref=ref, F=F, bend_axis=int(body.bend_axis), face_order=ref.face_order,
                    normals=ref.normals, edge_faces=ref.edge_faces, vertex_order=vorder,
-                   edges=edges, creased=ref.creased, edge_length0=ref.edge_length0)
+                   edges=edges, creased=ref.creased, edge_length0=ref.edge_length0,
+                   steep=steep, edge_table=_edge_table(edges, len(body.V)))
 
     def measure(self, pose: Pose, *, frame: int = 0) -> FrameMetrics:
         """Measures of one frame, equal to ``measure_pose(..., intersections=False)``.
@@ -320,6 +341,19 @@ class MeasureKernel:
         with the expected normal; a dihedral angle above 150° between unit normals is
         a dot product below ``cos 150°`` (only such edges have their angles, now and
         prone, computed for the margin of :func:`~undulate.measure.folds.new_crease_mask`).
+
+        One pass over the faces gives the volume, the area and the flipped faces, and
+        certifies faces (:data:`CERTIFIED_TURN`, :data:`CERTIFIED_SPREAD`);
+        the crease test then runs on the few edges that can be new creases.  For an
+        edge of faces ``f`` and ``g`` with normals ``n̂``, expected normals
+        ``m = R(θ̄) N0`` and corner angles spreading by ``s``, the triangle inequality
+        on the sphere gives ``∠(n̂_f, n̂_g) ≤ ∠(n̂_f, m_f) + ∠(m_f, m_g) + ∠(m_g, n̂_g)``
+        and ``∠(m_f, m_g) ≤ θ0 + |θ̄_f − θ̄_g| ≤ θ0 + s_f + s_g`` (a turn by ``φ`` moves a
+        unit vector by at most ``φ``; a circular mean lies within its angles' range), so
+        between two certified faces ``θ ≤ θ0 + 80°``: only an edge steeper than 70°
+        prone (:attr:`steep`) or with a face not certified can pass 150°.  Those are
+        tested exactly as every edge was, so the crease set is the same.  The stretch
+        is a pass over the edges of its own.
         """
         ref = self.ref
         V = np.ascontiguousarray(pose.V, dtype=np.float64)
@@ -327,39 +361,76 @@ class MeasureKernel:
         # origin of the volume sums: a strided sample's mean conditions them as well as
         # the full mean, which costs more than the face pass on an (n, 3) array
         o = V[::max(len(V) // 4096, 1)].mean(axis=0) if len(V) else np.zeros(3)
-        edges, creased, length0 = self.edges, self.creased, self.edge_length0
         if self.vertex_order is not None:
             Vr, ar = np.empty_like(V), np.empty_like(ang)
             metrics_nb.gather_rows(V, ang, self.vertex_order, Vr, ar)
             V, ang = Vr, ar
-        m = len(self.F)
-        face_n = np.empty((m, 3))
-        flipped = np.empty(m, dtype=np.bool_)
-        vol, A, nflip = metrics_nb.measure_faces(V, self.F, self.normals, ang, self.bend_axis, o,
-                                                 face_n, flipped)
-        new = np.empty(len(edges), dtype=np.bool_)
-        smin, smax, nnew = metrics_nb.measure_edges(V, face_n, edges, self.edge_faces, creased,
-                                                    length0, new, COS_CREASE, self.normals,
-                                                    CREASE_ANGLE, CREASE_MARGIN)
-        del face_n, V
+        state = np.empty(len(self.F), dtype=np.uint8)
+        vol, A, nflip, nopen = metrics_nb.measure_faces(
+            V, self.F, self.normals, ang, self.bend_axis, o, math.cos(CERTIFIED_TURN),
+            metrics_nb.spread_bound(CERTIFIED_SPREAD), state)
+        s2min, s2max = metrics_nb.edge_stretch(V, self.edges, self.edge_length0)
+        cand = self.steep
+        if nopen:
+            fe = _edges_of(self.F, np.flatnonzero(state), self.edge_table)
+            cand = np.union1d(cand, fe[fe >= 0])
+        new_edges = cand[self._new_creases(V, cand)]
+        del V
         L = metrics_nb.polyline(np.ascontiguousarray(pose.skeleton, dtype=np.float64))
-        if nflip or nnew:  # body face numbers
-            flipped_faces = np.sort(self.face_order[flipped].astype(np.int64))
-            pairs = self.face_order[self.edge_faces[new]].astype(np.int64)
+        if nflip or len(new_edges):  # body face numbers
+            flipped_faces = np.sort(self.face_order[state == 2].astype(np.int64))
+            pairs = self.face_order[self.edge_faces[new_edges]].astype(np.int64)
             fold_faces = np.union1d(flipped_faces, pairs)
         else:
             flipped_faces = fold_faces = np.zeros(0, np.int64)
             pairs = np.zeros((0, 2), np.int64)
+        smin = math.sqrt(s2min)
+        smax = math.sqrt(s2max) if s2max >= 0 else s2max  # no edge: (inf, -inf)
         return FrameMetrics(
             frame=frame, t=float(pose.t), length=L, volume=vol, area=A,
             length_error_pct=100.0 * (L - ref.L0) / ref.L0,
             volume_error_pct=100.0 * (vol - ref.V0) / ref.V0,
             area_deviation_pct=100.0 * (A - ref.A0) / ref.A0,
-            folds=int(nflip + nnew), self_intersections=-1,
+            folds=int(nflip + len(new_edges)), self_intersections=-1,
             stretch_min=float(smin), stretch_max=float(smax),
             fold_faces=fold_faces, intersecting_faces=np.zeros(0, np.int64),
             flipped_faces=flipped_faces, crease_face_pairs=pairs,
         )
+
+    def _new_creases(self, V: np.ndarray, cand: np.ndarray) -> np.ndarray:
+        """Mask of the edges ``cand`` that are new creases of the frame ``V`` (layout order)."""
+        ef = self.edge_faces[cand]
+        normals = []
+        for side in (0, 1):
+            out = np.empty((len(cand), 3))
+            metrics_nb.face_unit_normals(V, self.F, np.ascontiguousarray(ef[:, side]), out)
+            normals.append(out)
+        new = np.empty(len(cand), dtype=np.bool_)
+        metrics_nb.crease_edges(normals[0], normals[1], self.normals[ef[:, 0]],
+                                self.normals[ef[:, 1]], self.creased[cand], COS_CREASE,
+                                CREASE_ANGLE, CREASE_MARGIN, new)
+        return new
+
+
+def _edge_table(edges: np.ndarray, n: int) -> tuple:
+    """``(first, sorted edges, their numbers or None)``: the edges by their smaller vertex."""
+    lo = edges.min(axis=1) if len(edges) else np.zeros(0, edges.dtype)
+    ids = None
+    if np.any(lo[1:] < lo[:-1]):
+        ids = np.argsort(lo, kind="stable")
+        edges, lo = np.ascontiguousarray(edges[ids]), lo[ids]
+    first = np.searchsorted(lo, np.arange(n + 1)).astype(np.int64)
+    return first, edges, ids
+
+
+def _edges_of(F: np.ndarray, faces: np.ndarray, table: tuple) -> np.ndarray:
+    """The edge numbers (3 k,) of faces ``faces`` (corners 0–1, 1–2, 2–0); −1 if not found."""
+    first, edges, ids = table
+    out = np.empty(3 * len(faces), dtype=np.int64)
+    metrics_nb.edges_of_faces(F, np.ascontiguousarray(faces), edges, first, out)
+    if ids is not None:
+        out = np.where(out >= 0, ids[np.maximum(out, 0)], -1)
+    return out
 
 
 def measure_kernel(ref: ProneReference, body: Body) -> MeasureKernel:

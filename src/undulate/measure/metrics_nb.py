@@ -1,7 +1,7 @@
 """Compiled passes of the per-frame measures (arrays and scalars only).
 
-Reproduce :func:`undulate.measure.metrics.measure_pose_reference` (volume and area to
-rounding, fold face sets identical).
+Reproduce :func:`undulate.measure.metrics.measure_pose_reference` (volume, area and
+stretch to rounding, fold face sets identical).
 """
 
 import math
@@ -15,21 +15,27 @@ _ANGLE_BLOCK = 4096
 
 
 @nb.njit(cache=True, nogil=True, parallel=True, error_model="numpy")
-def measure_faces(V, F, N0, ang, bend_axis, o, face_n, flipped):  # pragma: no cover - compiled
-    """Volume, area and flipped faces of one frame in one parallel pass over the faces.
+def measure_faces(V, F, N0, ang, bend_axis, o, cos_turn, r2_spread,
+                  state):  # pragma: no cover - compiled
+    """Volume, area and flipped faces of one frame in one pass over the faces.
 
     ``N0``: prone unit normals; ``ang``: per-vertex bend angle; ``o``: origin of the volume
-    sums.  Fills ``face_n`` (unit normals) and ``flipped`` (normal turned by more than
-    90° against the prone one turned by the face's mean angle); returns
-    ``(volume, area, number flipped)``.
+    sums.  Fills ``state``: 2 for a flipped face (normal turned by more than 90° against
+    the prone one turned by the face's mean angle), 1 for a face whose normal lies more
+    than ``acos(cos_turn)`` from that turned prone normal or whose corners' unit vectors
+    ``(cos a, sin a)`` sum to a squared length below ``r2_spread``
+    (:func:`spread_bound`), 0 for the others (certified).  Returns
+    ``(volume, area, flipped, not certified)``.
 
     The fold test is the sign of ``n · R(θ) N0`` with ``n`` the face's cross product and
     ``R(θ)`` the turn by the circular mean of its corners' angles, taken as
-    ``C (n_x a + n_w b) + S (n_w a − n_x b) + r n_o c``: the same dot product times
+    ``d = C (n_x a + n_w b) + S (n_w a − n_x b) + r n_o c``: the same dot product times
     ``|n| r > 0`` (``C``, ``S`` the sums of the corners' cosines and sines, ``r`` their
     length, ``(a, b, c)`` the prone normal's axial, bending and other components), so no
-    division decides it.  ``error_model="numpy"``: no division-by-zero test per face
-    (every division here is by a length already tested positive).
+    division decides it; the face is certified when ``d ≥ cos_turn |n| r``.  No unit
+    normal is written (the crease test recomputes the few it needs,
+    :func:`face_unit_normals`).  ``error_model="numpy"``: no division-by-zero test per
+    face.
     """
     n = V.shape[0]
     cs = np.empty((n, 2))  # the cosine and sine of each vertex's angle, side by side
@@ -47,11 +53,14 @@ def measure_faces(V, F, N0, ang, bend_axis, o, face_n, flipped):  # pragma: no c
     vol = 0.0
     area = 0.0
     nflip = 0
+    nopen = 0
     for f in nb.prange(F.shape[0]):
         i, j, k = F[f, 0], F[f, 1], F[f, 2]
         ax, ay, az = V[i, 0], V[i, 1], V[i, 2]
-        ux, uy, uz = V[j, 0] - ax, V[j, 1] - ay, V[j, 2] - az
-        vx, vy, vz = V[k, 0] - ax, V[k, 1] - ay, V[k, 2] - az
+        bx, by, bz = V[j, 0], V[j, 1], V[j, 2]
+        cx, cy, cz = V[k, 0], V[k, 1], V[k, 2]
+        ux, uy, uz = bx - ax, by - ay, bz - az
+        vx, vy, vz = cx - ax, cy - ay, cz - az
         nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
         # v1 · (v2 × v3) about the centroid o equals (a − o) · n.
         vol += (ax - ox) * nx + (ay - oy) * ny + (az - oz) * nz
@@ -59,7 +68,8 @@ def measure_faces(V, F, N0, ang, bend_axis, o, face_n, flipped):  # pragma: no c
         area += L
         C = cs[i, 0] + cs[j, 0] + cs[k, 0]
         S = cs[i, 1] + cs[j, 1] + cs[k, 1]
-        r = math.sqrt(C * C + S * S)
+        r2 = C * C + S * S
+        r = math.sqrt(r2)
         a, b, c = N0[f, 0], N0[f, w], N0[f, q]
         nw = ny if w == 1 else nz
         no = nz if w == 1 else ny
@@ -67,14 +77,67 @@ def measure_faces(V, F, N0, ang, bend_axis, o, face_n, flipped):  # pragma: no c
             d = C * (nx * a + nw * b) + S * (nw * a - nx * b) + r * no * c
         else:  # no mean angle: the prone normal itself
             d = nx * a + nw * b + no * c
-        fl = d < 0.0
-        flipped[f] = fl
-        nflip += 1 if fl else 0
+        st = 0
+        if d < 0.0:
+            st = 2
+            nflip += 1
+        elif not (r2 >= r2_spread and d >= cos_turn * L * r):
+            st = 1
+        nopen += 1 if st > 0 else 0
+        state[f] = st
+    return vol / 6.0, area / 2.0, nflip, nopen
+
+
+def spread_bound(spread):
+    """Squared resultant ``r²`` below which three unit vectors can spread by more than ``spread``.
+
+    Three angles within an arc ``s`` (``a ≤ b ≤ c``, ``c − a = s < π``) give
+    ``r² = 3 + 2 cos s + 2 (cos(b − a) + cos(c − b)) ≤ 3 + 2 cos s + 4 cos(s/2)``, which
+    falls as ``s`` grows; so ``r² ≥ 3 + 2 cos S + 4 cos(S/2)`` means the spread (on the
+    circle) is at most ``S``.
+    """
+    return 3.0 + 2.0 * math.cos(spread) + 4.0 * math.cos(0.5 * spread)
+
+
+@nb.njit(cache=True, nogil=True, parallel=True, error_model="numpy")
+def edge_stretch(V, edges, l0):  # pragma: no cover - compiled
+    """``(min, max)`` over the edges of the squared stretch ``|v_q − v_p|² / l0²``.
+
+    The square roots of the extremes are taken once (the square root is monotonic), so
+    no edge takes one; no edge: ``(inf, -inf)``.  A pass of its own: folded into the
+    face pass (each face's three edges) the same sums took more time than this pass.
+    """
+    s2min = np.inf
+    s2max = -np.inf
+    for e in nb.prange(edges.shape[0]):
+        p, q = edges[e, 0], edges[e, 1]
+        dx, dy, dz = V[q, 0] - V[p, 0], V[q, 1] - V[p, 1], V[q, 2] - V[p, 2]
+        L0 = l0[e]
+        r2 = (dx * dx + dy * dy + dz * dz) / (L0 * L0)
+        s2min = min(s2min, r2)
+        s2max = max(s2max, r2)
+    return s2min, s2max
+
+
+@nb.njit(cache=True, nogil=True)
+def face_unit_normals(V, F, faces, out):  # pragma: no cover - compiled
+    """``out[q]`` = the unit normal of face ``faces[q]`` (its cross product where it is zero).
+
+    The arithmetic of :func:`measure_faces`' cross product, so an edge's normals are the
+    ones the face pass would have had.
+    """
+    for p in range(faces.shape[0]):
+        f = faces[p]
+        i, j, k = F[f, 0], F[f, 1], F[f, 2]
+        ax, ay, az = V[i, 0], V[i, 1], V[i, 2]
+        ux, uy, uz = V[j, 0] - ax, V[j, 1] - ay, V[j, 2] - az
+        vx, vy, vz = V[k, 0] - ax, V[k, 1] - ay, V[k, 2] - az
+        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+        L = math.sqrt(nx * nx + ny * ny + nz * nz)
         if L > 0:
             s = 1.0 / L
             nx, ny, nz = nx * s, ny * s, nz * s
-        face_n[f, 0], face_n[f, 1], face_n[f, 2] = nx, ny, nz
-    return vol / 6.0, area / 2.0, nflip
+        out[p, 0], out[p, 1], out[p, 2] = nx, ny, nz
 
 
 @nb.njit(cache=True, nogil=True)
@@ -87,39 +150,46 @@ def _angle(a, b):  # pragma: no cover - compiled
                       a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
 
 
-@nb.njit(cache=True, nogil=True, parallel=True, error_model="numpy")
-def measure_edges(V, face_n, edges, EF, creased, l0, new, cos_crease, N0, crease,
-                  margin):  # pragma: no cover - compiled
-    """New creases and edge stretch in one parallel pass over the edges.
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def crease_edges(Nf, Ng, N0f, N0g, creased, cos_crease, crease, margin,
+                 new):  # pragma: no cover - compiled
+    """Which of the edges are new creases, from their two faces' normals now and prone.
 
-    An edge is newly creased when its faces' normals meet below ``cos_crease``, it was
-    not creased prone, and its dihedral angle exceeds both ``crease`` and its prone one
-    (from ``N0``, the prone unit normals) plus ``margin`` (radians; the angles are
-    computed only for the few edges past ``cos_crease``); ``new`` is filled.  Returns
-    ``(min stretch, max stretch, new creases)``: the extremes of the squared ratio
-    ``|v_q − v_p|² / l0²``, their square roots taken once (the square root is monotonic),
-    so no edge takes a square root.
+    Row ``q``: the unit normals ``Nf[q]``, ``Ng[q]`` of the edge's faces and their prone
+    ones ``N0f[q]``, ``N0g[q]``.  An edge is newly creased when its faces' normals meet
+    below ``cos_crease``, it was not creased prone, and its dihedral angle exceeds both
+    ``crease`` and its prone one plus ``margin`` (radians; the angles are computed only for
+    the edges past ``cos_crease``); ``new`` is filled, the count returned.
     """
-    s2min = np.inf
-    s2max = -np.inf
     nnew = 0
-    for e in nb.prange(edges.shape[0]):
-        f, g = EF[e, 0], EF[e, 1]
-        d = face_n[f, 0] * face_n[g, 0] + face_n[f, 1] * face_n[g, 1] + face_n[f, 2] * face_n[g, 2]
+    for e in range(Nf.shape[0]):
+        d = Nf[e, 0] * Ng[e, 0] + Nf[e, 1] * Ng[e, 1] + Nf[e, 2] * Ng[e, 2]
         c = False
         if d < cos_crease and not creased[e]:
-            th = _angle(face_n[f], face_n[g])
-            c = th > crease and th - _angle(N0[f], N0[g]) > margin
+            th = _angle(Nf[e], Ng[e])
+            c = th > crease and th - _angle(N0f[e], N0g[e]) > margin
         new[e] = c
         nnew += 1 if c else 0
-        p, q = edges[e, 0], edges[e, 1]
-        dx, dy, dz = V[q, 0] - V[p, 0], V[q, 1] - V[p, 1], V[q, 2] - V[p, 2]
-        L0 = l0[e]
-        r2 = (dx * dx + dy * dy + dz * dz) / (L0 * L0)
-        s2min = min(s2min, r2)
-        s2max = max(s2max, r2)
-    # no edge: (inf, -inf) as the extremes of an empty set
-    return math.sqrt(s2min), (math.sqrt(s2max) if s2max >= 0 else s2max), nnew
+    return nnew
+
+
+@nb.njit(cache=True, nogil=True)
+def edges_of_faces(F, faces, edges, first, out):  # pragma: no cover - compiled
+    """``out[3 q + c]`` = the edge of corners ``c, c + 1`` of face ``faces[q]``.
+
+    ``edges`` (e, 2) sorted by their smaller vertex; ``first[v]``..``first[v + 1]`` the
+    rows whose smaller vertex is ``v``.  −1 where a face's edge is not in the table.
+    """
+    for p in range(faces.shape[0]):
+        f = faces[p]
+        for c in range(3):
+            a, b = F[f, c], F[f, (c + 1) % 3]
+            lo, hi = min(a, b), max(a, b)
+            out[3 * p + c] = -1
+            for r in range(first[lo], first[lo + 1]):
+                if max(edges[r, 0], edges[r, 1]) == hi:
+                    out[3 * p + c] = r
+                    break
 
 
 @nb.njit(cache=True, nogil=True)

@@ -32,6 +32,7 @@ from undulate.measure.prone import (
     pair_keys,
     written_vertices,
 )
+from undulate.mesh.arrays import unsigned_indices
 from undulate.mesh.integrity import (
     dihedral_angles,
     face_normals,
@@ -367,9 +368,9 @@ class MeasureKernel:
             V, ang = Vr, ar
         state = np.empty(len(self.F), dtype=np.uint8)
         vol, A, nflip, nopen = metrics_nb.measure_faces(
-            V, _unsigned(self.F), self.normals, ang, self.bend_axis, o,
+            V, unsigned_indices(self.F), self.normals, ang, self.bend_axis, o,
             math.cos(CERTIFIED_TURN), metrics_nb.spread_bound(CERTIFIED_SPREAD), state)
-        s2min, s2max = metrics_nb.edge_stretch(V, _unsigned(self.edges), self.edge_length0)
+        s2min, s2max = metrics_nb.edge_stretch(V, unsigned_indices(self.edges), self.edge_length0)
         cand = self.steep
         if nopen:
             fe = _edges_of(self.F, np.flatnonzero(state), self.edge_table)
@@ -410,15 +411,6 @@ class MeasureKernel:
                                 self.normals[ef[:, 1]], self.creased[cand], COS_CREASE,
                                 CREASE_ANGLE, CREASE_MARGIN, new)
         return new
-
-
-def _unsigned(a: np.ndarray) -> np.ndarray:
-    """The non-negative index array ``a`` viewed as unsigned (no copy).
-
-    A compiled pass indexing with unsigned integers skips the wrap-around of negative
-    indices on every access (about 5 % of the face pass).
-    """
-    return a.view(np.uint32 if a.dtype.itemsize == 4 else np.uint64)
 
 
 def _edge_table(edges: np.ndarray, n: int) -> tuple:

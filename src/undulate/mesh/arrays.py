@@ -42,3 +42,14 @@ def mesh_arrays(V, F, *, check_indices: bool = True, cast: bool = True
     if check_indices and F.size and (F.min() < 0 or F.max() >= len(V)):
         raise ValueError(f"F indexes vertices outside 0..{len(V) - 1}")
     return V, (F.astype(np.int64, copy=False) if cast else F)
+
+
+def unsigned_indices(a: np.ndarray) -> np.ndarray:
+    """A non-negative integer index array viewed as unsigned of the same width (no copy).
+
+    A compiled pass that indexes with unsigned integers skips the wrap-around test of
+    negative indices on every access (5 to 10 % of a pass over the faces that gathers
+    their corners).  Only for arrays with no negative entry (no ``-1`` sentinels).
+    """
+    a = np.asarray(a)
+    return a.view(np.uint32 if a.dtype.itemsize == 4 else np.uint64)

@@ -32,6 +32,7 @@ from undulate.body.body import Body
 from undulate.deform.human import chain_nb
 from undulate.deform.pose import Deformation, Pose
 from undulate.errors import ConfigError
+from undulate.mesh.arrays import unsigned_indices
 from undulate.motion.kick import DolphinKick
 from undulate.planar import rotate_in_plane
 from undulate.vocabulary import ANKLE, ARMS, DORSAL, HIP, KNEE, PIVOT_NAMES, SHOULDER, TOE
@@ -208,7 +209,8 @@ class ChainPlan:
         rel = np.ascontiguousarray(rel, dtype=np.float64)
         out = np.empty_like(rel)
         angle = np.empty(len(rel))
-        chain_nb.chain_slots(rel, self.slot, np.cos(ang), np.sin(ang), ang, self.pivot,
+        chain_nb.chain_slots(rel, unsigned_indices(self.slot), np.cos(ang), np.sin(ang), ang,
+                             unsigned_indices(self.pivot),
                      np.ascontiguousarray(Pt, dtype=np.float64), out, angle)
         return out, angle
 

@@ -105,6 +105,7 @@ from undulate.deform.human.volume import (
 )
 from undulate.deform.pose import Deformation, Pose
 from undulate.errors import ConfigError, LandmarkError
+from undulate.mesh.arrays import unsigned_indices
 from undulate.mesh.measures import volume
 from undulate.motion.kick import DolphinKick
 from undulate.motion.spine import SpineMotion, spine_motion
@@ -269,13 +270,14 @@ class HybridPlan:
         V = np.empty((n, 3))
         angle = np.empty(n)
         Dt = np.empty_like(self.D0)
-        o = hybrid_nb.hybrid_place(self.rel, self.slot, np.cos(ang), np.sin(ang), ang,
-                                   chain.pivot, Pt,
+        o = hybrid_nb.hybrid_place(self.rel, unsigned_indices(self.slot), np.cos(ang),
+                                   np.sin(ang), ang, unsigned_indices(chain.pivot), Pt,
                           self.fslot, self.dslot, self.torso, self.D0, tb.starts, tb.inv_h,
                           tb.cells, tb.coef, tb.u_hip, consts, V, angle, Dt)
         ps = self.parts.slots  # c0 by rigid parts: the limbs' faces summed once
         c0 = self.parts.volume6(V, ang[ps], Pt[chain.pivot[ps]], o)
-        c = np.array([c0, *volume_nb.cubic_terms6(V, self.F, self.touched, self.dslot, Dt,
+        c = np.array([c0, *volume_nb.cubic_terms6(V, unsigned_indices(self.F),
+                                                  unsigned_indices(self.touched), self.dslot, Dt,
                                                   *o)]) / 6.0
         return V, angle, Dt, c
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from undulate.deform.human import volume_nb
+from undulate.mesh.arrays import unsigned_indices
 
 
 def _triple_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -108,7 +109,8 @@ class PartVolume:
             ``6 V``, equal to ``face_volume6`` over every face to rounding.
         """
         ox, oy, oz = (float(x) for x in origin)
-        rest = volume_nb.face_volume6(V, self.F_rest, ox, oy, oz) if len(self.F_rest) else 0.0
+        rest = (volume_nb.face_volume6(V, unsigned_indices(self.F_rest), ox, oy, oz)
+                if len(self.F_rest) else 0.0)
         if not len(self.slots):
             return float(rest)
         c, s = np.cos(angle), np.sin(angle)

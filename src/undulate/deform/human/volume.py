@@ -52,6 +52,7 @@ from undulate.deform.human.skin import (
 )
 from undulate.deform.pose import Deformation, Pose
 from undulate.errors import ConfigError, SolverError
+from undulate.mesh.arrays import unsigned_indices
 from undulate.mesh.measures import volume
 from undulate.motion.kick import DolphinKick
 from undulate.planar import rotate_in_plane
@@ -216,7 +217,8 @@ def volume_cubic_terms(V, F, faces, slot, D, *,
     F = np.ascontiguousarray(F)
     o = V[::max(len(V) // 4096, 1)].mean(axis=0) if len(V) else np.zeros(3)
     ox, oy, oz = float(o[0]), float(o[1]), float(o[2])
-    c1, c2, c3 = volume_nb.cubic_terms6(V, F, np.ascontiguousarray(faces),
+    F = unsigned_indices(F)  # faces and rows are never negative; slot has -1 sentinels
+    c1, c2, c3 = volume_nb.cubic_terms6(V, F, unsigned_indices(np.ascontiguousarray(faces)),
                                         np.ascontiguousarray(slot),
                               np.ascontiguousarray(D, dtype=np.float64), ox, oy, oz)
     c0 = volume_nb.face_volume6(V, F, ox, oy, oz) if volume6 is None else volume6((ox, oy, oz))

@@ -158,7 +158,7 @@ class ChainPlan:
 
     Attributes
     ----------
-    slot : ndarray of int64, shape (n,)
+    slot : ndarray of int32 (int64 from 2**31 vertices), shape (n,)
         Slot of each vertex.
     coeff : ndarray, shape (s, 5)
         Angle coefficients per slot.
@@ -178,7 +178,8 @@ class ChainPlan:
         ids, first = np.unique(gid[rigid], return_index=True)
         rigid_idx = np.flatnonzero(rigid)[first]  # one vertex per rigid part
         blend_idx = np.flatnonzero(~rigid)
-        slot = np.empty(len(gid), dtype=np.int64)
+        # int32 below 2**31 slots: the per-vertex array every frame reads
+        slot = np.empty(len(gid), dtype=np.int32 if len(gid) < 2**31 - 1 else np.int64)
         slot[rigid] = np.searchsorted(ids, gid[rigid])
         slot[blend_idx] = len(ids) + np.arange(len(blend_idx))
         src = np.concatenate([rigid_idx, blend_idx])

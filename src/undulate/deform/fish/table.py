@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from undulate.deform.backbone import GL_NODES, excess_density, legendre_rule
+from undulate.deform.backbone import excess_density, legendre_rule
 from undulate.deform.fish import table_nb
 from undulate.errors import ConfigError
 from undulate.vocabulary import FISH_METHODS
@@ -27,6 +27,13 @@ from undulate.vocabulary import FISH_METHODS
 TABLE_CELLS = 2048
 #: Panels of the arc-length quadrature per table (Gauss–Legendre, :data:`GL_NODES` points).
 ARC_PANELS = 2048
+#: Gauss–Legendre points per panel of the table's quadrature.  The inversion of ``S`` is
+#: a cubic Hermite on the panel edges, error ``h⁴ max|E⁗| / 384``; the rule's error per
+#: panel with ``k`` points falls as ``h^(2k+1)``, so with ``k = 4`` it is below the
+#: Hermite error by about ``(2 h κ)⁵`` (``κ`` the wave number) wherever that error is
+#: small.  On the trout the table's coefficients change by at most 3.8e-15 from 10
+#: points to 4 (or 3), and a frame takes about 5 % less CPU.
+GL_NODES = 4
 _NEWTON = 8
 
 

@@ -134,8 +134,12 @@ def test_the_kernel_finds_every_crease_the_full_edge_test_finds():
     of :func:`measure_pose_reference` finds, and both kinds occur."""
     from undulate.body.body import Body
     from undulate.deform.pose import Pose
-    from undulate.measure.metrics import CERTIFIED_SPREAD, CERTIFIED_TURN, MeasureKernel
-    from undulate.measure.metrics_nb import spread_bound
+    from undulate.measure.metrics import (
+        CERTIFIED_SPREAD,
+        CERTIFIED_TURN,
+        MeasureKernel,
+        spread_bound,
+    )
 
     V0, F = _wedge()
     body = Body(kind="fish", V=V0, F=F, name="wedge")
@@ -170,8 +174,8 @@ def test_the_kernel_finds_every_crease_the_full_edge_test_finds():
 
 
 def test_the_spread_bound_holds_for_three_angles():
-    """metrics_nb.spread_bound: a resultant at least the bound means a spread within it."""
-    from undulate.measure.metrics_nb import spread_bound
+    """metrics.spread_bound: a resultant at least the bound means a spread within it."""
+    from undulate.measure.metrics import spread_bound
 
     S = np.radians(10.0)
     rng = np.random.default_rng(3)

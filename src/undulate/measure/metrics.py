@@ -60,6 +60,18 @@ CERTIFIED_SPREAD = math.radians(10.0)
 STEEP_PRONE = CREASE_ANGLE - 2.0 * (CERTIFIED_TURN + CERTIFIED_SPREAD) - 1e-9
 
 
+def spread_bound(spread: float) -> float:
+    """Squared resultant ``r²`` below which three unit vectors can spread by more than ``spread``.
+
+    Three angles within an arc ``s`` (``a ≤ b ≤ c``, ``c − a = s < π``) give
+    ``r² = 3 + 2 cos s + 2 (cos(b − a) + cos(c − b)) ≤ 3 + 2 cos s + 4 cos(s/2)``, which
+    falls as ``s`` grows (beyond ``π`` the middle angle at an end gives the largest,
+    ``r² ≤ 5 + 4 cos s ≤ 1``); so ``r² ≥ 3 + 2 cos S + 4 cos(S/2)`` means the smallest
+    arc holding the three (their spread on the circle) is at most ``S``.
+    """
+    return 3.0 + 2.0 * math.cos(spread) + 4.0 * math.cos(0.5 * spread)
+
+
 @dataclass(frozen=True)
 class FrameMetrics:
     """Measures of one frame (METHODS §1); errors relative to the prone body, in percent."""
@@ -369,7 +381,7 @@ class MeasureKernel:
         state = np.empty(len(self.F), dtype=np.uint8)
         vol, A, nflip, nopen = metrics_nb.measure_faces(
             V, unsigned_indices(self.F), self.normals, ang, self.bend_axis, o,
-            math.cos(CERTIFIED_TURN), metrics_nb.spread_bound(CERTIFIED_SPREAD), state)
+            math.cos(CERTIFIED_TURN), spread_bound(CERTIFIED_SPREAD), state)
         s2min, s2max = metrics_nb.edge_stretch(V, unsigned_indices(self.edges), self.edge_length0)
         cand = self.steep
         if nopen:

@@ -24,7 +24,7 @@ def measure_faces(V, F, N0, ang, bend_axis, o, cos_turn, r2_spread,
     the prone one turned by the face's mean angle), 1 for a face whose normal lies more
     than ``acos(cos_turn)`` from that turned prone normal or whose corners' unit vectors
     ``(cos a, sin a)`` sum to a squared length below ``r2_spread``
-    (:func:`spread_bound`), 0 for the others (certified).  Returns
+    (:func:`undulate.measure.metrics.spread_bound`), 0 for the others (certified).  Returns
     ``(volume, area, flipped, not certified)``.
 
     The fold test is the sign of ``n · R(θ) N0`` with ``n`` the face's cross product and
@@ -86,17 +86,6 @@ def measure_faces(V, F, N0, ang, bend_axis, o, cos_turn, r2_spread,
         nopen += 1 if st > 0 else 0
         state[f] = st
     return vol / 6.0, area / 2.0, nflip, nopen
-
-
-def spread_bound(spread):
-    """Squared resultant ``r²`` below which three unit vectors can spread by more than ``spread``.
-
-    Three angles within an arc ``s`` (``a ≤ b ≤ c``, ``c − a = s < π``) give
-    ``r² = 3 + 2 cos s + 2 (cos(b − a) + cos(c − b)) ≤ 3 + 2 cos s + 4 cos(s/2)``, which
-    falls as ``s`` grows; so ``r² ≥ 3 + 2 cos S + 4 cos(S/2)`` means the spread (on the
-    circle) is at most ``S``.
-    """
-    return 3.0 + 2.0 * math.cos(spread) + 4.0 * math.cos(0.5 * spread)
 
 
 @nb.njit(cache=True, nogil=True, parallel=True, error_model="numpy")

@@ -39,7 +39,7 @@ from undulate.mesh.integrity import (
     pairs_share_vertex,
     self_intersections,
 )
-from undulate.mesh.measures import area, polyline_length, volume
+from undulate.mesh.measures import area, polyline_length, sums_origin, volume
 
 #: Columns of ``metrics.csv``, in order.
 METRIC_COLUMNS = (
@@ -371,9 +371,7 @@ class MeasureKernel:
         ref = self.ref
         V = np.ascontiguousarray(pose.V, dtype=np.float64)
         ang = np.ascontiguousarray(pose.bend_angle, dtype=np.float64)
-        # origin of the volume sums: a strided sample's mean conditions them as well as
-        # the full mean, which costs more than the face pass on an (n, 3) array
-        o = V[::max(len(V) // 4096, 1)].mean(axis=0) if len(V) else np.zeros(3)
+        o = sums_origin(V)  # conditions the volume sums
         if self.vertex_order is not None:
             Vr, ar = np.empty_like(V), np.empty_like(ang)
             metrics_nb.gather_rows(V, ang, self.vertex_order, Vr, ar)

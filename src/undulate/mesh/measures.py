@@ -35,6 +35,24 @@ def face_cross(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return out
 
 
+#: Vertices the origin of a pass's volume sums is averaged over (:func:`sums_origin`).
+ORIGIN_SAMPLES = 256
+
+
+def sums_origin(V: np.ndarray) -> np.ndarray:
+    """A point near the body, the origin that conditions its volume sums: (3,) float64.
+
+    The mean of at most :data:`ORIGIN_SAMPLES` evenly strided vertices.  Any point near
+    the body keeps the sums' cancellation at the body's size; each strided row is a cache
+    miss, so 4,096 of them cost 0.3 to 0.8 ms on a 500 k-vertex frame, a few per cent of
+    a face pass, and 256 about a sixteenth of that.
+    """
+    V = np.asarray(V, dtype=np.float64)
+    if not len(V):
+        return np.zeros(3)
+    return V[::max(len(V) // ORIGIN_SAMPLES, 1)].mean(axis=0)
+
+
 def volume(V: np.ndarray, F: np.ndarray) -> float:
     """Enclosed volume of a closed, outward-oriented triangle mesh.
 

@@ -53,7 +53,7 @@ from undulate.deform.human.skin import (
 from undulate.deform.pose import Deformation, Pose
 from undulate.errors import ConfigError, SolverError
 from undulate.mesh.arrays import unsigned_indices
-from undulate.mesh.measures import volume
+from undulate.mesh.measures import sums_origin, volume
 from undulate.motion.kick import DolphinKick
 from undulate.planar import rotate_in_plane
 from undulate.vocabulary import (
@@ -209,13 +209,13 @@ def volume_cubic_terms(V, F, faces, slot, D, *,
     or is ``volume6(origin)`` when given (:meth:`PartVolume.volume6` of the frame);
     ``c1..c3`` the faces ``faces`` only (:func:`undulate.deform.human.volume_nb.cubic_terms6`),
     with the displacement of vertex ``i``
-    ``D[slot[i]]`` (zero where ``slot[i] < 0``).  Positions are taken about the mean
-    of at most 4096 evenly strided vertices (any point near the body conditions the
-    sums; a full mean over an (n, 3) array costs more than the face pass).
+    ``D[slot[i]]`` (zero where ``slot[i] < 0``).  Positions are taken about
+    :func:`undulate.mesh.measures.sums_origin` (the mean of a few strided vertices: any
+    point near the body conditions the sums).
     """
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F)
-    o = V[::max(len(V) // 4096, 1)].mean(axis=0) if len(V) else np.zeros(3)
+    o = sums_origin(V)
     ox, oy, oz = float(o[0]), float(o[1]), float(o[2])
     F = unsigned_indices(F)  # faces and rows are never negative; slot has -1 sentinels
     c1, c2, c3 = volume_nb.cubic_terms6(V, F, unsigned_indices(np.ascontiguousarray(faces)),

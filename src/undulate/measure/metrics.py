@@ -410,16 +410,10 @@ class MeasureKernel:
 
     def _new_creases(self, V: np.ndarray, cand: np.ndarray) -> np.ndarray:
         """Mask of the edges ``cand`` that are new creases of the frame ``V`` (layout order)."""
-        ef = self.edge_faces[cand]
-        normals = []
-        for side in (0, 1):
-            out = np.empty((len(cand), 3))
-            metrics_nb.face_unit_normals(V, self.F, np.ascontiguousarray(ef[:, side]), out)
-            normals.append(out)
         new = np.empty(len(cand), dtype=np.bool_)
-        metrics_nb.crease_edges(normals[0], normals[1], self.normals[ef[:, 0]],
-                                self.normals[ef[:, 1]], self.creased[cand], COS_CREASE,
-                                CREASE_ANGLE, CREASE_MARGIN, new)
+        metrics_nb.candidate_creases(V, self.F, np.ascontiguousarray(cand), self.edge_faces,
+                                     self.creased, self.normals, COS_CREASE, CREASE_ANGLE,
+                                     CREASE_MARGIN, new)
         return new
 
 

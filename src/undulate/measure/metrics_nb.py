@@ -34,7 +34,7 @@ def measure_faces(V, F, N0, ang, bend_axis, o, cos_turn, r2_spread,
     length, ``(a, b, c)`` the prone normal's axial, bending and other components), so no
     division decides it; the face is certified when ``d ≥ cos_turn |n| r``.  No unit
     normal is written (the crease test recomputes the few it needs,
-    :func:`face_unit_normals`).  ``error_model="numpy"``: no division-by-zero test per
+    :func:`candidate_creases`).  ``error_model="numpy"``: no division-by-zero test per
     face.
     """
     n = V.shape[0]
@@ -109,24 +109,22 @@ def edge_stretch(V, edges, l0):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, nogil=True)
-def face_unit_normals(V, F, faces, out):  # pragma: no cover - compiled
-    """``out[q]`` = the unit normal of face ``faces[q]`` (its cross product where it is zero).
+def _unit_normal(V, F, f, out, p):  # pragma: no cover - compiled
+    """``out[p]`` = the unit normal of face ``f`` (its cross product where that is zero).
 
     The arithmetic of :func:`measure_faces`' cross product, so an edge's normals are the
     ones the face pass would have had.
     """
-    for p in range(faces.shape[0]):
-        f = faces[p]
-        i, j, k = F[f, 0], F[f, 1], F[f, 2]
-        ax, ay, az = V[i, 0], V[i, 1], V[i, 2]
-        ux, uy, uz = V[j, 0] - ax, V[j, 1] - ay, V[j, 2] - az
-        vx, vy, vz = V[k, 0] - ax, V[k, 1] - ay, V[k, 2] - az
-        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
-        L = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if L > 0:
-            s = 1.0 / L
-            nx, ny, nz = nx * s, ny * s, nz * s
-        out[p, 0], out[p, 1], out[p, 2] = nx, ny, nz
+    i, j, k = F[f, 0], F[f, 1], F[f, 2]
+    ax, ay, az = V[i, 0], V[i, 1], V[i, 2]
+    ux, uy, uz = V[j, 0] - ax, V[j, 1] - ay, V[j, 2] - az
+    vx, vy, vz = V[k, 0] - ax, V[k, 1] - ay, V[k, 2] - az
+    nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    L = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if L > 0:
+        s = 1.0 / L
+        nx, ny, nz = nx * s, ny * s, nz * s
+    out[p, 0], out[p, 1], out[p, 2] = nx, ny, nz
 
 
 @nb.njit(cache=True, nogil=True)
@@ -160,6 +158,29 @@ def crease_edges(Nf, Ng, N0f, N0g, creased, cos_crease, crease, margin,
         new[e] = c
         nnew += 1 if c else 0
     return nnew
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def candidate_creases(V, F, cand, EF, creased, N0, cos_crease, crease, margin,
+                      new):  # pragma: no cover - compiled
+    """:func:`crease_edges` of the edges ``cand``, their faces' normals taken from ``V``.
+
+    ``EF`` (e, 2): each edge's two faces; ``creased``: the edges creased prone; ``N0``:
+    the prone unit normals.  Fills ``new`` (one per candidate) and returns the count.
+    """
+    k = cand.shape[0]
+    Nf, Ng = np.empty((k, 3)), np.empty((k, 3))
+    N0f, N0g = np.empty((k, 3)), np.empty((k, 3))
+    cr = np.empty(k, np.bool_)
+    for q in range(k):
+        e = cand[q]
+        f, g = EF[e, 0], EF[e, 1]
+        _unit_normal(V, F, f, Nf, q)
+        _unit_normal(V, F, g, Ng, q)
+        for c in range(3):
+            N0f[q, c], N0g[q, c] = N0[f, c], N0[g, c]
+        cr[q] = creased[e]
+    return crease_edges(Nf, Ng, N0f, N0g, cr, cos_crease, crease, margin, new)
 
 
 @nb.njit(cache=True, nogil=True)

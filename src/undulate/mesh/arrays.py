@@ -52,4 +52,6 @@ def unsigned_indices(a: np.ndarray) -> np.ndarray:
     their corners).  Only for arrays with no negative entry (no ``-1`` sentinels).
     """
     a = np.asarray(a)
-    return a.view(np.uint32 if a.dtype.itemsize == 4 else np.uint64)
+    if a.dtype.kind not in "iu":
+        raise TypeError(f"unsigned_indices: expected an integer array, got {a.dtype}")
+    return a.view(np.dtype(f"u{a.dtype.itemsize}"))

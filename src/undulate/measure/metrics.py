@@ -383,13 +383,15 @@ class MeasureKernel:
         s2min, s2max = metrics_nb.edge_stretch(V, unsigned_indices(self.edges), self.edge_length0)
         cand = self.steep
         if nopen:
-            fe = _edges_of(self.F, np.flatnonzero(state), self.edge_table)
+            fe = _edges_of(self.F, np.flatnonzero(state != metrics_nb.FACE_CERTIFIED),
+                           self.edge_table)
             cand = np.union1d(cand, fe[fe >= 0])
         new_edges = cand[self._new_creases(V, cand)]
         del V
         L = metrics_nb.polyline(np.ascontiguousarray(pose.skeleton, dtype=np.float64))
         if nflip or len(new_edges):  # body face numbers
-            flipped_faces = np.sort(self.face_order[state == 2].astype(np.int64))
+            flipped = state == metrics_nb.FACE_FLIPPED
+            flipped_faces = np.sort(self.face_order[flipped].astype(np.int64))
             pairs = self.face_order[self.edge_faces[new_edges]].astype(np.int64)
             fold_faces = np.union1d(flipped_faces, pairs)
         else:

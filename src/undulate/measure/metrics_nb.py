@@ -9,6 +9,8 @@ import math
 import numba as nb
 import numpy as np
 
+#: The face pass's ``state`` of a face: certified, not certified, turned over.
+FACE_CERTIFIED, FACE_OPEN, FACE_FLIPPED = 0, 1, 2
 #: Vertices per block of the compiled measures' angle pass (each block keeps the cosine
 #: and sine of its last angle: rigid parts repeat angles in runs).
 _ANGLE_BLOCK = 4096
@@ -20,11 +22,12 @@ def measure_faces(V, F, N0, ang, bend_axis, o, cos_turn, r2_spread,
     """Volume, area and flipped faces of one frame in one pass over the faces.
 
     ``N0``: prone unit normals; ``ang``: per-vertex bend angle; ``o``: origin of the volume
-    sums.  Fills ``state``: 2 for a flipped face (normal turned by more than 90° against
-    the prone one turned by the face's mean angle), 1 for a face whose normal lies more
-    than ``acos(cos_turn)`` from that turned prone normal or whose corners' unit vectors
-    ``(cos a, sin a)`` sum to a squared length below ``r2_spread``
-    (:func:`undulate.measure.metrics.spread_bound`), 0 for the others (certified).  Returns
+    sums.  Fills ``state``: :data:`FACE_FLIPPED` for a flipped face (normal turned by more
+    than 90° against the prone one turned by the face's mean angle), :data:`FACE_OPEN` for
+    a face whose normal lies more than ``acos(cos_turn)`` from that turned prone normal or
+    whose corners' unit vectors ``(cos a, sin a)`` sum to a squared length below
+    ``r2_spread`` (:func:`undulate.measure.metrics.spread_bound`), :data:`FACE_CERTIFIED`
+    for the others.  Returns
     ``(volume, area, flipped, not certified)``.
 
     The fold test is the sign of ``n · R(θ) N0`` with ``n`` the face's cross product and
@@ -77,13 +80,13 @@ def measure_faces(V, F, N0, ang, bend_axis, o, cos_turn, r2_spread,
             d = C * (nx * a + nw * b) + S * (nw * a - nx * b) + r * no * c
         else:  # no mean angle: the prone normal itself
             d = nx * a + nw * b + no * c
-        st = 0
+        st = FACE_CERTIFIED
         if d < 0.0:
-            st = 2
+            st = FACE_FLIPPED
             nflip += 1
         elif not (r2 >= r2_spread and d >= cos_turn * L * r):
-            st = 1
-        nopen += 1 if st > 0 else 0
+            st = FACE_OPEN
+        nopen += 1 if st != FACE_CERTIFIED else 0
         state[f] = st
     return vol / 6.0, area / 2.0, nflip, nopen
 

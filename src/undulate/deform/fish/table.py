@@ -25,15 +25,17 @@ from undulate.vocabulary import FISH_METHODS
 #: for the trout (wave number 15 1/m, 0.4 m) 2048 cells give ~1e-14 m, far below the
 #: 1e-12 tolerance of (M3).
 TABLE_CELLS = 2048
-#: Panels of the arc-length quadrature per table (Gauss–Legendre, :data:`GL_NODES` points).
+#: Panels of the arc-length quadrature per table (Gauss–Legendre, :data:`TABLE_GL_NODES`
+#: points).
 ARC_PANELS = 2048
-#: Gauss–Legendre points per panel of the table's quadrature.  The inversion of ``S`` is
+#: Gauss–Legendre points per panel of the table's quadrature (the adaptive backbone map's
+#: are :data:`undulate.deform.backbone.GL_NODES`).  The inversion of ``S`` is
 #: a cubic Hermite on the panel edges, error ``h⁴ max|E⁗| / 384``; the rule's error per
 #: panel with ``k`` points falls as ``h^(2k+1)``, so with ``k = 4`` it is below the
 #: Hermite error by about ``(2 h κ)⁵`` (``κ`` the wave number) wherever that error is
 #: small.  On the trout the table's coefficients change by at most 3.8e-15 from 10
 #: points to 4 (or 3), and a frame takes about 5 % less CPU.
-GL_NODES = 4
+TABLE_GL_NODES = 4
 _NEWTON = 8
 
 
@@ -133,7 +135,7 @@ def fish_table(method: str, wave, t: float, body_lo: float, body_hi: float, *,
     n_neg = max(int(math.ceil(-lo / h - 1e-9)), 1)
     n_pos = max(int(math.ceil(hi / h - 1e-9)), 1)
     X = h * np.arange(-n_neg, n_pos + 1, dtype=np.float64)
-    x, wts = legendre_rule(GL_NODES)
+    x, wts = legendre_rule(TABLE_GL_NODES)
     mid = 0.5 * (X[:-1] + X[1:])
     _, q = excess_density(fx(mid[:, None] + 0.5 * h * x, t))
     panel = 0.5 * h * (q @ wts)
